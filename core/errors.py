@@ -1,0 +1,30 @@
+"""User-facing errors: the CLI prints these as one line and exits non-zero, no traceback."""
+from __future__ import annotations
+
+
+class PropcoverError(Exception):
+    """A problem with the user's input (config, files, wiring), not a bug in propcover."""
+
+    exit_code = 2
+
+
+class ConfigError(PropcoverError):
+    """A config value is missing, mistyped or out of range."""
+
+
+class RegistryError(PropcoverError):
+    """Unknown, duplicate or malformed plugin registration."""
+
+
+class PipelineError(PropcoverError):
+    """The pipeline declaration is inconsistent: ports, plugins or cycles."""
+
+
+class InputError(PropcoverError):
+    """A user file (mesh, URDF, instance) is unreadable or invalid."""
+
+
+class VerificationError(PropcoverError):
+    """A result failed independent verification; it must not be presented as a result."""
+
+    exit_code = 3

@@ -1,0 +1,106 @@
+"""Executors for data-parallel loops inside stages.
+
+``map(fn, items)`` is always ordered and its result never depends on the worker count,
+so the worker count is a non-semantic setting (left out of cache keys). ``fn`` and the
+items must be picklable for the process pool (a module-level function or a
+``functools.partial`` of one).
+"""
+from __future__ import annotations
+
+import concurrent.futures as cf
+import multiprocessing as mp
+import os
+from collections.abc import Callable, Sequence
+from typing import Any, TypeVar
+
+from propcover.core.errors import ConfigError
+
+T = TypeVar("T")
+R = TypeVar("R")
+
+
+class Executor:
+    """Ordered map over items; subclasses decide where the work runs."""
+
+    workers: int = 1
+
+    def map(self, fn: Callable[[T], R], items: Sequence[T], desc: str = "", progress: Any = None) -> list[R]:
+        raise NotImplementedError
+
+    def close(self) -> None:
+        pass
+
+
+class SerialExecutor(Executor):
+    """Runs everything in this process, one item after another."""
+
+    def map(self, fn, items, desc="", progress=None):
+        it = progress.track(items, total=len(items), desc=desc) if progress is not None else items
+        return [fn(x) for x in it]
+
+
+class ProcessExecutor(Executor):
+    """A process pool (forkserver start: safe with the OpenMP/threads of the native libraries)."""
+
+    def __init__(self, workers: int) -> None:
+        self.workers = workers
+        self._pool: cf.ProcessPoolExecutor | None = None
+
+    def _get(self) -> cf.ProcessPoolExecutor:
+        if self._pool is None:
+            ctx = mp.get_context("forkserver")
+            self._pool = cf.ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx)
+        return self._pool
+
+    def map(self, fn, items, desc="", progress=None):
+        if len(items) <= 1 or self.workers <= 1:
+            return SerialExecutor().map(fn, items, desc, progress)
+        pool = self._get()
+        futures = [pool.submit(fn, x) for x in items]
+        if progress is not None:
+            advance, close = progress.bar(desc, len(futures))
+            try:
+                for _ in cf.as_completed(futures):
+                    advance(1)
+            finally:
+                close()
+        return [f.result() for f in futures]
+
+    def close(self) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(cancel_futures=True)
+            self._pool = None
+
+
+class RayExecutor(Executor):
+    """Runs items as Ray tasks on an existing Ray cluster (``pip install propcover[ray]``)."""
+
+    def __init__(self, workers: int, address: str | None = None) -> None:
+        try:
+            import ray  # noqa: F401
+        except ImportError:
+            raise ConfigError("executor.kind=ray needs Ray: pip install 'propcover[ray]'") from None
+        self.workers = workers
+        self.address = address
+
+    def map(self, fn, items, desc="", progress=None):
+        import ray
+
+        if not ray.is_initialized():
+            ray.init(address=self.address, ignore_reinit_error=True, log_to_driver=False)
+        remote = ray.remote(fn)
+        refs = [remote.remote(x) for x in items]
+        out = ray.get(refs)
+        return list(out)
+
+
+def make_executor(kind: str, workers: int | None, address: str | None = None) -> Executor:
+    """Build the executor named in config (``executor.kind``: serial | process | ray)."""
+    n = workers if workers and workers > 0 else (os.cpu_count() or 1)
+    if kind == "serial":
+        return SerialExecutor()
+    if kind == "process":
+        return ProcessExecutor(n)
+    if kind == "ray":
+        return RayExecutor(n, address)
+    raise ConfigError(f"executor.kind = {kind!r} is not one of ['serial', 'process', 'ray']")

@@ -1,0 +1,74 @@
+"""The stage protocol: what every plugin of every family declares and implements.
+
+A stage is a class with
+  family, name, version    who it is (``version`` is bumped for changes its source digest
+                           cannot see, e.g. in a library it calls)
+  Params                   a typed params dataclass (see ``propcover.core.params``)
+  inputs, outputs          named ports -> artifact type, checked before anything runs
+  run(inputs, ctx)         pure function of params and inputs -> {port: artifact}
+  log(outputs, rec)        writes its outputs to a rerun recording (called on hits too)
+  export(outputs, folder)  writes user-facing files into the run folder (hits too)
+
+Stages must be deterministic for fixed params and inputs (seeds belong in params).
+"""
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, ClassVar, TypeVar
+
+from propcover.core.params import NoParams
+
+T = TypeVar("T")
+R = TypeVar("R")
+
+
+@dataclass
+class StageContext:
+    """What the runner gives a stage while it runs."""
+
+    node: str
+    executor: Any  # propcover.core.executors.Executor
+    progress: Any  # propcover.core.progress.Progress
+    messages: list[str] = field(default_factory=list)
+
+    def map(self, fn: Callable[[T], R], items: Sequence[T], desc: str = "") -> list[R]:
+        """Ordered data-parallel map over the configured executor, with a progress bar."""
+        return self.executor.map(fn, list(items), desc=f"{self.node}: {desc}" if desc else self.node,
+                                 progress=self.progress)
+
+    def track(self, items: Iterable[T], total: int | None = None, desc: str = "") -> Iterator[T]:
+        """A progress bar over a serial loop inside the stage."""
+        return self.progress.track(items, total=total, desc=f"{self.node}: {desc}" if desc else self.node)
+
+    def note(self, message: str) -> None:
+        """A message for the user, shown after the stage and kept in run.json."""
+        self.messages.append(message)
+        self.progress.print(f"[{self.node}] {message}")
+
+
+class Stage:
+    """Base class of all stages. Subclass, fill the class attributes, decorate with ``@register``."""
+
+    family: ClassVar[str]
+    name: ClassVar[str]
+    version: ClassVar[str] = "1"
+    Params: ClassVar[type] = NoParams
+    inputs: ClassVar[dict[str, type]] = {}
+    outputs: ClassVar[dict[str, type]] = {}
+    code_deps: ClassVar[tuple[str, ...]] = ()
+    description: ClassVar[str] = ""
+
+    def __init__(self, params: Any | None = None) -> None:
+        self.params = params if params is not None else self.Params()
+
+    def run(self, inputs: dict[str, Any], ctx: StageContext) -> dict[str, Any]:
+        raise NotImplementedError
+
+    def log(self, outputs: dict[str, Any], rec: Any, path: str) -> None:
+        """Log ``outputs`` to the rerun recording ``rec`` under entity ``path``."""
+
+    def export(self, outputs: dict[str, Any], folder: Path) -> list[Path]:
+        """Write user-facing files for ``outputs`` into ``folder``; return what was written."""
+        return []
