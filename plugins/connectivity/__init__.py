@@ -1,0 +1,1 @@
+"""Connectivity family: the point adjacency E_c (paper III-A b)."""
