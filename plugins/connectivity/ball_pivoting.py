@@ -1,0 +1,151 @@
+"""Connectivity ``ball_pivoting``: E_c from a Ball Pivoting reconstruction (paper III-A b).
+
+Per surface (so that no edge can join two surfaces): Open3D's BPA with ball radii
+``radius_factors``·h over the points and their normals; E_c = the edges of the resulting
+triangles, minus any longer than ``max_edge_factor``·h. BPA can leave a surface in pieces
+(holes at sharp curvature, thin edges): with ``bridge_components`` the pieces of one
+surface are joined by their shortest point pair if it is within ``bridge_factor``·h,
+which is reported. Isolated points are reported too.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import networkx as nx
+import numpy as np
+import open3d as o3d
+from scipy.spatial import cKDTree
+
+from propcover.core.errors import ConfigError
+from propcover.core.params import param
+from propcover.core.registry import register
+from propcover.core.stage import Stage
+from propcover.plugins.connectivity.artifacts import Adjacency
+from propcover.plugins.sampler.artifacts import Samples
+
+
+@dataclass
+class BallPivotingParams:
+    radius_factors: list[float] = param(
+        [0.75, 1.0, 1.5], help="BPA ball radii as multiples of the sample spacing h (ascending)")
+    max_edge_factor: float = param(2.0, gt=0.0, help="drop reconstructed edges longer than this × h")
+    bridge_components: bool = param(True, help="join BPA pieces of one surface by their closest point pair")
+    bridge_factor: float = param(2.0, gt=0.0, help="longest bridge edge, × h; farther pieces stay apart")
+    workers: int = field(default=1, metadata={"semantic": False, "help": "unused (BPA is fast)", "ge": 1})
+
+    def validate(self, where: str) -> None:
+        if not self.radius_factors or any(not r > 0 for r in self.radius_factors):
+            raise ConfigError(f"{where}.radius_factors = {self.radius_factors!r}: need a non-empty list of values > 0")
+        if list(self.radius_factors) != sorted(self.radius_factors):
+            raise ConfigError(f"{where}.radius_factors = {self.radius_factors!r} must be ascending")
+
+
+def bpa_triangles(points: np.ndarray, normals: np.ndarray, radii: list[float]) -> np.ndarray:
+    """Triangles (T, 3) over the given points by Open3D ball pivoting (indices preserved)."""
+    if len(points) < 3:
+        return np.zeros((0, 3), np.int64)
+    pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(np.ascontiguousarray(points, np.float64)))
+    pcd.normals = o3d.utility.Vector3dVector(np.ascontiguousarray(normals, np.float64))
+    mesh = o3d.geometry.TriangleMesh.create_from_point_cloud_ball_pivoting(pcd, o3d.utility.DoubleVector(radii))
+    tri = np.asarray(mesh.triangles, dtype=np.int64).reshape(-1, 3)
+    if len(mesh.vertices) != len(points) or not np.allclose(np.asarray(mesh.vertices), points):
+        raise RuntimeError("Open3D ball pivoting reordered the vertices; cannot map triangles to sample ids")
+    return tri
+
+
+def triangle_edges(tri: np.ndarray) -> np.ndarray:
+    """Sorted unique undirected edges (i < j) of triangles."""
+    if len(tri) == 0:
+        return np.zeros((0, 2), np.int64)
+    e = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]])
+    e.sort(axis=1)
+    return np.unique(e, axis=0)
+
+
+def bridges(points: np.ndarray, edges: np.ndarray, max_len: float) -> np.ndarray:
+    """Edges joining the components of (points, edges): repeatedly link the component pair
+    with the shortest point-to-point distance (≤ max_len), like Kruskal on components."""
+    n = len(points)
+    g = nx.Graph()
+    g.add_nodes_from(range(n))
+    g.add_edges_from(map(tuple, edges))
+    comp = np.empty(n, np.int64)
+    for k, c in enumerate(sorted(nx.connected_components(g), key=min)):
+        comp[list(c)] = k
+    if comp.max(initial=0) == 0:
+        return np.zeros((0, 2), np.int64)
+    pairs = cKDTree(points).query_pairs(max_len, output_type="ndarray")
+    pairs = pairs[comp[pairs[:, 0]] != comp[pairs[:, 1]]]
+    if len(pairs) == 0:
+        return np.zeros((0, 2), np.int64)
+    d = np.linalg.norm(points[pairs[:, 0]] - points[pairs[:, 1]], axis=1)
+    order = np.lexsort((pairs[:, 1], pairs[:, 0], d))
+    uf = nx.utils.UnionFind(range(comp.max() + 1))
+    out = []
+    for i, j in pairs[order]:
+        a, b = comp[i], comp[j]
+        if uf[a] != uf[b]:
+            uf.union(a, b)
+            out.append((min(i, j), max(i, j)))
+    return np.asarray(out, np.int64).reshape(-1, 2)
+
+
+@register
+class BallPivoting(Stage):
+    family = "connectivity"
+    name = "ball_pivoting"
+    version = "1"
+    description = "E_c from the edges of an Open3D ball-pivoting mesh, per surface (no cross-surface edges)"
+    Params = BallPivotingParams
+    inputs = {"samples": Samples}
+    outputs = {"adjacency": Adjacency}
+
+    def run(self, inputs, ctx):
+        s: Samples = inputs["samples"]
+        p = self.params
+        h = s.spacing_m
+        all_tri, all_edges = [], []
+        for sid, name in enumerate(s.surface_names):
+            ids = np.flatnonzero(s.surface_id == sid)
+            P, N = s.points[ids], s.normals[ids]
+            tri = bpa_triangles(P, N, [f * h for f in p.radius_factors])
+            e = triangle_edges(tri)
+            if len(e):
+                e = e[np.linalg.norm(P[e[:, 0]] - P[e[:, 1]], axis=1) <= p.max_edge_factor * h]
+            if p.bridge_components and len(ids) > 1:
+                b = bridges(P, e, p.bridge_factor * h)
+                if len(b):
+                    ctx.note(f"{name}: ball pivoting left {len(b) + 1}+ pieces; joined by {len(b)} bridge "
+                             f"edge(s) ≤ {p.bridge_factor:g}·h")
+                    e = np.concatenate([e, b])
+            all_tri.append(ids[tri])
+            all_edges.append(ids[e])
+        edges = np.concatenate(all_edges) if all_edges else np.zeros((0, 2), np.int64)
+        edges = np.unique(np.sort(edges, axis=1), axis=0).astype(np.int64).reshape(-1, 2)
+        deg = np.bincount(edges.ravel(), minlength=len(s))
+        isolated = np.flatnonzero(deg == 0).astype(np.int64)
+        if len(isolated):
+            ctx.note(f"{len(isolated)} isolated point(s) with no E_c edge: ids {isolated[:20].tolist()}"
+                     + (" …" if len(isolated) > 20 else ""))
+        ctx.note(f"{len(edges)} edges over {len(s)} points, {sum(len(t) for t in all_tri)} triangles")
+        tri = np.concatenate(all_tri).astype(np.int64).reshape(-1, 3) if all_tri else np.zeros((0, 3), np.int64)
+        return {"adjacency": Adjacency(edges=edges, isolated=isolated, triangles=tri,
+                                       points=np.asarray(s.points, np.float64))}
+
+    def log(self, outputs, rec, path):
+        import rerun as rr
+
+        a: Adjacency = outputs["adjacency"]
+        if a.points is None or len(a.points) == 0:
+            return
+        if a.triangles is not None and len(a.triangles):
+            rec.log(f"{path}/bpa_mesh", rr.Mesh3D(vertex_positions=a.points, triangle_indices=a.triangles,
+                                                  albedo_factor=[0.55, 0.65, 0.8, 0.6]))
+        if len(a.edges):
+            rec.log(f"{path}/edges", rr.LineStrips3D(a.points[a.edges], colors=[40, 40, 40], radii=0.0008))
+        if len(a.isolated):
+            rec.log(f"{path}/isolated", rr.Points3D(a.points[a.isolated], colors=[255, 0, 0], radii=0.006))
+
+    def export(self, outputs, folder: Path) -> list[Path]:
+        return []

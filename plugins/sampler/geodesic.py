@@ -1,0 +1,212 @@
+"""Mesh helpers for the samplers: refinement, heat-method geodesic distance, isolines.
+
+All functions are pure numpy / potpourri3d and work on one surface mesh (V, F) at a time.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import potpourri3d as pp3d
+
+from propcover.core.errors import InputError
+
+MAX_REFINED_FACES = 2_000_000  # refuse refinements that would need more memory than this
+
+
+@dataclass
+class SurfaceField:
+    """A (refined) surface mesh with its vertex normals and the distance field φ on it."""
+
+    vertices: np.ndarray  # (V, 3) [m]
+    faces: np.ndarray  # (F, 3) int64
+    normals: np.ndarray  # (V, 3) unit area-weighted vertex normals
+    root: np.ndarray  # (R,) int64 root-curve vertex ids
+    phi: np.ndarray  # (V,) [m] geodesic distance from the root curve
+
+
+def check_mesh(name: str, V: np.ndarray, F: np.ndarray, root: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Validate one surface of a SurfaceSet; return float64/int64 copies."""
+    V = np.asarray(V, dtype=np.float64)
+    F = np.asarray(F, dtype=np.int64)
+    root = np.unique(np.asarray(root, dtype=np.int64))
+    if V.ndim != 2 or V.shape[1] != 3 or len(V) < 3:
+        raise InputError(f"surface {name!r}: vertices must be (V, 3) with V ≥ 3, got shape {V.shape}")
+    if F.ndim != 2 or F.shape[1] != 3 or len(F) == 0:
+        raise InputError(f"surface {name!r}: faces must be (F, 3) triangles, got shape {F.shape}")
+    if F.min() < 0 or F.max() >= len(V):
+        raise InputError(f"surface {name!r}: face index out of range [0, {len(V)}): {F.min()}..{F.max()}")
+    if not np.isfinite(V).all():
+        raise InputError(f"surface {name!r}: vertices contain NaN or inf")
+    if len(root) == 0:
+        raise InputError(f"surface {name!r}: empty root curve (root_vertices), so φ has no source")
+    if root.min() < 0 or root.max() >= len(V):
+        raise InputError(f"surface {name!r}: root vertex id out of range [0, {len(V)}): {root.min()}..{root.max()}")
+    return V, F, root
+
+
+def vertex_normals(V: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """Area-weighted unit vertex normals (orientation follows the face winding)."""
+    fn = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])  # |fn| = 2·area
+    vn = np.zeros_like(V)
+    for k in range(3):
+        np.add.at(vn, F[:, k], fn)
+    norm = np.linalg.norm(vn, axis=1, keepdims=True)
+    return vn / np.where(norm > 0, norm, 1.0)
+
+
+def max_edge_length(V: np.ndarray, F: np.ndarray) -> float:
+    e = np.concatenate([V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 1]], V[F[:, 0]] - V[F[:, 2]]])
+    return float(np.sqrt((e * e).sum(1)).max())
+
+
+def subdivide(V: np.ndarray, F: np.ndarray, root_mask: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One level of 1-to-4 midpoint subdivision (conforming: no T-junctions).
+
+    A new midpoint belongs to the root curve iff both ends of its edge do; this keeps
+    the root curve a polyline of the refined mesh.
+    """
+    e = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
+    e.sort(axis=1)
+    uniq, inv = np.unique(e, axis=0, return_inverse=True)
+    inv = inv.reshape(-1)
+    mid_id = len(V) + np.arange(len(uniq))
+    V2 = np.concatenate([V, 0.5 * (V[uniq[:, 0]] + V[uniq[:, 1]])])
+    root2 = np.concatenate([root_mask, root_mask[uniq[:, 0]] & root_mask[uniq[:, 1]]])
+    nf = len(F)
+    m01, m12, m20 = mid_id[inv[:nf]], mid_id[inv[nf:2 * nf]], mid_id[inv[2 * nf:]]
+    a, b, c = F[:, 0], F[:, 1], F[:, 2]
+    F2 = np.concatenate([
+        np.c_[a, m01, m20], np.c_[m01, b, m12], np.c_[m20, m12, c], np.c_[m01, m12, m20],
+    ])
+    return V2, F2, root2
+
+
+def refine(V: np.ndarray, F: np.ndarray, root: np.ndarray, max_edge_m: float,
+           name: str = "surface") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Subdivide until no edge is longer than ``max_edge_m``; return (V, F, root ids)."""
+    mask = np.zeros(len(V), dtype=bool)
+    mask[root] = True
+    longest = max_edge_length(V, F)
+    levels = max(0, int(np.ceil(np.log2(longest / max_edge_m)))) if longest > max_edge_m else 0
+    if len(F) * 4 ** levels > MAX_REFINED_FACES:
+        raise InputError(
+            f"surface {name!r}: refining edges of {longest:.4g} m down to {max_edge_m:.4g} m needs "
+            f"{len(F) * 4 ** levels} faces (limit {MAX_REFINED_FACES}); raise the spacing or "
+            "refine_edge_factor, or give a finer mesh")
+    for _ in range(levels):
+        V, F, mask = subdivide(V, F, mask)
+    return V, F, np.flatnonzero(mask)
+
+
+def heat_distance(V: np.ndarray, F: np.ndarray, root: np.ndarray, t_coef: float = 1.0) -> np.ndarray:
+    """Geodesic distance φ from the root vertices by the heat method (Crane et al.), φ(root) = 0."""
+    solver = pp3d.MeshHeatMethodDistanceSolver(V, F, t_coef=t_coef)
+    phi = np.asarray(solver.compute_distance_multisource(root.tolist()), dtype=np.float64)
+    phi = phi - phi[root].min()
+    phi[root] = 0.0
+    return np.maximum(phi, 0.0)
+
+
+def surface_field(name: str, V: np.ndarray, F: np.ndarray, root: np.ndarray, max_edge_m: float,
+                  t_coef: float = 1.0) -> SurfaceField:
+    """Check, refine and compute φ and vertex normals for one surface."""
+    V, F, root = check_mesh(name, V, F, root)
+    V, F, root = refine(V, F, root, max_edge_m, name)
+    return SurfaceField(V, F, vertex_normals(V, F), root, heat_distance(V, F, root, t_coef))
+
+
+@dataclass
+class Isoline:
+    """One connected piece of the level set φ = level, as an ordered polyline."""
+
+    points: np.ndarray  # (K, 3)
+    normals: np.ndarray  # (K, 3) interpolated vertex normals (not re-normalised)
+    phi: np.ndarray  # (K,) interpolated φ (= level up to rounding)
+    closed: bool
+
+
+def isolines(field: SurfaceField, level: float) -> list[Isoline]:
+    """The level set {φ = level} by marching triangles, each piece as a polyline."""
+    V, F = field.vertices, field.faces
+    E = np.asarray(pp3d.edges(V, F), dtype=np.int64)
+    out = []
+    for piece in pp3d.marching_triangles(V, F, field.phi, float(level)):
+        if len(piece) == 0:
+            continue
+        eid = np.array([p[0] for p in piece], dtype=np.int64)
+        t = np.array([p[1][0] for p in piece], dtype=np.float64)[:, None]
+        a, b = E[eid, 0], E[eid, 1]
+        pts = (1 - t) * V[a] + t * V[b]
+        nrm = (1 - t) * field.normals[a] + t * field.normals[b]
+        phi = ((1 - t) * field.phi[a, None] + t * field.phi[b, None])[:, 0]
+        closed = len(piece) > 2 and (eid[0] == eid[-1] or np.linalg.norm(pts[0] - pts[-1]) < 1e-12)
+        if closed:  # drop the repeated end point; closure is a flag
+            pts, nrm, phi = pts[:-1], nrm[:-1], phi[:-1]
+        out.append(Isoline(pts, nrm, phi, bool(closed)))
+    return out
+
+
+def resample(line: Isoline, spacing: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Points at (nearly) equal arc-length spacing ≈ ``spacing`` along a polyline.
+
+    Open line of length L: round(L/h) equal segments, both ends kept. Closed loop:
+    round(L/h) equal steps around it. A piece shorter than h/2 gives one point at its
+    arc-length middle. Returns (points, unit normals, φ).
+    """
+    P, N, phi = line.points, line.normals, line.phi
+    if line.closed:
+        P, N, phi = np.r_[P, P[:1]], np.r_[N, N[:1]], np.r_[phi, phi[:1]]
+    seg = np.linalg.norm(np.diff(P, axis=0), axis=1)
+    s = np.r_[0.0, np.cumsum(seg)]
+    L = float(s[-1])
+    if L < 0.5 * spacing or len(P) < 2:
+        targets = np.array([0.5 * L])
+    else:
+        n = max(1, int(np.floor(L / spacing + 0.5)))
+        targets = np.arange(n) * (L / n) if line.closed else np.linspace(0.0, L, n + 1)
+    k = np.clip(np.searchsorted(s, targets, side="right") - 1, 0, len(P) - 2) if len(P) > 1 else np.zeros(len(targets), int)
+    if len(P) == 1:
+        nrm = N / np.linalg.norm(N, axis=1, keepdims=True)
+        return P.copy(), nrm, phi.copy()
+    w = ((targets - s[k]) / np.where(seg[k] > 0, seg[k], 1.0))[:, None]
+    pts = (1 - w) * P[k] + w * P[k + 1]
+    nrm = (1 - w) * N[k] + w * N[k + 1]
+    nrm /= np.linalg.norm(nrm, axis=1, keepdims=True)
+    ph = (1 - w[:, 0]) * phi[k] + w[:, 0] * phi[k + 1]
+    return pts, nrm, ph
+
+
+def barycentric(V: np.ndarray, F: np.ndarray, face: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """Barycentric coordinates (K, 3) of points p (K, 3) in triangles F[face]."""
+    a, b, c = V[F[face, 0]], V[F[face, 1]], V[F[face, 2]]
+    v0, v1, v2 = b - a, c - a, p - a
+    d00, d01, d11 = (v0 * v0).sum(1), (v0 * v1).sum(1), (v1 * v1).sum(1)
+    d20, d21 = (v2 * v0).sum(1), (v2 * v1).sum(1)
+    den = d00 * d11 - d01 * d01
+    den = np.where(np.abs(den) > 0, den, 1.0)
+    v = (d11 * d20 - d01 * d21) / den
+    w = (d00 * d21 - d01 * d20) / den
+    return np.c_[1 - v - w, v, w]
+
+
+def thin(points: np.ndarray, normals: np.ndarray, min_dist: float) -> np.ndarray:
+    """Greedy keep-mask: drop a point closer than ``min_dist`` to an earlier kept point
+    on the same side of the surface (n_i·n_j > 0). Points on the two faces of a thin
+    blade edge are millimetres apart but are different contact points, so they stay."""
+    from scipy.spatial import cKDTree
+
+    keep = np.ones(len(points), dtype=bool)
+    if len(points) < 2:
+        return keep
+    pairs = cKDTree(points).query_pairs(min_dist, output_type="ndarray")
+    if len(pairs) == 0:
+        return keep
+    same_side = (normals[pairs[:, 0]] * normals[pairs[:, 1]]).sum(1) > 0.0
+    pairs = pairs[same_side]
+    pairs.sort(axis=1)
+    order = np.lexsort((pairs[:, 0], pairs[:, 1]))
+    for i, j in pairs[order]:  # j > i: j is dropped if i is kept
+        if keep[i]:
+            keep[j] = False
+    return keep
