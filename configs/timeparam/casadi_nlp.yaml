@@ -1,0 +1,12 @@
+plugin: casadi_nlp
+rate_hz: 50.0
+limit_scale: 1.0
+discretization: interpolation
+grid_subdivide: 1
+stop_angle_deg: 60.0
+metric_weights: []
+min_step: 1.0e-09
+init: profile
+tol: 1.0e-08
+max_iter: 3000
+dt_min_s: 1.0e-09

@@ -1,0 +1,1 @@
+"""Timeparam family: time-optimal trajectories along the C-space path (paper III-E, eq. 8)."""

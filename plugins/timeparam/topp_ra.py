@@ -1,0 +1,99 @@
+"""timeparam/toppra: TOPP-RA on the same arclength spline and limits, the time-optimal reference.
+
+TOPP-RA (Pham & Pham 2018) solves the same discretised problem as eq. (8): on a grid
+s_0 < … < s_m, x_i = ṡ_i², piecewise-constant path acceleration u_i and
+x_{i+1} = x_i + 2 u_i Δs_i, which is exactly the trapezoid + Euler pair (8d, 8e). With
+``discretization = interpolation`` the acceleration constraint of stage i is also imposed
+at s_{i+1} with u_i (TOPP-RA's default), with ``collocation`` only at s_i (eq. 8c).
+"""
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import toppra as ta
+import toppra.algorithm as algo
+import toppra.constraint as constraint
+from toppra.interpolator import AbstractGeometricPath
+
+from propcover.core.registry import register
+from propcover.core.stage import Stage
+from propcover.plugins.assembly.artifacts import CSpacePath
+from propcover.plugins.scene.artifacts import RobotSpec
+from propcover.plugins.timeparam.artifacts import Trajectory
+from propcover.plugins.timeparam.common import (TimeParamError, TimeParamParams, export_trajectory,
+                                                log_trajectory, make_trajectory, prepare)
+from propcover.plugins.timeparam.spline import ArclengthPath, Piece, consistent_time_law
+
+ta.setup_logging("WARNING")
+
+
+class PiecePath(AbstractGeometricPath):
+    """One spline piece as a TOPP-RA geometric path over its local arclength."""
+
+    def __init__(self, piece: Piece, length: float) -> None:
+        self._piece = piece
+        self._length = float(length)
+
+    def __call__(self, path_positions: Any, order: int = 0) -> np.ndarray:
+        return self._piece.spline(np.asarray(path_positions, dtype=float), order)
+
+    @property
+    def dof(self) -> int:
+        return int(self._piece.spline.c.shape[-1])
+
+    @property
+    def path_interval(self) -> np.ndarray:
+        return np.array([0.0, self._length])
+
+
+def solve_toppra(ap: ArclengthPath, grids: list[np.ndarray], v: np.ndarray, a: np.ndarray,
+                 discretization: str) -> list[np.ndarray]:
+    """l̇ at every grid node of every piece, rest to rest, by TOPP-RA."""
+    scheme = (constraint.DiscretizationType.Interpolation if discretization == "interpolation"
+              else constraint.DiscretizationType.Collocation)
+    pc_vel = constraint.JointVelocityConstraint(np.c_[-v, v])
+    pc_acc = constraint.JointAccelerationConstraint(np.c_[-a, a], discretization_scheme=scheme)
+    out = []
+    for k, (piece, g) in enumerate(zip(ap.pieces, grids)):
+        local = g - piece.l0
+        local[-1] = max(local[-1], local[-2])
+        instance = algo.TOPPRA([pc_vel, pc_acc], PiecePath(piece, local[-1]), gridpoints=local,
+                               solver_wrapper="seidel")
+        sdd, sd, _ = instance.compute_parameterization(0.0, 0.0)
+        if sd is None or np.any(~np.isfinite(sd)):
+            raise TimeParamError(f"TOPP-RA found no parameterisation of spline piece {k} "
+                                 f"(segment {piece.segment}, {len(g)} grid nodes)")
+        sd = np.maximum(np.asarray(sd, dtype=float), 0.0)
+        sd[0] = sd[-1] = 0.0
+        out.append(sd)
+    return out
+
+
+@register
+class ToppraTimeParam(Stage):
+    """TOPP-RA time-optimal parameterisation along the arclength spline."""
+
+    family = "timeparam"
+    name = "toppra"
+    version = "1"
+    Params = TimeParamParams
+    inputs = {"path": CSpacePath, "robot": RobotSpec}
+    outputs = {"trajectory": Trajectory}
+    code_deps = ("propcover.plugins.timeparam.spline", "propcover.plugins.timeparam.common")
+    description = "TOPP-RA (reachability analysis) on the same spline and limits as eq. (8)"
+
+    def run(self, inputs: dict[str, Any], ctx: Any) -> dict[str, Any]:
+        path, robot = inputs["path"], inputs["robot"]
+        ap, v, a, grids = prepare(path, robot, self.params)
+        ld = solve_toppra(ap, grids, v, a, self.params.discretization)
+        law = consistent_time_law(grids, ld)
+        traj = make_trajectory("toppra", path, robot, ap, law, self.params)
+        ctx.note(f"TOPP-RA: {len(traj.t)} nodes in {len(ap.pieces)} pieces, duration {traj.duration_s:.2f} s")
+        return {"trajectory": traj}
+
+    def log(self, outputs: dict[str, Any], rec: Any, path: str) -> None:
+        log_trajectory(outputs, rec, path)
+
+    def export(self, outputs: dict[str, Any], folder: Any) -> list[Any]:
+        return export_trajectory(outputs, folder)
