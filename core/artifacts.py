@@ -174,6 +174,11 @@ class CorruptArtifact(Exception):
 
 def load(folder: Path, stem: str, entry: dict[str, Any]) -> Any:
     """Read an artifact written by :func:`save`, verifying file hashes and content digest."""
+    return decode(*read_verified(folder, stem, entry))
+
+
+def read_verified(folder: Path, stem: str, entry: dict[str, Any]) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    """(arrays, meta) of a stored artifact after checking it against its manifest entry."""
     try:
         npz_bytes = (folder / f"{stem}.npz").read_bytes()
         js_bytes = (folder / f"{stem}.json").read_bytes()
@@ -190,4 +195,4 @@ def load(folder: Path, stem: str, entry: dict[str, Any]) -> Any:
         raise CorruptArtifact(f"{folder / stem}: unreadable ({exc})") from None
     if _digest_parts(arrays, meta) != entry["digest"]:
         raise CorruptArtifact(f"{folder / stem}: content digest does not match the manifest")
-    return decode(arrays, meta)
+    return arrays, meta

@@ -16,7 +16,7 @@ class Progress:
     """One display for a whole run; stages get it through ``ctx.track`` / ``ctx.map``."""
 
     def __init__(self, enabled: bool = True, console: Console | None = None) -> None:
-        self.console = console or Console(stderr=True, highlight=False)
+        self.console = console or Console(stderr=True, highlight=False, soft_wrap=True)
         self.enabled = enabled
         self.live = enabled and self.console.is_terminal
         self._rich: RichProgress | None = None

@@ -8,6 +8,7 @@ A stage is a class with
   run(inputs, ctx)         pure function of params and inputs -> {port: artifact}
   log(outputs, rec)        writes its outputs to a rerun recording (called on hits too)
   export(outputs, folder)  writes user-facing files into the run folder (hits too)
+  check(outputs)           raises VerificationError to fail the run (verifier stages)
 
 Stages must be deterministic for fixed params and inputs (seeds belong in params).
 """
@@ -72,3 +73,10 @@ class Stage:
     def export(self, outputs: dict[str, Any], folder: Path) -> list[Path]:
         """Write user-facing files for ``outputs`` into ``folder``; return what was written."""
         return []
+
+    def check(self, outputs: dict[str, Any]) -> None:
+        """Raise ``VerificationError`` if ``outputs`` must not be presented as a result.
+
+        Called by the runner on hits and misses alike, before anything is exported; a
+        verifier stage uses it to fail the run (non-zero exit) on a failed verification.
+        """

@@ -1,0 +1,41 @@
+# propcover: `make run` and `make test` each set everything up on a fresh machine.
+PYTHON ?= python3
+VENV   ?= .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed-stamp
+
+.PHONY: setup run test test-all bench lock clean help
+help:
+	@echo "make run       set up, then run the main job on the embedded default scene"
+	@echo "make test      set up, then run the test suite (slow end-to-end cases excluded)"
+	@echo "make test-all  the whole suite, slow cases included"
+	@echo "make bench     benchmark scripts (bench/bench_*.py), printing tables"
+	@echo "make lock      re-pin constraints.txt from the current venv"
+
+$(STAMP): pyproject.toml setup.py constraints.txt scripts/setup_system.sh
+	bash scripts/setup_system.sh
+	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 11) else "propcover needs Python >= 3.11")'
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -c constraints.txt -e '.[dev]'
+	touch $(STAMP)
+
+setup: $(STAMP)
+
+run: setup
+	$(VENV)/bin/propcover run
+
+test: setup
+	$(PY) -m pytest -m "not slow" -q
+
+test-all: setup
+	$(PY) -m pytest -q
+
+bench: setup
+	@for f in bench/bench_*.py; do echo "## $$f"; $(PY) $$f || exit 1; echo; done
+
+lock:
+	$(PY) -m pip freeze --exclude-editable --exclude propcover > constraints.txt
+
+clean:
+	rm -rf $(VENV) build *.egg-info

@@ -1,0 +1,25 @@
+# propcover main config. Each stage family is a config group (configs/<family>/<plugin>.yaml)
+# that selects a registered plugin with `plugin: <name>` and sets its params.
+defaults:
+  - pipeline: paper
+  - _self_
+
+cache:
+  root: ${oc.env:PROPCOVER_CACHE,cache}   # shareable between jobs of a sweep
+executor:
+  kind: process      # serial | process | ray
+  workers: 2         # not part of any cache key
+  address: null      # ray only
+until: null          # run only this node and what it needs
+skip_missing: false  # run the part of the pipeline whose plugins exist, list the rest
+record: true         # write run.rrd (rerun)
+progress: true
+
+hydra:
+  run:
+    dir: runs/${now:%Y-%m-%d}/${now:%H-%M-%S-%f}
+  sweep:
+    dir: runs/multirun/${now:%Y-%m-%d}/${now:%H-%M-%S}
+    subdir: ${hydra.job.num}
+  job:
+    chdir: false

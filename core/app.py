@@ -1,0 +1,85 @@
+"""The Hydra application behind ``propcover run``: config → pipeline → runner → run folder."""
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+from typing import Any
+
+from omegaconf import DictConfig, OmegaConf
+
+from propcover.core.cache import Cache
+from propcover.core.dag import build_pipeline
+from propcover.core.errors import ConfigError, PropcoverError
+from propcover.core.executors import make_executor
+from propcover.core.progress import Progress
+from propcover.core.registry import REGISTRY
+from propcover.core.runner import Runner, RunResult
+
+CONFIG_MODULE = "pkg://propcover.configs"
+ENV_CACHE = "PROPCOVER_CACHE"
+
+
+def _container(cfg: DictConfig) -> dict[str, Any]:
+    try:
+        return OmegaConf.to_container(cfg, resolve=True)  # type: ignore[return-value]
+    except Exception as exc:  # noqa: BLE001 - OmegaConf raises many types for bad interpolations
+        raise ConfigError(f"config does not resolve: {exc}") from None
+
+
+def run_from_config(cfg: DictConfig, run_dir: Path | None, in_sweep: bool = False) -> RunResult:
+    """Build and run the pipeline that ``cfg`` declares; raises PropcoverError on user errors.
+
+    In a sweep (``-m``) the launcher already runs jobs in parallel, so loops inside stages
+    run serially there (nested process pools on a few cores only add overhead, and the
+    joblib launcher's worker processes cannot start a forkserver pool).
+    """
+    c = _container(cfg)
+    REGISTRY.load()
+    if "pipeline" not in c:
+        raise ConfigError("no pipeline selected (use pipeline=<name>; see configs/pipeline/)")
+    pipeline = build_pipeline(c["pipeline"], c, skip_missing=bool(c.get("skip_missing", False)))
+    cache_cfg = c.get("cache") or {}
+    root = cache_cfg.get("root") or os.environ.get(ENV_CACHE) or "cache"
+    ex = c.get("executor") or {}
+    kind = "serial" if in_sweep and ex.get("kind") == "process" else ex.get("kind", "serial")
+    executor = make_executor(kind, ex.get("workers"), ex.get("address"))
+    progress = Progress(enabled=bool(c.get("progress", True)))
+    if pipeline.missing:
+        progress.print("stages not available yet (skipped): " +
+                       "; ".join(f"{n}: {why}" for n, why in pipeline.missing.items()))
+    runner = Runner(pipeline, Cache(root), executor=executor, progress=progress, run_dir=run_dir,
+                    record=bool(c.get("record", True)))
+    result = runner.run(until=c.get("until"))
+    if run_dir is not None:
+        progress.print(f"run folder: {run_dir}  (run.json; `propcover view {run_dir}` opens run.rrd)")
+    return result
+
+
+def hydra_main(argv: list[str]) -> int:
+    """Run the Hydra app with ``argv`` as its command line (overrides, -m, --help, ...)."""
+    import hydra
+    from hydra.core.hydra_config import HydraConfig
+
+    status = {"code": 0}
+
+    @hydra.main(version_base=None, config_path=CONFIG_MODULE, config_name="config")
+    def task(cfg: DictConfig) -> int:
+        try:
+            hc = HydraConfig.get()
+            run_from_config(cfg, Path(hc.runtime.output_dir), in_sweep=hc.mode.name == "MULTIRUN")
+            return 0
+        except PropcoverError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            status["code"] = exc.exit_code
+            if HydraConfig.get().mode.name == "RUN":
+                raise SystemExit(exc.exit_code) from None
+            return exc.exit_code
+
+    saved = sys.argv
+    sys.argv = ["propcover run", *argv]
+    try:
+        task()
+    finally:
+        sys.argv = saved
+    return status["code"]

@@ -1,0 +1,170 @@
+"""``propcover`` command line.
+
+    propcover run [hydra overrides ...] [-m]     run the pipeline (Hydra app; --help lists groups)
+    propcover plugins                            list registered plugins and their params
+    propcover cache ls | verify | gc             inspect and clean the content-addressed cache
+    propcover view RUN_DIR                       open a run's rerun recording
+    propcover gtsp solve FILE ...                solve a GTSP-LIB instance
+
+User errors print one line ``error: ...`` and exit non-zero; no traceback.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from propcover.core.errors import PropcoverError
+
+EPILOG = """examples:
+  propcover run                                   the default pipeline on the embedded scene
+  propcover run sampler=uniform scene.rudder_angle_deg=10
+  propcover run until=samples                     only the sampler and what it needs
+  propcover run -m +experiment=test1a             the paper's Test 1a over 10 rudder angles
+  propcover run --help                            Hydra's help: config groups and options
+  propcover cache gc --older-than 7d --max-size 5G
+"""
+
+
+def _cache_root(arg: str | None) -> Path:
+    return Path(arg or os.environ.get("PROPCOVER_CACHE") or "cache")
+
+
+def _parse_age(s: str) -> float:
+    units = {"s": 1, "m": 60, "h": 3600, "d": 86400}
+    try:
+        return float(s[:-1]) * units[s[-1]] if s[-1] in units else float(s)
+    except (ValueError, IndexError):
+        raise PropcoverError(f"--older-than {s!r}: use a number with s, m, h or d (e.g. 7d)") from None
+
+
+def _parse_size(s: str) -> int:
+    units = {"K": 1 << 10, "M": 1 << 20, "G": 1 << 30, "T": 1 << 40}
+    try:
+        return int(float(s[:-1]) * units[s[-1].upper()]) if s[-1].upper() in units else int(s)
+    except (ValueError, IndexError):
+        raise PropcoverError(f"--max-size {s!r}: use bytes or a number with K, M, G (e.g. 5G)") from None
+
+
+def cmd_cache(args: argparse.Namespace) -> int:
+    from propcover.core.cache import Cache
+
+    cache = Cache(_cache_root(args.root))
+    if args.action == "ls":
+        keys = cache.keys()
+        total = 0
+        print(f"{'key':<14} {'node':<14} {'stage':<34} {'size':>10}  last used")
+        for k in keys:
+            e = cache.info(k)
+            total += e.size_bytes
+            age = time.strftime("%Y-%m-%d %H:%M", time.localtime(e.last_used))
+            print(f"{k[:12]:<14} {e.node:<14} {e.stage:<34} {e.size_bytes:>10}  {age}")
+        print(f"{len(keys)} entries, {total / 1e6:.1f} MB in {cache.root}")
+        return 0
+    if args.action == "verify":
+        bad = cache.verify()
+        for key, why in bad:
+            print(f"corrupt {key[:12]}: {why}")
+        print(f"{len(cache.keys())} entries checked, {len(bad)} corrupt" + (" (the next run recomputes them)" if bad else ""))
+        return 1 if bad else 0
+    if args.action == "gc":
+        if args.older_than is None and args.max_size is None:
+            raise PropcoverError("cache gc needs --older-than AGE and/or --max-size SIZE")
+        removed = cache.gc(older_than_s=_parse_age(args.older_than) if args.older_than else None,
+                           max_bytes=_parse_size(args.max_size) if args.max_size else None,
+                           dry_run=args.dry_run)
+        verb = "would remove" if args.dry_run else "removed"
+        print(f"{verb} {len(removed)} entries (entries in use by a running pipeline are kept)")
+        return 0
+    raise AssertionError(args.action)
+
+
+def cmd_view(args: argparse.Namespace) -> int:
+    rrd = Path(args.run_dir) / "run.rrd"
+    if not rrd.exists():
+        raise PropcoverError(f"{rrd} does not exist (is {args.run_dir} a propcover run folder of a successful run?)")
+    exe = shutil.which("rerun") or str(Path(sys.executable).parent / "rerun")
+    has_display = bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+    if has_display and Path(exe).exists() and not args.print_only:
+        subprocess.Popen([exe, str(rrd)])
+        print(f"opened {rrd} in the rerun viewer")
+        return 0
+    print(f"no display here: open the recording on a machine with one:\n  rerun {rrd}\n"
+          f"or serve it to a browser:\n  rerun --web-viewer {rrd}")
+    return 0
+
+
+def cmd_plugins(args: argparse.Namespace) -> int:
+    from propcover.core.params import describe
+    from propcover.core.registry import REGISTRY
+
+    for cls in REGISTRY.all():
+        ins = ", ".join(f"{k}: {v.__name__}" for k, v in cls.inputs.items()) or "-"
+        outs = ", ".join(f"{k}: {v.__name__}" for k, v in cls.outputs.items())
+        print(f"{cls.family}/{cls.name}  (v{cls.version})  {ins} -> {outs}")
+        if args.verbose:
+            for name, tp, default, help_ in describe(cls.Params):
+                print(f"    {name} ({tp}) = {default!r}  {help_}")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv and argv[0] == "run":
+        from propcover.core.app import hydra_main
+
+        try:
+            return hydra_main(argv[1:])
+        except PropcoverError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return exc.exit_code
+
+    parser = argparse.ArgumentParser(
+        prog="propcover", description="Coverage motion planning for UVMS propeller cleaning.",
+        epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub.add_parser("run", help="run the pipeline (Hydra overrides; `propcover run --help` for config groups)")
+    p = sub.add_parser("plugins", help="list registered plugins")
+    p.add_argument("-v", "--verbose", action="store_true", help="also list each plugin's params")
+    p = sub.add_parser("cache", help="inspect and clean the cache")
+    p.add_argument("action", choices=["ls", "verify", "gc"])
+    p.add_argument("--root", help="cache root (default: $PROPCOVER_CACHE or ./cache)")
+    p.add_argument("--older-than", help="gc: remove entries unused for this long (e.g. 7d, 12h)")
+    p.add_argument("--max-size", help="gc: then remove least recently used entries until the cache fits (e.g. 5G)")
+    p.add_argument("--dry-run", action="store_true", help="gc: only say what would be removed")
+    p = sub.add_parser("view", help="open a run's rerun recording (run.rrd)")
+    p.add_argument("run_dir")
+    p.add_argument("--print-only", action="store_true", help="only print how to open it")
+    gtsp_cli = None
+    try:
+        from propcover.plugins.gtsp import cli as gtsp_cli  # type: ignore[no-redef]
+
+        gtsp_cli.add_parser(sub)
+    except ImportError:
+        gtsp_cli = None
+    args = parser.parse_args(argv)
+    try:
+        if args.command is None:
+            parser.print_help()
+            return 0
+        if args.command == "cache":
+            return cmd_cache(args)
+        if args.command == "view":
+            return cmd_view(args)
+        if args.command == "plugins":
+            return cmd_plugins(args)
+        if args.command == "gtsp" and gtsp_cli is not None:
+            return int(gtsp_cli.main(args) or 0)
+    except PropcoverError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return exc.exit_code
+    parser.print_help()
+    return 2
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,232 @@
+"""Run a validated pipeline: cache lookups, stage execution, checks, logs, exports, run.json.
+
+For each node in topological order the runner computes the cache key from the stage's
+identity, source digest, semantic params and the *content digests* of its inputs; a
+verified cache entry is a hit, anything else runs the stage and stores its outputs. Only
+when every node has succeeded and passed its ``check`` are the rerun recording and the
+user-facing exports written, so a failed run leaves nothing that looks like a result.
+
+``run.json`` (schema 1)::
+
+    {"schema": 1, "status": "ok" | "failed", "error": str | null, "seconds": float,
+     "cache_root": str, "until": str | null, "order": [node, ...], "missing": {node: why},
+     "nodes": {node: {"plugin": "family/name", "key": sha256, "hit": bool,
+                      "reason": "hit" | "missing" | "corrupt" | "code" | "params: a, b" |
+                                "input: port" | "stage" | "version",
+                      "seconds": float, "outputs": {port: digest}, "messages": [str]}},
+     "exports": [relative paths]}
+"""
+from __future__ import annotations
+
+import json
+import logging
+import time
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from propcover.core.artifacts import CorruptArtifact, atomic_write_bytes
+from propcover.core.cache import Cache
+from propcover.core.dag import Node, Pipeline
+from propcover.core.errors import PropcoverError, VerificationError
+from propcover.core.executors import Executor, SerialExecutor
+from propcover.core.hashing import cache_key, key_document, source_digest
+from propcover.core.progress import Progress, quiet
+from propcover.core.stage import StageContext
+
+RUN_SCHEMA = 1
+log = logging.getLogger("propcover")
+
+
+@dataclass
+class NodeRecord:
+    plugin: str
+    key: str
+    hit: bool
+    reason: str
+    seconds: float
+    outputs: dict[str, str]
+    messages: list[str] = field(default_factory=list)
+
+
+@dataclass
+class RunResult:
+    """What a run produced: per-node records and the output values (in memory)."""
+
+    status: str
+    nodes: dict[str, NodeRecord]
+    values: dict[str, dict[str, Any]]
+    run_dir: Path | None
+    seconds: float
+    error: str | None = None
+    exports: list[str] = field(default_factory=list)
+
+
+def miss_reason(old: dict[str, Any] | None, new: dict[str, Any]) -> str:
+    """Say what changed between the last key document of a node and the current one."""
+    if old is None:
+        return "missing"
+    if old.get("stage") != new["stage"]:
+        return "stage"
+    if old.get("version") != new["version"]:
+        return "version"
+    if old.get("code") != new["code"]:
+        return "code"
+    if old.get("params") != new["params"]:
+        a, b = old.get("params") or {}, new["params"]
+        changed = sorted(k for k in set(a) | set(b) if a.get(k) != b.get(k))
+        return "params: " + ", ".join(changed)
+    if old.get("inputs") != new["inputs"]:
+        a, b = old.get("inputs") or {}, new["inputs"]
+        changed = sorted(k for k in set(a) | set(b) if a.get(k) != b.get(k))
+        return "input: " + ", ".join(changed)
+    return "missing"
+
+
+class Runner:
+    """Executes a :class:`Pipeline` against a :class:`Cache`."""
+
+    def __init__(self, pipeline: Pipeline, cache: Cache, executor: Executor | None = None,
+                 progress: Progress | None = None, run_dir: Path | None = None,
+                 record: bool = True, run_name: str = "propcover") -> None:
+        self.pipeline = pipeline
+        self.cache = cache
+        self.executor = executor or SerialExecutor()
+        self.progress = progress or quiet()
+        self.run_dir = Path(run_dir) if run_dir is not None else None
+        self.record = record
+        self.run_name = run_name
+
+    # ------------------------------------------------------------------------------
+    def run(self, until: str | None = None) -> RunResult:
+        t0 = time.perf_counter()
+        order = self.pipeline.upstream_closure(until) if until else list(self.pipeline.order)
+        values: dict[str, dict[str, Any]] = {}
+        digests: dict[str, dict[str, str]] = {}
+        records: dict[str, NodeRecord] = {}
+        status, error, exports = "ok", None, []
+        try:
+            with self.progress:
+                for name in order:
+                    node = self.pipeline.nodes[name]
+                    rec = self._run_node(node, values, digests)
+                    records[name] = rec
+                    flag = "hit " if rec.hit else "ran "
+                    why = "" if rec.hit else f"  ({rec.reason})"
+                    self.progress.print(f"{flag} {name:<14} {rec.plugin:<32} {rec.seconds:8.2f} s{why}")
+                for name in order:
+                    node = self.pipeline.nodes[name]
+                    node.stage_cls(node.params).check(values[name])
+                if self.run_dir is not None:
+                    exports = self._log_and_export(order, values)
+        except PropcoverError as exc:
+            status, error = "failed", str(exc)
+            raise
+        finally:
+            self.cache.release_all()
+            self.executor.close()
+            result = RunResult(status, records, values, self.run_dir, time.perf_counter() - t0, error, exports)
+            if self.run_dir is not None:
+                self._write_run_json(result, until)
+        return result
+
+    # ------------------------------------------------------------------------------
+    def _run_node(self, node: Node, values: dict, digests: dict) -> NodeRecord:
+        cls = node.stage_cls
+        inputs = {port: values[up][up_port] for port, (up, up_port) in node.inputs.items()}
+        input_digests = {port: digests[up][up_port] for port, (up, up_port) in node.inputs.items()}
+        kw = dict(family=cls.family, name=cls.name, version=cls.version, code_digest=source_digest(cls),
+                  params=node.semantic_params(), input_digests=input_digests)
+        key = cache_key(**kw)
+        doc = key_document(**kw)
+        t0 = time.perf_counter()
+        self.cache.hold_in_use(key)
+        found, corrupt = self._lookup(node.name, key)
+        if found is not None:
+            outputs, manifest = found
+            reason, hit, messages = "hit", True, list(manifest.get("messages", []))
+        else:
+            with self.cache.computing(key):
+                found, corrupt2 = self._lookup(node.name, key)  # another process may have finished it
+                if found is not None:
+                    outputs, manifest = found
+                    reason, hit, messages = "hit", True, list(manifest.get("messages", []))
+                else:
+                    reason = "corrupt" if (corrupt or corrupt2) else miss_reason(self.cache.last_key_doc(node.name), doc)
+                    ctx = StageContext(node=node.name, executor=self.executor, progress=self.progress)
+                    try:
+                        outputs = cls(node.params).run(inputs, ctx)
+                    except PropcoverError as exc:
+                        raise type(exc)(f"{node.name} ({node.plugin}): {exc}") from exc
+                    self._check_ports(node, outputs)
+                    seconds = time.perf_counter() - t0
+                    messages = ctx.messages
+                    manifest = self.cache.put(key, doc, node.name, outputs, seconds, messages)
+                    hit = False
+        self.cache.remember(node.name, doc)
+        values[node.name] = outputs
+        digests[node.name] = {port: e["digest"] for port, e in manifest["outputs"].items()}
+        return NodeRecord(node.plugin, key, hit, reason, time.perf_counter() - t0, digests[node.name], messages)
+
+    def _lookup(self, node: str, key: str) -> tuple[Any, bool]:
+        try:
+            return self.cache.get(key), False
+        except CorruptArtifact as exc:
+            msg = f"cache entry of node {node!r} is corrupt and will be recomputed: {exc}"
+            warnings.warn(msg, stacklevel=2)
+            self.progress.print(f"warning: {msg}")
+            self.cache.delete(key)
+            return None, True
+
+    @staticmethod
+    def _check_ports(node: Node, outputs: Any) -> None:
+        declared = node.stage_cls.outputs
+        if not isinstance(outputs, dict) or set(outputs) != set(declared):
+            got = sorted(outputs) if isinstance(outputs, dict) else type(outputs).__name__
+            raise RuntimeError(f"{node.plugin} (node {node.name!r}) returned {got}, declared {sorted(declared)}")
+        for port, tp in declared.items():
+            if not isinstance(outputs[port], tp):
+                raise RuntimeError(f"{node.plugin} (node {node.name!r}) port {port!r}: "
+                                   f"{type(outputs[port]).__name__} is not {tp.__name__}")
+
+    def _log_and_export(self, order: list[str], values: dict) -> list[str]:
+        assert self.run_dir is not None
+        self.run_dir.mkdir(parents=True, exist_ok=True)
+        written: list[str] = []
+        rec = None
+        if self.record:
+            import rerun as rr
+
+            rec = rr.RecordingStream(self.run_name, recording_id=f"{self.run_name}-{self.run_dir.name}")
+            rec.save(str(self.run_dir / "run.rrd"))
+        for name in order:
+            node = self.pipeline.nodes[name]
+            stage = node.stage_cls(node.params)
+            if rec is not None:
+                stage.log(values[name], rec, name)
+            for p in stage.export(values[name], self.run_dir) or []:
+                written.append(str(Path(p).relative_to(self.run_dir)) if Path(p).is_absolute() else str(p))
+        if rec is not None:
+            rec.flush()
+            written.append("run.rrd")
+        return written
+
+    def _write_run_json(self, result: RunResult, until: str | None) -> None:
+        assert self.run_dir is not None
+        doc = {
+            "schema": RUN_SCHEMA,
+            "status": result.status,
+            "error": result.error,
+            "seconds": result.seconds,
+            "cache_root": str(self.cache.root),
+            "until": until,
+            "order": list(result.nodes),
+            "missing": self.pipeline.missing,
+            "nodes": {n: r.__dict__ for n, r in result.nodes.items()},
+            "exports": result.exports,
+        }
+        atomic_write_bytes(self.run_dir / "run.json", json.dumps(doc, indent=2, sort_keys=True).encode())
+
+
+__all__ = ["Runner", "RunResult", "NodeRecord", "miss_reason", "VerificationError"]

@@ -1,0 +1,2 @@
+plugin: sum
+work_s: 0.0

@@ -1,0 +1,163 @@
+"""Runner + cache behaviour on the toy pipeline (in-process, real cache on disk)."""
+from __future__ import annotations
+
+import json
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from propcover.core.cache import Cache
+from propcover.core.dag import build_pipeline
+from propcover.core.executors import ProcessExecutor, SerialExecutor
+from propcover.core.runner import Runner
+
+SPEC = {"nodes": {
+    "source": {"family": "toy_source"},
+    "square": {"family": "toy_square", "inputs": {"vector": "source.vector"}},
+    "total": {"family": "toy_sum", "inputs": {"vector": "square.vector"}},
+}}
+
+
+def cfg(**over):
+    c = {"toy_source": {"plugin": "random", "n": 50_000, "seed": 0, "work_s": 0.0},
+         "toy_square": {"plugin": "square", "work_s": 0.0, "round_to": 6},
+         "toy_sum": {"plugin": "sum", "work_s": 0.0}}
+    for k, v in over.items():
+        fam, p = k.split("__")
+        c[fam][p] = v
+    return c
+
+
+def run(tmp_path: Path, run_dir: str | None = None, executor=None, until=None, **over):
+    pipe = build_pipeline(SPEC, cfg(**over))
+    r = Runner(pipe, Cache(tmp_path / "cache"), executor=executor,
+               run_dir=(tmp_path / run_dir) if run_dir else None, record=run_dir is not None)
+    return r.run(until=until)
+
+
+def test_second_run_all_hits_and_10x_faster(tmp_path):
+    slow = dict(toy_source__work_s=1.0, toy_square__work_s=1.0, toy_sum__work_s=1.0)
+    t0 = time.perf_counter()
+    first = run(tmp_path, **slow)
+    t1 = time.perf_counter()
+    second = run(tmp_path, **slow)
+    t2 = time.perf_counter()
+    assert not any(r.hit for r in first.nodes.values())
+    assert all(r.hit for r in second.nodes.values())
+    assert (t1 - t0) >= 10 * (t2 - t1), (t1 - t0, t2 - t1)
+    assert {n: r.outputs for n, r in first.nodes.items()} == {n: r.outputs for n, r in second.nodes.items()}
+
+
+def test_param_change_reruns_node_and_dependants_only(tmp_path):
+    run(tmp_path)
+    res = run(tmp_path, toy_square__round_to=3)
+    assert res.nodes["source"].hit
+    assert not res.nodes["square"].hit and res.nodes["square"].reason == "params: round_to"
+    assert not res.nodes["total"].hit and res.nodes["total"].reason == "input: vector"
+
+
+def test_identical_output_stops_invalidation(tmp_path):
+    run(tmp_path)
+    res = run(tmp_path, toy_square__work_s=0.01)  # semantic param, same output
+    assert not res.nodes["square"].hit and res.nodes["square"].reason == "params: work_s"
+    assert res.nodes["total"].hit
+
+
+def test_code_change_is_a_reason(tmp_path):
+    from propcover.core.runner import miss_reason
+
+    old = {"stage": "a/b", "version": "1", "code": "x", "params": {}, "inputs": {}}
+    assert miss_reason(old, dict(old, code="y")) == "code"
+    assert miss_reason(old, dict(old, version="2")) == "version"
+    assert miss_reason(None, old) == "missing"
+
+
+def test_corrupt_artifact_is_recomputed_with_warning(tmp_path):
+    first = run(tmp_path)
+    cache = Cache(tmp_path / "cache")
+    key = first.nodes["square"].key
+    f = cache.entry_dir(key) / "vector.npz"
+    data = bytearray(f.read_bytes())
+    data[len(data) // 2] ^= 0xFF
+    f.write_bytes(bytes(data))
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        res = run(tmp_path)
+    assert any("corrupt" in str(x.message) for x in w)
+    assert not res.nodes["square"].hit and res.nodes["square"].reason == "corrupt"
+    assert res.nodes["total"].hit  # recomputed output is identical
+    assert res.nodes["square"].outputs == first.nodes["square"].outputs
+    assert cache.verify() == []
+
+
+def test_truncated_entry_is_recomputed(tmp_path):
+    first = run(tmp_path)
+    cache = Cache(tmp_path / "cache")
+    f = cache.entry_dir(first.nodes["source"].key) / "vector.npz"
+    f.write_bytes(f.read_bytes()[:100])
+    assert cache.verify() and cache.verify()[0][0] == first.nodes["source"].key
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = run(tmp_path)
+    assert res.nodes["source"].reason == "corrupt"
+    assert cache.verify() == []
+
+
+def test_until_runs_only_what_is_needed(tmp_path):
+    res = run(tmp_path, until="square")
+    assert set(res.nodes) == {"source", "square"}
+
+
+def test_results_identical_for_1_and_2_workers(tmp_path):
+    a = run(tmp_path / "a", executor=SerialExecutor())
+    b = run(tmp_path / "b", executor=ProcessExecutor(2))
+    assert {n: r.outputs for n, r in a.nodes.items()} == {n: r.outputs for n, r in b.nodes.items()}
+    assert a.nodes["square"].key == b.nodes["square"].key
+
+
+def test_same_config_twice_same_digests_fresh_caches(tmp_path):
+    a = run(tmp_path / "a")
+    b = run(tmp_path / "b")
+    assert {n: r.outputs for n, r in a.nodes.items()} == {n: r.outputs for n, r in b.nodes.items()}
+
+
+def test_run_json_and_exports(tmp_path):
+    res = run(tmp_path, run_dir="run1")
+    doc = json.loads((tmp_path / "run1" / "run.json").read_text())
+    assert doc["schema"] == 1 and doc["status"] == "ok"
+    for name, node in doc["nodes"].items():
+        assert set(node) >= {"key", "hit", "reason", "seconds", "outputs"}
+        assert node["outputs"] == res.nodes[name].outputs
+    assert (tmp_path / "run1" / "total.txt").exists()
+    rrd = tmp_path / "run1" / "run.rrd"
+    assert rrd.exists() and rrd.stat().st_size > 0
+    # hits are logged and exported too
+    run(tmp_path, run_dir="run2")
+    assert (tmp_path / "run2" / "total.txt").read_text() == (tmp_path / "run1" / "total.txt").read_text()
+    assert (tmp_path / "run2" / "run.rrd").stat().st_size > 0
+
+
+def test_gc_keeps_entries_in_use(tmp_path):
+    run(tmp_path)
+    cache = Cache(tmp_path / "cache")
+    keys = cache.keys()
+    assert len(keys) == 3
+    holder = Cache(tmp_path / "cache")
+    holder.hold_in_use(keys[0])  # another "process" (own file descriptor) is using it
+    removed = cache.gc(older_than_s=-1)
+    assert keys[0] not in removed and set(removed) == set(keys[1:])
+    holder.release_all()
+    assert cache.gc(older_than_s=-1) == [keys[0]]
+    assert cache.keys() == []
+
+
+def test_gc_by_size_removes_least_recently_used(tmp_path):
+    run(tmp_path)
+    cache = Cache(tmp_path / "cache")
+    sizes = {k: cache.info(k).size_bytes for k in cache.keys()}
+    removed = cache.gc(max_bytes=sum(sizes.values()) - 1)
+    assert len(removed) >= 1
+    assert sum(sizes[k] for k in cache.keys()) <= sum(sizes.values()) - 1
