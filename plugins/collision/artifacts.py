@@ -1,0 +1,42 @@
+"""Port type of the collision family: the collision model of the obstacle set (SI units).
+
+Both plugins (``sdf_grid`` and ``fcl``) produce a :class:`CollisionModel`. It always keeps
+the obstacle meshes and no-go regions (so that exact fcl distances are available to a
+verifier whatever the model kind); ``sdf_grid`` adds the precomputed signed distance
+field f_SDF of eq. (3) sampled on a regular grid.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from propcover.core.artifacts import artifact
+
+
+@artifact("collision_model")
+@dataclass
+class CollisionModel:
+    """Obstacles O = meshes ∪ no-go regions, and (for ``sdf_grid``) f_SDF on a grid.
+
+    Grid convention: node (i, j, k) sits at ``grid_origin + spacing_m * (i, j, k)``;
+    ``grid[i, j, k]`` is the signed distance there [m] (< 0 inside an obstacle or a
+    no-go region). For ``method == "fcl"`` the grid is empty, shape (0, 0, 0).
+
+    ``motion_step_m`` (Δ) is the largest displacement of any robot sphere centre between
+    two checked configurations of a motion; ``motion_min_step_m`` is the finest Δ the
+    adaptive motion check refines to (see ``CollisionChecker.motion_valid``).
+    """
+
+    method: str  # "sdf_grid" | "fcl"
+    obstacle_names: list[str]
+    vertices: list[np.ndarray]  # (V_i, 3) float64 [m]
+    faces: list[np.ndarray]  # (F_i, 3) int64
+    watertight: list[bool]  # mesh i closed? open meshes are thin shells (unsigned distance)
+    no_go: list[dict]  # as in ObstacleSet.no_go (box / halfspace), treated as solid
+    grid_origin: np.ndarray  # (3,) float64 [m]
+    spacing_m: float  # grid spacing h [m] (0 for fcl)
+    grid: np.ndarray  # (Nx, Ny, Nz) float32 [m]
+    grid_error_m: float  # max |grid − exact| measured on validation points at build [m]
+    motion_step_m: float  # Δ [m]
+    motion_min_step_m: float  # finest Δ [m]

@@ -1,0 +1,251 @@
+"""Distance queries behind the collision model: exact (Open3D, python-fcl) and gridded.
+
+* :func:`nogo_signed_distance`: exact signed distance to the union of no-go regions
+  (boxes, halfspaces), analytic.
+* :class:`MeshSDF`: exact signed distance to the obstacle meshes with Open3D's
+  RaycastingScene: unsigned distance to all triangles in one scene, sign from the
+  occupancy of each *watertight* mesh separately (Open3D's own sign counts ray crossings
+  over the whole scene, which is wrong where closed meshes overlap, e.g. blade roots inside
+  the hub). Open (non-watertight) meshes are thin shells: distance ≥ 0 everywhere.
+* :class:`FclDistance`: exact point-to-mesh distances with python-fcl (broadphase over all
+  meshes), for cross-checks and verification. fcl treats a mesh as a surface, so the
+  sign (inside/outside) still comes from Open3D occupancy.
+* :class:`GridSDF`: batched trilinear lookup of f_SDF sampled on a regular grid.
+
+Inside overlapping obstacles the depth reported is the distance to the nearest surface of
+any obstacle (an underestimate of the true depth); the sign is always right, and outside
+every obstacle the value is the exact distance of eq. (3).
+"""
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from propcover.core.errors import InputError
+
+
+# ----------------------------------------------------------------------------- no-go regions
+def check_no_go(no_go: Sequence[dict]) -> None:
+    """Raise InputError for a malformed no-go entry (naming it and the problem)."""
+    for i, r in enumerate(no_go):
+        name = r.get("name", f"#{i}")
+        kind = r.get("type")
+        if kind == "box":
+            lo, hi = np.asarray(r.get("min", []), float), np.asarray(r.get("max", []), float)
+            if lo.shape != (3,) or hi.shape != (3,) or not np.all(np.isfinite(lo)) or not np.all(np.isfinite(hi)):
+                raise InputError(f"no-go box {name!r}: 'min' and 'max' must be 3 finite numbers, got {r}")
+            if np.any(hi <= lo):
+                raise InputError(f"no-go box {name!r}: max {hi.tolist()} must exceed min {lo.tolist()}")
+        elif kind == "halfspace":
+            nrm = np.asarray(r.get("normal", []), float)
+            if nrm.shape != (3,) or not np.all(np.isfinite(nrm)) or np.linalg.norm(nrm) < 1e-12:
+                raise InputError(f"no-go halfspace {name!r}: 'normal' must be a non-zero 3-vector, got {r}")
+            if not np.isfinite(float(r.get("offset", np.nan))):
+                raise InputError(f"no-go halfspace {name!r}: 'offset' must be a finite number, got {r}")
+        else:
+            raise InputError(f"no-go region {name!r}: type {kind!r} is not 'box' or 'halfspace'")
+
+
+def nogo_signed_distance(points: np.ndarray, no_go: Sequence[dict]) -> np.ndarray:
+    """Signed distance [m] from ``points`` (K,3) to the union of no-go regions (< 0 inside).
+
+    Each region's value is exact; the union is the minimum (exact outside all regions).
+    Returns +inf everywhere when there are no regions.
+    """
+    p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    out = np.full(len(p), np.inf)
+    for r in no_go:
+        if r["type"] == "box":
+            lo, hi = np.asarray(r["min"], float), np.asarray(r["max"], float)
+            c, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
+            q = np.abs(p - c) - half
+            outside = np.linalg.norm(np.maximum(q, 0.0), axis=1)
+            inside = np.minimum(q.max(axis=1), 0.0)
+            d = outside + inside
+        else:  # halfspace: forbidden where normal·p > offset
+            nrm = np.asarray(r["normal"], float)
+            k = np.linalg.norm(nrm)
+            d = (float(r["offset"]) - p @ nrm) / k
+        np.minimum(out, d, out=out)
+    return out
+
+
+# ----------------------------------------------------------------------------- meshes
+def is_watertight(vertices: np.ndarray, faces: np.ndarray) -> bool:
+    """Closed 2-manifold test (trimesh, with coincident vertices merged)."""
+    import trimesh
+
+    return bool(trimesh.Trimesh(np.asarray(vertices, float), np.asarray(faces, np.int64), process=True).is_watertight)
+
+
+def _o3d_mesh(vertices: np.ndarray, faces: np.ndarray):
+    import open3d as o3d
+
+    m = o3d.t.geometry.TriangleMesh()
+    m.vertex.positions = o3d.core.Tensor(np.ascontiguousarray(vertices, dtype=np.float32))
+    m.triangle.indices = o3d.core.Tensor(np.ascontiguousarray(faces, dtype=np.int32))
+    return m
+
+
+class MeshSDF:
+    """Exact signed distance to a set of triangle meshes (Open3D RaycastingScene)."""
+
+    def __init__(self, vertices: Sequence[np.ndarray], faces: Sequence[np.ndarray],
+                 watertight: Sequence[bool], occupancy_rays: int = 3) -> None:
+        import open3d as o3d
+
+        self._o3d = o3d
+        self.rays = occupancy_rays
+        self.all = o3d.t.geometry.RaycastingScene()
+        self.closed = []
+        for v, f, w in zip(vertices, faces, watertight):
+            self.all.add_triangles(_o3d_mesh(v, f))
+            if w:
+                s = o3d.t.geometry.RaycastingScene()
+                s.add_triangles(_o3d_mesh(v, f))
+                self.closed.append(s)
+        self.empty = len(vertices) == 0
+
+    def unsigned(self, points: np.ndarray) -> np.ndarray:
+        """Distance [m] to the nearest triangle of any mesh (float64, (K,))."""
+        p = np.ascontiguousarray(np.asarray(points).reshape(-1, 3), dtype=np.float32)
+        if self.empty:
+            return np.full(len(p), np.inf)
+        return self.all.compute_distance(self._o3d.core.Tensor(p)).numpy().astype(np.float64)
+
+    def inside(self, points: np.ndarray) -> np.ndarray:
+        """True where a point is inside any watertight mesh (majority of ``rays`` rays)."""
+        p = np.ascontiguousarray(np.asarray(points).reshape(-1, 3), dtype=np.float32)
+        occ = np.zeros(len(p), dtype=bool)
+        t = self._o3d.core.Tensor(p)
+        for s in self.closed:
+            occ |= s.compute_occupancy(t, nsamples=self.rays).numpy() > 0.5
+        return occ
+
+    def signed(self, points: np.ndarray) -> np.ndarray:
+        """Signed distance [m] to the meshes (< 0 inside a watertight mesh)."""
+        d = self.unsigned(points)
+        return np.where(self.inside(points), -d, d)
+
+
+class FclDistance:
+    """Exact point-to-mesh distances with python-fcl (one broadphase over all meshes)."""
+
+    def __init__(self, vertices: Sequence[np.ndarray], faces: Sequence[np.ndarray]) -> None:
+        import fcl
+
+        self._fcl = fcl
+        self.objects = []
+        for v, f in zip(vertices, faces):
+            bvh = fcl.BVHModel()
+            bvh.beginModel(len(v), len(f))
+            bvh.addSubModel(np.ascontiguousarray(v, dtype=np.float64), np.ascontiguousarray(f, dtype=np.int32))
+            bvh.endModel()
+            self.objects.append(fcl.CollisionObject(bvh, fcl.Transform()))
+        self.manager = fcl.DynamicAABBTreeCollisionManager()
+        if self.objects:
+            self.manager.registerObjects(self.objects)
+            self.manager.setup()
+        self.request = fcl.DistanceRequest(enable_nearest_points=False)
+        self.probe = fcl.CollisionObject(fcl.Sphere(0.0), fcl.Transform())
+
+    def point_distance(self, points: np.ndarray) -> np.ndarray:
+        """Unsigned distance [m] from each point (K,3) to the nearest mesh triangle."""
+        p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+        out = np.full(len(p), np.inf)
+        if not self.objects:
+            return out
+        for k in range(len(p)):
+            self.probe.setTranslation(p[k])
+            data = self._fcl.DistanceData(request=self.request)
+            self.manager.distance(self.probe, data, self._fcl.defaultDistanceCallback)
+            out[k] = max(data.result.min_distance, 0.0)
+        return out
+
+
+# ----------------------------------------------------------------------------- the grid
+class GridSDF:
+    """f_SDF sampled on a regular grid with batched trilinear lookup (float32).
+
+    Points outside the grid get the value at the nearest grid point minus their distance
+    to the grid box: a valid lower bound, since a signed distance is 1-Lipschitz. So a
+    robot leaving the workspace looks closer to obstacles than it is, never farther.
+    """
+
+    def __init__(self, origin: np.ndarray, spacing_m: float, grid: np.ndarray) -> None:
+        if grid.ndim != 3 or min(grid.shape) < 2:
+            raise InputError(f"SDF grid must have at least 2 nodes per axis, got shape {grid.shape}")
+        self.origin = np.asarray(origin, dtype=np.float32)
+        self.h = np.float32(spacing_m)
+        self.inv_h = np.float32(1.0 / spacing_m)
+        self.flat = np.ascontiguousarray(grid, dtype=np.float32).ravel()
+        nx, ny, nz = grid.shape
+        self.shape = grid.shape
+        self.sx, self.sy = ny * nz, nz
+        self.u_max = np.array([nx - 1, ny - 1, nz - 1], dtype=np.float32)
+        self.i_max = np.array([nx - 2, ny - 2, nz - 2], dtype=np.float32)
+
+    def __call__(self, points: np.ndarray) -> np.ndarray:
+        """Signed distance [m] at ``points`` (K,3) → (K,) float32."""
+        p = np.asarray(points).reshape(-1, 3)
+        u = (p.astype(np.float32, copy=False) - self.origin) * self.inv_h
+        uc = np.clip(u, 0.0, self.u_max)
+        fl = np.minimum(np.floor(uc), self.i_max)  # cell index (float32), last cell at the top face
+        f = uc - fl
+        i = fl.astype(np.int32)
+        base = i[:, 0] * self.sx + i[:, 1] * self.sy + i[:, 2]
+        g, sx, sy = self.flat, self.sx, self.sy
+        fx, fy, fz = f[:, 0], f[:, 1], f[:, 2]
+        c000 = g[base]
+        c001 = g[base + 1]
+        c010 = g[base + sy]
+        c011 = g[base + (sy + 1)]
+        b1 = base + sx
+        c100 = g[b1]
+        c101 = g[b1 + 1]
+        c110 = g[b1 + sy]
+        c111 = g[b1 + (sy + 1)]
+        c00 = c000 + (c001 - c000) * fz
+        c01 = c010 + (c011 - c010) * fz
+        c10 = c100 + (c101 - c100) * fz
+        c11 = c110 + (c111 - c110) * fz
+        c0 = c00 + (c01 - c00) * fy
+        c1 = c10 + (c11 - c10) * fy
+        val = c0 + (c1 - c0) * fx
+        du = u - uc
+        ex2 = np.einsum("ij,ij->i", du, du)
+        if ex2.any():
+            val -= np.sqrt(ex2) * self.h
+        return val
+
+
+def grid_nodes(origin: np.ndarray, spacing_m: float, shape: tuple[int, int, int], ix: slice) -> np.ndarray:
+    """World positions (K,3) of the nodes in the x-slab ``ix`` (C order: x, y, z)."""
+    xs = origin[0] + spacing_m * np.arange(shape[0])[ix]
+    ys = origin[1] + spacing_m * np.arange(shape[1])
+    zs = origin[2] + spacing_m * np.arange(shape[2])
+    X, Y, Z = np.meshgrid(xs, ys, zs, indexing="ij")
+    return np.stack([X.ravel(), Y.ravel(), Z.ravel()], axis=1)
+
+
+class ExactSDF:
+    """Exact f_SDF with python-fcl distances, Open3D occupancy signs and analytic no-go."""
+
+    def __init__(self, vertices: Sequence[np.ndarray], faces: Sequence[np.ndarray], watertight: Sequence[bool],
+                 no_go: Sequence[dict], occupancy_rays: int = 3) -> None:
+        self.fcl = FclDistance(vertices, faces)
+        self.mesh = MeshSDF(vertices, faces, watertight, occupancy_rays)
+        self.no_go = list(no_go)
+
+    def __call__(self, points: np.ndarray) -> np.ndarray:
+        """Signed distance [m] at ``points`` (K,3) → (K,) float64."""
+        p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+        d = self.fcl.point_distance(p)
+        d = np.where(self.mesh.inside(p), -d, d)
+        return np.minimum(d, nogo_signed_distance(p, self.no_go))
+
+
+def exact_signed_distance(points: np.ndarray, mesh: MeshSDF, no_go: Sequence[dict]) -> np.ndarray:
+    """Exact f_SDF (eq. 3) of meshes ∪ no-go regions at ``points`` (K,3) → (K,) float64."""
+    return np.minimum(mesh.signed(points), nogo_signed_distance(points, no_go))

@@ -1,0 +1,190 @@
+"""Building a CollisionModel from an ObstacleSet, and logging it to rerun.
+
+Shared by the ``sdf_grid`` and ``fcl`` plugins (they differ only in whether a grid is
+computed).
+"""
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from propcover.core.errors import ConfigError, InputError
+from propcover.plugins.collision.artifacts import CollisionModel
+from propcover.plugins.collision.geometry import (
+    ExactSDF,
+    GridSDF,
+    MeshSDF,
+    check_no_go,
+    exact_signed_distance,
+    grid_nodes,
+    is_watertight,
+)
+from propcover.plugins.scene.artifacts import ObstacleSet, RobotSpec
+
+CHUNK_NODES = 1_000_000  # nodes per Open3D call (bounded memory)
+
+
+def check_obstacles(obstacles: ObstacleSet) -> None:
+    """Refuse obstacle meshes with NaN/inf vertices or face indices out of range."""
+    if not (len(obstacles.names) == len(obstacles.vertices) == len(obstacles.faces)):
+        raise InputError(f"obstacle set: {len(obstacles.names)} names, {len(obstacles.vertices)} vertex arrays, "
+                         f"{len(obstacles.faces)} face arrays (must be equal)")
+    for name, v, f in zip(obstacles.names, obstacles.vertices, obstacles.faces):
+        if v.ndim != 2 or v.shape[1] != 3 or not np.all(np.isfinite(v)):
+            raise InputError(f"obstacle {name!r}: vertices must be finite (V,3), got shape {v.shape}")
+        if f.ndim != 2 or f.shape[1] != 3 or len(f) == 0 or f.min() < 0 or f.max() >= len(v):
+            raise InputError(f"obstacle {name!r}: faces must be (F,3) indices into {len(v)} vertices")
+    check_no_go(obstacles.no_go)
+
+
+def grid_bounds(obstacles: ObstacleSet, bounds_min: Sequence[float], bounds_max: Sequence[float],
+                padding_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """The workspace box: explicit bounds, or the meshes' bounding box padded by ``padding_m``."""
+    if bounds_min or bounds_max:
+        lo, hi = np.asarray(bounds_min, float), np.asarray(bounds_max, float)
+        if lo.shape != (3,) or hi.shape != (3,):
+            raise ConfigError(f"collision bounds_min/bounds_max need 3 numbers each, got {list(bounds_min)} / "
+                              f"{list(bounds_max)}")
+        if np.any(hi <= lo):
+            raise ConfigError(f"collision bounds_max {hi.tolist()} must exceed bounds_min {lo.tolist()}")
+        return lo, hi
+    if not obstacles.vertices:
+        raise ConfigError("collision: no obstacle meshes to size the grid from; give bounds_min and bounds_max")
+    allv = np.concatenate(obstacles.vertices)
+    return allv.min(axis=0) - padding_m, allv.max(axis=0) + padding_m
+
+
+def build_grid(mesh: MeshSDF, no_go: Sequence[dict], lo: np.ndarray, hi: np.ndarray, spacing_m: float,
+               max_nodes: int, track: Any = None) -> tuple[np.ndarray, np.ndarray]:
+    """f_SDF at the nodes of a regular grid covering [lo, hi]: (origin (3,), grid float32)."""
+    shape = tuple(int(np.ceil((hi[k] - lo[k]) / spacing_m)) + 1 for k in range(3))
+    total = shape[0] * shape[1] * shape[2]
+    if total > max_nodes:
+        raise ConfigError(f"collision grid of {shape} = {total:,} nodes exceeds max_nodes = {max_nodes:,}: "
+                          f"raise spacing_m (now {spacing_m}) or shrink the bounds {lo.tolist()} .. {hi.tolist()}")
+    origin = np.asarray(lo, dtype=np.float64)
+    grid = np.empty(shape, dtype=np.float32)
+    slab = max(1, CHUNK_NODES // (shape[1] * shape[2]))
+    starts = list(range(0, shape[0], slab))
+    it = track(starts, total=len(starts), desc="SDF grid") if track else starts
+    for s in it:
+        ix = slice(s, min(s + slab, shape[0]))
+        pts = grid_nodes(origin, spacing_m, shape, ix)
+        grid[ix] = exact_signed_distance(pts, mesh, no_go).reshape(-1, shape[1], shape[2]).astype(np.float32)
+    return origin, grid
+
+
+def validation_points(obstacles: ObstacleSet, lo: np.ndarray, hi: np.ndarray, count: int, spread_m: float,
+                      seed: int) -> np.ndarray:
+    """Random points: half uniform in the box, half near obstacle vertices (within ``spread_m``)."""
+    rng = np.random.default_rng(seed)
+    n_near = count // 2 if obstacles.vertices else 0
+    uni = rng.uniform(lo, hi, size=(count - n_near, 3))
+    if not n_near:
+        return uni
+    allv = np.concatenate(obstacles.vertices)
+    near = allv[rng.integers(0, len(allv), n_near)] + rng.uniform(-spread_m, spread_m, size=(n_near, 3))
+    return np.clip(np.concatenate([uni, near]), lo, hi)
+
+
+def make_model(obstacles: ObstacleSet, method: str, p: Any, track: Any = None) -> CollisionModel:
+    """The CollisionModel for ``method`` ("sdf_grid" or "fcl") with params ``p``."""
+    check_obstacles(obstacles)
+    verts = [np.asarray(v, dtype=np.float64) for v in obstacles.vertices]
+    faces = [np.asarray(f, dtype=np.int64) for f in obstacles.faces]
+    closed = [is_watertight(v, f) for v, f in zip(verts, faces)]
+    if method == "sdf_grid":
+        mesh = MeshSDF(verts, faces, closed, occupancy_rays=p.occupancy_rays)
+        lo, hi = grid_bounds(obstacles, p.bounds_min, p.bounds_max, p.padding_m)
+        origin, grid = build_grid(mesh, obstacles.no_go, lo, hi, p.spacing_m, p.max_nodes, track)
+        spacing = float(p.spacing_m)
+        top = origin + spacing * (np.array(grid.shape) - 1)
+        q = validation_points(obstacles, origin, top, p.validation_points, 2 * spacing, p.seed)
+        err = float(np.max(np.abs(GridSDF(origin, spacing, grid)(q) - exact_signed_distance(q, mesh, obstacles.no_go))))
+    else:
+        origin, grid, spacing, err = np.zeros(3), np.zeros((0, 0, 0), np.float32), 0.0, 0.0
+    return CollisionModel(
+        method=method,
+        obstacle_names=list(obstacles.names),
+        vertices=verts,
+        faces=faces,
+        watertight=closed,
+        no_go=[dict(r) for r in obstacles.no_go],
+        grid_origin=origin,
+        spacing_m=spacing,
+        grid=grid,
+        grid_error_m=err,
+        motion_step_m=float(p.motion_step_m),
+        motion_min_step_m=float(p.motion_min_step_m),
+    )
+
+
+def notes_for(model: CollisionModel, robot: RobotSpec) -> list[str]:
+    """Messages for the user: open meshes, and a vehicle position box leaving the grid."""
+    notes = []
+    open_ = [n for n, w in zip(model.obstacle_names, model.watertight) if not w]
+    if open_:
+        notes.append(f"open (non-watertight) obstacle meshes treated as thin shells, unsigned distance: {open_}")
+    if model.method == "sdf_grid":
+        notes.append(f"SDF grid {tuple(model.grid.shape)} at {model.spacing_m} m; max |grid − exact| on "
+                     f"validation points {model.grid_error_m * 1000:.2f} mm")
+        if robot.floating_base:
+            lo = model.grid_origin
+            hi = lo + model.spacing_m * (np.array(model.grid.shape) - 1)
+            if np.any(robot.pos_lower[:3] < lo) or np.any(robot.pos_upper[:3] > hi):
+                notes.append(f"vehicle position limits {robot.pos_lower[:3].tolist()} .. {robot.pos_upper[:3].tolist()} "
+                             f"reach outside the SDF grid {lo.round(3).tolist()} .. {hi.round(3).tolist()}: "
+                             "outside it distances are lower bounds (conservative)")
+    return notes
+
+
+def _colour(d: np.ndarray, scale_m: float) -> np.ndarray:
+    """Red inside (d < 0), white at the surface, blue far outside."""
+    t = np.clip(np.abs(d) / scale_m, 0.0, 1.0)
+    rgb = np.empty((len(d), 3))
+    neg = d < 0
+    rgb[neg] = np.c_[np.ones(neg.sum()), 1 - t[neg], 1 - t[neg]]
+    rgb[~neg] = np.c_[1 - t[~neg], 1 - t[~neg], np.ones((~neg).sum())]
+    return (rgb * 255).astype(np.uint8)
+
+
+def sdf_slice(model: CollisionModel, sdf: Any, axis: int = 2, resolution: int = 160) -> tuple[np.ndarray, np.ndarray]:
+    """Points (K,3) on the mid-plane normal to ``axis`` of the workspace and their f_SDF."""
+    if model.method == "sdf_grid":
+        lo = model.grid_origin
+        hi = lo + model.spacing_m * (np.array(model.grid.shape) - 1)
+    else:
+        allv = np.concatenate(model.vertices) if model.vertices else np.zeros((1, 3))
+        lo, hi = allv.min(axis=0) - 0.3, allv.max(axis=0) + 0.3
+    a, b = [k for k in range(3) if k != axis]
+    A, B = np.meshgrid(np.linspace(lo[a], hi[a], resolution), np.linspace(lo[b], hi[b], resolution), indexing="ij")
+    pts = np.empty((A.size, 3))
+    pts[:, a], pts[:, b], pts[:, axis] = A.ravel(), B.ravel(), 0.5 * (lo[axis] + hi[axis])
+    return pts, np.asarray(sdf(pts), dtype=np.float64)
+
+
+def lookup_for(model: CollisionModel) -> Any:
+    """A callable f_SDF(points): the grid's trilinear lookup, or exact for an fcl model."""
+    if model.method == "sdf_grid":
+        return GridSDF(model.grid_origin, model.spacing_m, model.grid)
+    return ExactSDF(model.vertices, model.faces, model.watertight, model.no_go)
+
+
+def log_model(model: CollisionModel, rec: Any, path: str) -> None:
+    """Obstacle meshes, no-go boxes and a horizontal f_SDF slice (coloured points) to rerun."""
+    import rerun as rr
+
+    sdf = lookup_for(model)
+    for name, v, f in zip(model.obstacle_names, model.vertices, model.faces):
+        rec.log(f"{path}/obstacles/{name}", rr.Mesh3D(vertex_positions=v, triangle_indices=f,
+                                                      albedo_factor=[0.6, 0.6, 0.6, 0.5]))
+    boxes = [r for r in model.no_go if r["type"] == "box"]
+    if boxes:
+        mins = np.array([r["min"] for r in boxes], float)
+        sizes = np.array([r["max"] for r in boxes], float) - mins
+        rec.log(f"{path}/no_go", rr.Boxes3D(mins=mins, sizes=sizes, labels=[r.get("name", "") for r in boxes],
+                                            colors=[255, 80, 0]))
+    pts, d = sdf_slice(model, sdf)
+    rec.log(f"{path}/sdf_slice", rr.Points3D(pts, colors=_colour(d, 0.3), radii=0.004))

@@ -1,0 +1,36 @@
+"""Shared fixtures of the collision tests: a small box scene and its models (built once)."""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+from collision_scenes import box_scene  # noqa: E402
+
+from propcover.core.registry import REGISTRY  # noqa: E402
+from propcover.core.testing import run_stage  # noqa: E402
+
+GRID_PARAMS = {"spacing_m": 0.02, "padding_m": 0.3, "validation_points": 1000}
+
+
+@pytest.fixture(scope="session")
+def scene():
+    return box_scene(with_open_mesh=True)
+
+
+@pytest.fixture(scope="session")
+def grid_model(scene):
+    from collision_scenes import ball_robot
+
+    return run_stage(REGISTRY.get("collision", "sdf_grid"), GRID_PARAMS,
+                     {"obstacles": scene, "robot": ball_robot()})["collision"]
+
+
+@pytest.fixture(scope="session")
+def fcl_model(scene):
+    from collision_scenes import ball_robot
+
+    return run_stage(REGISTRY.get("collision", "fcl"), {}, {"obstacles": scene, "robot": ball_robot()})["collision"]

@@ -1,0 +1,131 @@
+"""f_SDF on the grid against exact distances; signs; no-go regions; the two plugins' contracts."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from collision_scenes import NOGO_BOX, RUDDER_CENTER, RUDDER_EXTENTS, ball_robot, box_scene
+from conftest import GRID_PARAMS
+
+from propcover.core.errors import ConfigError, InputError
+from propcover.core.registry import REGISTRY
+from propcover.core.testing import StageContract, run_stage
+from propcover.plugins.collision.artifacts import CollisionModel
+from propcover.plugins.collision.geometry import ExactSDF, GridSDF, nogo_signed_distance
+from propcover.plugins.collision.model import lookup_for
+
+
+def _grid_box(model: CollisionModel) -> tuple[np.ndarray, np.ndarray]:
+    lo = model.grid_origin
+    return lo, lo + model.spacing_m * (np.array(model.grid.shape) - 1)
+
+
+def test_grid_matches_exact_fcl_within_resolution(grid_model, scene):
+    """10,000 random points (half near the obstacles): |grid − exact fcl| ≤ h."""
+    rng = np.random.default_rng(1)
+    lo, hi = _grid_box(grid_model)
+    uni = rng.uniform(lo, hi, size=(5000, 3))
+    allv = np.concatenate(scene.vertices)
+    near = allv[rng.integers(0, len(allv), 5000)] + rng.uniform(-0.05, 0.05, size=(5000, 3))
+    pts = np.concatenate([uni, near])
+    grid = GridSDF(grid_model.grid_origin, grid_model.spacing_m, grid_model.grid)(pts)
+    exact = ExactSDF(scene.vertices, scene.faces, grid_model.watertight, scene.no_go)(pts)
+    err = np.abs(grid - exact)
+    assert err.max() <= grid_model.spacing_m, f"max error {err.max():.4f} m > h = {grid_model.spacing_m}"
+    assert np.median(err) < 0.1 * grid_model.spacing_m
+    assert grid_model.grid_error_m <= grid_model.spacing_m
+    assert grid.dtype == np.float32 and grid_model.grid.dtype == np.float32
+
+
+def test_sign_inside_and_outside_the_rudder(grid_model, fcl_model):
+    rng = np.random.default_rng(2)
+    inside = RUDDER_CENTER + rng.uniform(-0.45, 0.45, size=(500, 3)) * RUDDER_EXTENTS
+    for model in (grid_model, fcl_model):
+        f = lookup_for(model)
+        assert np.all(f(inside) < 0), model.method
+        # the rudder centre lies half a thickness deep (exact: 1e-6; grid: the medial ridge
+        # is cut by trilinear interpolation, at most h/2 here)
+        tol = 1e-6 if model.method == "fcl" else 0.5 * GRID_PARAMS["spacing_m"] + 1e-6
+        assert abs(float(f(RUDDER_CENTER[None])[0]) + RUDDER_EXTENTS[0] / 2) <= tol
+        # points 0.1 m in front of the rudder face are 0.1 m away
+        face = RUDDER_CENTER + np.array([-RUDDER_EXTENTS[0] / 2 - 0.1, 0.0, 0.0])
+        pts = face + np.c_[np.zeros(50), rng.uniform(-0.3, 0.3, 50), rng.uniform(-0.3, 0.3, 50)]
+        assert np.allclose(f(pts), 0.1, atol=0.005), model.method
+
+
+def test_no_go_regions_are_solid(grid_model, fcl_model):
+    rng = np.random.default_rng(3)
+    lo, hi = np.array(NOGO_BOX["min"]), np.array(NOGO_BOX["max"])
+    in_box = rng.uniform(lo + 0.02, hi - 0.02, size=(300, 3))
+    lo_g, hi_g = _grid_box(grid_model)
+    above = np.c_[rng.uniform(-0.3, 0.3, 300), rng.uniform(-0.3, 0.3, 300), rng.uniform(0.72, hi_g[2], 300)]
+    for model in (grid_model, fcl_model):
+        f = lookup_for(model)
+        assert np.all(f(in_box) < 0), model.method
+        assert np.all(f(above) < 0), model.method
+    # analytic values: box centre depth, halfspace distance
+    c = 0.5 * (lo + hi)
+    assert np.isclose(nogo_signed_distance(c[None], [NOGO_BOX])[0], -0.15)
+    assert np.isclose(nogo_signed_distance(np.array([[0, 0, 0.5]]), grid_model.no_go)[0], 0.2)
+
+
+def test_open_mesh_is_a_thin_shell(grid_model):
+    i = grid_model.obstacle_names.index("plate")
+    assert not grid_model.watertight[i] and all(grid_model.watertight[:i])
+    f = GridSDF(grid_model.grid_origin, grid_model.spacing_m, grid_model.grid)
+    # both sides of the plate are outside, at the distance to the plate
+    pts = np.array([[0.0, -0.55, 0.0], [0.0, -0.65, 0.0]])
+    assert np.allclose(f(pts), 0.05, atol=0.01)
+
+
+def test_outside_the_grid_is_a_lower_bound(grid_model, fcl_model):
+    lo, hi = _grid_box(grid_model)
+    rng = np.random.default_rng(4)
+    pts = rng.uniform(lo - 0.5, hi + 0.5, size=(2000, 3))
+    out = np.any((pts < lo) | (pts > hi), axis=1)
+    g = lookup_for(grid_model)(pts[out])
+    e = lookup_for(fcl_model)(pts[out])
+    assert out.sum() > 100
+    assert np.all(g <= e + 1e-4)
+
+
+def test_bad_inputs_are_reported(scene):
+    stage = REGISTRY.get("collision", "sdf_grid")
+    bad = box_scene()
+    bad.no_go = [{"name": "x", "type": "sphere"}]
+    with pytest.raises(InputError, match="sphere"):
+        run_stage(stage, GRID_PARAMS, {"obstacles": bad, "robot": ball_robot()})
+    bad = box_scene()
+    bad.vertices[0] = bad.vertices[0].copy()
+    bad.vertices[0][0, 0] = np.nan
+    with pytest.raises(InputError, match="rudder"):
+        run_stage(stage, GRID_PARAMS, {"obstacles": bad, "robot": ball_robot()})
+    with pytest.raises(ConfigError, match="max_nodes"):
+        run_stage(stage, {"spacing_m": 0.001, "max_nodes": 1000}, {"obstacles": scene, "robot": ball_robot()})
+    with pytest.raises(ConfigError, match="motion_min_step_m"):
+        run_stage(stage, {"motion_step_m": 0.01, "motion_min_step_m": 0.02}, {"obstacles": scene, "robot": ball_robot()})
+    with pytest.raises(ConfigError, match="bounds"):
+        run_stage(stage, {"bounds_min": [0, 0, 0], "bounds_max": [1, -1, 1]}, {"obstacles": scene, "robot": ball_robot()})
+
+
+def test_explicit_bounds(scene):
+    m = run_stage(REGISTRY.get("collision", "sdf_grid"),
+                  {"spacing_m": 0.05, "bounds_min": [-1, -1, -1], "bounds_max": [1, 1, 1], "validation_points": 100},
+                  {"obstacles": scene, "robot": ball_robot()})["collision"]
+    assert m.grid.shape == (41, 41, 41)
+    assert np.allclose(m.grid_origin, -1.0)
+
+
+class TestSdfGridContract(StageContract):
+    stage_cls = REGISTRY.get("collision", "sdf_grid")
+    params = {"spacing_m": 0.04, "padding_m": 0.2, "validation_points": 200}
+
+    def make_inputs(self):
+        return {"obstacles": box_scene(), "robot": ball_robot()}
+
+
+class TestFclContract(StageContract):
+    stage_cls = REGISTRY.get("collision", "fcl")
+    params = {"motion_step_m": 0.01}
+
+    def make_inputs(self):
+        return {"obstacles": box_scene(), "robot": ball_robot()}
