@@ -1,0 +1,1 @@
+"""Exporters: user-facing files (MCAP, CSV, limits, plots) and rerun playback of trajectories."""
