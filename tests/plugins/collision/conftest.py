@@ -10,7 +10,8 @@ sys.path.insert(0, str(Path(__file__).parent))
 
 from collision_scenes import box_scene  # noqa: E402
 
-from propcover.core.registry import REGISTRY  # noqa: E402
+from propcover.plugins.collision.fcl_exact import FclCollision  # noqa: E402
+from propcover.plugins.collision.sdf_grid import SdfGridCollision  # noqa: E402
 from propcover.core.testing import run_stage  # noqa: E402
 
 GRID_PARAMS = {"spacing_m": 0.02, "padding_m": 0.3, "validation_points": 1000}
@@ -25,7 +26,7 @@ def scene():
 def grid_model(scene):
     from collision_scenes import ball_robot
 
-    return run_stage(REGISTRY.get("collision", "sdf_grid"), GRID_PARAMS,
+    return run_stage(SdfGridCollision, GRID_PARAMS,
                      {"obstacles": scene, "robot": ball_robot()})["collision"]
 
 
@@ -33,4 +34,4 @@ def grid_model(scene):
 def fcl_model(scene):
     from collision_scenes import ball_robot
 
-    return run_stage(REGISTRY.get("collision", "fcl"), {}, {"obstacles": scene, "robot": ball_robot()})["collision"]
+    return run_stage(FclCollision, {}, {"obstacles": scene, "robot": ball_robot()})["collision"]

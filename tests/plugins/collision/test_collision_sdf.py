@@ -7,7 +7,8 @@ from collision_scenes import NOGO_BOX, RUDDER_CENTER, RUDDER_EXTENTS, ball_robot
 from conftest import GRID_PARAMS
 
 from propcover.core.errors import ConfigError, InputError
-from propcover.core.registry import REGISTRY
+from propcover.plugins.collision.fcl_exact import FclCollision
+from propcover.plugins.collision.sdf_grid import SdfGridCollision
 from propcover.core.testing import StageContract, run_stage
 from propcover.plugins.collision.artifacts import CollisionModel
 from propcover.plugins.collision.geometry import ExactSDF, GridSDF, nogo_signed_distance
@@ -89,7 +90,7 @@ def test_outside_the_grid_is_a_lower_bound(grid_model, fcl_model):
 
 
 def test_bad_inputs_are_reported(scene):
-    stage = REGISTRY.get("collision", "sdf_grid")
+    stage = SdfGridCollision
     bad = box_scene()
     bad.no_go = [{"name": "x", "type": "sphere"}]
     with pytest.raises(InputError, match="sphere"):
@@ -108,7 +109,7 @@ def test_bad_inputs_are_reported(scene):
 
 
 def test_explicit_bounds(scene):
-    m = run_stage(REGISTRY.get("collision", "sdf_grid"),
+    m = run_stage(SdfGridCollision,
                   {"spacing_m": 0.05, "bounds_min": [-1, -1, -1], "bounds_max": [1, 1, 1], "validation_points": 100},
                   {"obstacles": scene, "robot": ball_robot()})["collision"]
     assert m.grid.shape == (41, 41, 41)
@@ -116,7 +117,7 @@ def test_explicit_bounds(scene):
 
 
 class TestSdfGridContract(StageContract):
-    stage_cls = REGISTRY.get("collision", "sdf_grid")
+    stage_cls = SdfGridCollision
     params = {"spacing_m": 0.04, "padding_m": 0.2, "validation_points": 200}
 
     def make_inputs(self):
@@ -124,7 +125,7 @@ class TestSdfGridContract(StageContract):
 
 
 class TestFclContract(StageContract):
-    stage_cls = REGISTRY.get("collision", "fcl")
+    stage_cls = FclCollision
     params = {"motion_step_m": 0.01}
 
     def make_inputs(self):
