@@ -9,7 +9,7 @@ which is reported. Isolated points are reported too.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import networkx as nx
@@ -32,7 +32,6 @@ class BallPivotingParams:
     max_edge_factor: float = param(2.0, gt=0.0, help="drop reconstructed edges longer than this × h")
     bridge_components: bool = param(True, help="join BPA pieces of one surface by their closest point pair")
     bridge_factor: float = param(2.0, gt=0.0, help="longest bridge edge, × h; farther pieces stay apart")
-    workers: int = field(default=1, metadata={"semantic": False, "help": "unused (BPA is fast)", "ge": 1})
 
     def validate(self, where: str) -> None:
         if not self.radius_factors or any(not r > 0 for r in self.radius_factors):
