@@ -40,6 +40,7 @@ from propcover.core.params import param
 from propcover.core.registry import register
 from propcover.core.stage import Stage, StageContext
 from propcover.plugins.scene import bseries as bs
+from propcover.plugins.scene import validate as val
 from propcover.plugins.scene.artifacts import ObstacleSet, SurfaceSet
 from propcover.plugins.scene.viz import export_scene, log_scene
 
@@ -134,8 +135,8 @@ def no_go_regions(p: BSeriesRudderParams, x_fwd: float, z_top: float) -> list[di
     ]
 
 
-def generate(p: BSeriesRudderParams) -> tuple[SurfaceSet, ObstacleSet, dict[str, float]]:
-    """The whole scene: (surfaces, obstacles, placement facts)."""
+def generate(p: BSeriesRudderParams) -> tuple[SurfaceSet, ObstacleSet, dict[str, float], list[str]]:
+    """The whole scene: (surfaces, obstacles, placement facts, warnings of the shared checks)."""
     des = p.design()
     blades, (hub_v, hub_f) = build_propeller(des)
     names, verts, faces, roots = [], [], [], []
@@ -159,7 +160,13 @@ def generate(p: BSeriesRudderParams) -> tuple[SurfaceSet, ObstacleSet, dict[str,
         no_go=no_go_regions(p, x_fwd, where["z_top"]),
     )
     where.update({"x_fwd": x_fwd, "x_aft": max(float(v[:, 0].max()) for v in prop)})
-    return surfaces, obstacles, where
+    # the same checks as for user files (they guard the generator against odd params)
+    warnings: list[str] = []
+    for name, V, F in zip(surfaces.names, surfaces.vertices, surfaces.faces):
+        warnings += val.check_surface(V, F, f"generated surface {name!r}")
+    for name, V, F in zip(obstacles.names, obstacles.vertices, obstacles.faces):
+        warnings += val.check_obstacle(V, F, f"generated obstacle {name!r}")[1]
+    return surfaces, obstacles, where, warnings
 
 
 @register
@@ -172,11 +179,13 @@ class BSeriesRudderScene(Stage):
     Params = BSeriesRudderParams
     inputs: dict[str, type] = {}
     outputs = {"surfaces": SurfaceSet, "obstacles": ObstacleSet}
-    code_deps = ("propcover.plugins.scene.bseries", "propcover.plugins.scene.viz")
+    code_deps = ("propcover.plugins.scene.bseries", "propcover.plugins.scene.validate", "propcover.plugins.scene.viz")
     description = "generated B-series propeller (Z=3) and rudder; blades to clean, obstacles, no-go regions"
 
     def run(self, inputs: dict[str, Any], ctx: StageContext) -> dict[str, Any]:
-        surfaces, obstacles, where = generate(self.params)
+        surfaces, obstacles, where, warnings = generate(self.params)
+        for w in warnings:
+            ctx.note(f"warning: {w}")
         nv = sum(len(v) for v in surfaces.vertices)
         ctx.note(f"{len(surfaces.names)} surface(s), {nv} vertices; rudder stock at x = {where['x_stock']:.3f} m, "
                  f"z ∈ [{where['z_bottom']:.2f}, {where['z_top']:.2f}] m, angle {self.params.rudder_angle_deg:+.1f}°")
