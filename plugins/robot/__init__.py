@@ -1,0 +1,1 @@
+"""Robot family: RobotSpec producers (generated UVMS, user URDF) and the kinematics library."""

@@ -1,0 +1,171 @@
+"""robot/urdf: any robot from the user's URDF file, through the same RobotSpec interface.
+
+The user names the tool frame F_t (origin at the centre of the cleaning surface, x toward
+the surface) and the vehicle frame F_v (whose x-axis and origin define the clearance of
+eq. (2e); for a fixed-base arm, typically its base link). With ``floating_base`` the URDF
+root link gets 6 free DOF (chart in ``chain.py``), limited by ``base_lower``/``base_upper``.
+Joint limits come from the URDF unless overridden. Collision spheres P_R cover the URDF
+``<collision>`` primitives (see ``spheres.py``); leave the tool's contact face out of the
+collision geometry (it touches the surface by design), or list its link in
+``exclude_links`` and give the tool body as ``extra_spheres``.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from propcover.core.errors import ConfigError, InputError
+from propcover.core.params import param
+from propcover.core.registry import register
+from propcover.core.stage import Stage
+from propcover.plugins.robot.chain import build_chain
+from propcover.plugins.robot.spheres import spheres_from_urdf
+from propcover.plugins.scene.artifacts import RobotSpec
+
+
+@dataclass
+class URDFParams:
+    urdf_path: str = param("", help="path of the robot's URDF file")
+    tool_frame: str = param("tool_link", help="URDF link/frame of the tool frame F_t")
+    vehicle_frame: str = param("base_link", help="URDF link/frame of the vehicle frame F_v")
+    floating_base: bool = param(True, help="the root link is a free-floating vehicle (6 extra DOF)")
+    base_lower: list[float] = param([-2.5, -2.5, -2.5, -0.7854, -0.7854, -2 * math.pi],
+                                    help="floating base x, y, z [m], roll, pitch, yaw [rad] lower bounds")
+    base_upper: list[float] = param([2.5, 2.5, 2.5, 0.7854, 0.7854, 2 * math.pi],
+                                    help="floating base upper bounds")
+    base_vel: list[float] = param([0.1, 0.1, 0.1, 0.1, 0.1, 0.1], help="floating base velocity limits [m/s, rad/s]")
+    base_acc: list[float] = param([0.05, 0.05, 0.05, 0.05, 0.05, 0.05],
+                                  help="floating base acceleration limits [m/s², rad/s²]")
+    joint_lower: list[float] = param([], help="joint lower limits overriding the URDF (empty: from the URDF)")
+    joint_upper: list[float] = param([], help="joint upper limits overriding the URDF (empty: from the URDF)")
+    joint_vel: list[float] = param([], help="joint velocity limits overriding the URDF (empty: from the URDF)")
+    joint_acc: float = param(0.5, gt=0.0, help="joint acceleration limit, all joints [rad/s² | m/s²]")
+    continuous_range_rad: float = param(2 * math.pi, gt=0.0,
+                                        help="continuous joints without override are limited to ± this")
+    home: list[float] = param([], help="home ξ (empty: base at zero, joints mid-range)")
+    sphere_cell_m: float = param(0.14, gt=0.0, help="max cell edge of the sphere cover of boxes/meshes [m]")
+    exclude_links: list[str] = param([], help="links whose collision geometry is not in P_R")
+    extra_spheres: list[dict] = param([], help="more spheres: [{frame, center: [x,y,z], radius}] [m]")
+    tool_radius_m: float = param(0.05, gt=0.0, help="r_t: radius of the cleaning disk [m]")
+    d_safe_m: float = param(0.5, ge=0.0, help="vehicle-arm clearance of eq. (2e) [m]")
+
+
+def _vec(name: str, values: list[float], k: int) -> np.ndarray:
+    if len(values) != k:
+        raise ConfigError(f"robot/urdf.{name} = {values!r}: expected {k} numbers")
+    return np.array(values, dtype=float)
+
+
+def build_urdf_spec(p: URDFParams) -> RobotSpec:
+    """Read, validate and convert the user's URDF into a RobotSpec (InputError on bad input)."""
+    if not p.urdf_path:
+        raise InputError("robot/urdf.urdf_path is empty: name the robot's URDF file")
+    path = Path(p.urdf_path).expanduser()
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise InputError(f"robot URDF {str(path)!r} is unreadable: {exc.strerror or exc}") from None
+    if not text.strip():
+        raise InputError(f"robot URDF {str(path)!r} is empty")
+    chain = build_chain(text, p.floating_base)
+    m = chain.n - (6 if p.floating_base else 0)
+    if m == 0 and not p.floating_base:
+        raise InputError(f"robot URDF {str(path)!r} has no movable joints and a fixed base: nothing to plan")
+    for role, name in (("tool_frame", p.tool_frame), ("vehicle_frame", p.vehicle_frame)):
+        if name not in chain.frame_names:
+            raise InputError(f"robot/urdf.{role} = {name!r} is not a frame of {str(path)!r}; "
+                             f"its frames are: {sorted(set(chain.frame_names) - {'universe'})}")
+    if p.floating_base and chain.frame_joint[chain.frame_id(p.vehicle_frame)] != 0:
+        raise InputError(f"robot/urdf.vehicle_frame = {p.vehicle_frame!r} moves with a joint; with a floating "
+                         f"base it must be fixed to the root link")
+    lo = chain.joint_lower.copy()
+    hi = chain.joint_upper.copy()
+    cont = ~np.isfinite(lo) | ~np.isfinite(hi)
+    lo[cont], hi[cont] = -p.continuous_range_rad, p.continuous_range_rad
+    if p.joint_lower:
+        lo = _vec("joint_lower", p.joint_lower, m)
+    if p.joint_upper:
+        hi = _vec("joint_upper", p.joint_upper, m)
+    vel = _vec("joint_vel", p.joint_vel, m) if p.joint_vel else chain.joint_velocity.copy()
+    names = chain.dof_names[-m:] if m else []
+    for i in range(m):
+        if not lo[i] < hi[i]:
+            raise InputError(f"joint {names[i]!r}: lower limit {lo[i]} ≥ upper limit {hi[i]}; "
+                             f"fix the URDF or set robot/urdf.joint_lower/joint_upper")
+        if not vel[i] > 0:
+            raise InputError(f"joint {names[i]!r} has no velocity limit in the URDF; set robot/urdf.joint_vel")
+    if p.floating_base:
+        blo, bhi = _vec("base_lower", p.base_lower, 6), _vec("base_upper", p.base_upper, 6)
+        if np.any(blo >= bhi):
+            raise ConfigError(f"robot/urdf: base_lower {p.base_lower} must be below base_upper {p.base_upper}")
+        if not (-math.pi / 2 < blo[4] and bhi[4] < math.pi / 2):
+            raise ConfigError("robot/urdf: pitch limits must lie inside (−π/2, π/2) (roll-pitch-yaw chart)")
+        lower, upper = np.r_[blo, lo], np.r_[bhi, hi]
+        vmax = np.r_[_vec("base_vel", p.base_vel, 6), vel]
+        amax = np.r_[_vec("base_acc", p.base_acc, 6), np.full(m, p.joint_acc)]
+    else:
+        lower, upper, vmax, amax = lo, hi, vel, np.full(m, p.joint_acc)
+    if p.home:
+        home = _vec("home", p.home, chain.n)
+        if np.any(home < lower) or np.any(home > upper):
+            raise ConfigError(f"robot/urdf.home = {p.home} is outside the limits")
+    else:
+        home = np.r_[np.zeros(6) if p.floating_base else np.zeros(0), (lo + hi) / 2]
+        if p.floating_base:
+            home[:6] = np.clip(0.0, lower[:6], upper[:6])
+    frames, centres, radii = spheres_from_urdf(text, p.sphere_cell_m, tuple(p.exclude_links), path.parent)
+    for i, s in enumerate(p.extra_spheres):
+        try:
+            f, c, r = s["frame"], np.array(s["center"], dtype=float).reshape(3), float(s["radius"])
+        except (KeyError, TypeError, ValueError):
+            raise ConfigError(f"robot/urdf.extra_spheres[{i}] = {s!r}: needs frame, center [x,y,z], radius") from None
+        if f not in chain.frame_names:
+            raise InputError(f"robot/urdf.extra_spheres[{i}].frame = {f!r} is not a frame of the URDF; "
+                             f"its frames are: {sorted(set(chain.frame_names) - {'universe'})}")
+        if not r > 0:
+            raise ConfigError(f"robot/urdf.extra_spheres[{i}].radius = {r} must be > 0")
+        frames.append(f)
+        centres = np.vstack([centres, c[None]])
+        radii = np.r_[radii, r]
+    if not frames:
+        raise InputError(f"robot URDF {str(path)!r} has no <collision> geometry and no extra_spheres: "
+                         f"collision checking would see nothing")
+    for f in set(frames):
+        chain.frame_id(f)
+    return RobotSpec(
+        urdf=text, tool_frame=p.tool_frame, vehicle_frame=p.vehicle_frame, floating_base=p.floating_base,
+        dof_names=chain.dof_names, pos_lower=lower, pos_upper=upper, vel_max=vmax, acc_max=amax, home=home,
+        sphere_frame=list(frames), sphere_center=np.asarray(centres, dtype=float),
+        sphere_radius=np.asarray(radii, dtype=float), tool_radius_m=float(p.tool_radius_m), d_safe_m=float(p.d_safe_m),
+    )
+
+
+@register
+class URDFRobot(Stage):
+    """A robot from the user's URDF file (fixed or floating base)."""
+
+    family = "robot"
+    name = "urdf"
+    version = "1"
+    Params = URDFParams
+    inputs: dict = {}
+    outputs = {"robot": RobotSpec}
+    code_deps = ("propcover.plugins.robot.chain", "propcover.plugins.robot.spheres")
+    description = "robot from a user URDF: tool/vehicle frames, limits, collision spheres"
+
+    def run(self, inputs, ctx):
+        return {"robot": build_urdf_spec(self.params)}
+
+    def log(self, outputs, rec, path):
+        from propcover.plugins.robot.viz import log_robot
+
+        log_robot(outputs["robot"], rec, path)
+
+    def export(self, outputs, folder):
+        folder.mkdir(parents=True, exist_ok=True)
+        out = folder / "robot.urdf"
+        out.write_text(outputs["robot"].urdf)
+        return [out]

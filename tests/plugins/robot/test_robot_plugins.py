@@ -1,0 +1,169 @@
+"""robot/uvms and robot/urdf: contract, geometry facts, and bad-input errors."""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from propcover.core.errors import ConfigError, InputError
+from propcover.core.params import build_params
+from propcover.core.testing import StageContract, run_stage
+from propcover.plugins.robot.kinematics import Kinematics
+from propcover.plugins.robot.user_urdf import URDFRobot
+from propcover.plugins.robot.uvms import UVMSParams, UVMSRobot, build_uvms_spec, tool_spheres
+
+DATA = Path(__file__).parent / "data"
+ARM = str(DATA / "testarm.urdf")
+
+
+class TestUVMSContract(StageContract):
+    stage_cls = UVMSRobot
+    params = {"d_safe_m": 0.5}
+
+    def make_inputs(self):
+        return {}
+
+
+class TestURDFContract(StageContract):
+    stage_cls = URDFRobot
+    params = {"urdf_path": ARM, "tool_frame": "tip", "vehicle_frame": "base", "floating_base": False}
+
+    def make_inputs(self):
+        return {}
+
+
+def test_uvms_chart_limits_and_paper_numbers():
+    spec = build_uvms_spec(UVMSParams())
+    assert spec.dof_names == ["x", "y", "z", "roll", "pitch", "yaw", "axis_e", "axis_d", "axis_c", "axis_b"]
+    assert spec.d_safe_m == 0.5 and spec.tool_radius_m == 0.05
+    assert np.allclose(spec.vel_max, [0.1] * 3 + [0.1] * 3 + [0.5] * 4)
+    assert np.allclose(spec.acc_max, [0.05] * 6 + [0.5] * 4)
+    kin = Kinematics(spec)
+    assert kin.within_limits(spec.home)
+    # l4 = 0.20 m from the elbow joint to the cleaning surface, along the forearm
+    T_elbow = kin.frame_pose(spec.home, "m2_1_3_link")
+    T_b = kin.frame_pose(spec.home, "m1_link")
+    p_t, n_t = kin.tool_pose(spec.home)
+    assert abs(np.dot(p_t - T_elbow[:3, 3], T_b[:3, 2]) - 0.20) < 1e-9
+    assert np.allclose(n_t, T_b[:3, 2])  # tool x along the forearm / wrist-roll axis
+
+
+def test_uvms_d_safe_is_feasible():
+    spec = build_uvms_spec(UVMSParams())
+    kin = Kinematics(spec)
+    rng = np.random.default_rng(0)
+    X = np.zeros((20000, 10))
+    X[:, 6:] = rng.uniform(spec.pos_lower[6:], spec.pos_upper[6:], (20000, 4))
+    c = kin.clearance(X)
+    assert c.max() > 0.85  # tool reaches ~0.88 m ahead of the hull centre
+    assert (c >= spec.d_safe_m).mean() > 0.5
+    # clearance does not depend on the vehicle pose
+    X[:, :6] = rng.uniform(spec.pos_lower[:6], spec.pos_upper[:6], (20000, 6))
+    assert np.allclose(kin.clearance(X), c)
+
+
+def test_uvms_tool_spheres_keep_off_the_contact_face():
+    p = UVMSParams()
+    c, r = tool_spheres(p)
+    assert np.all(c[:, 0] + r <= -p.tool_face_gap_m + 1e-12)
+    # the ring reaches the disk rim
+    assert np.max(np.hypot(c[:, 1], c[:, 2]) + r) >= p.tool_radius_m - 1e-12
+    spec = build_uvms_spec(p)
+    assert spec.sphere_frame.count("tool_link") == len(r)
+    for link in ("base_link", "arm2_home", "alpha_base_link", "m2_link", "m1_link"):
+        assert link in spec.sphere_frame
+
+
+def test_uvms_hull_is_covered_by_spheres():
+    spec = build_uvms_spec(UVMSParams())
+    idx = [i for i, f in enumerate(spec.sphere_frame) if f == "base_link"]
+    c, r = spec.sphere_center[idx], spec.sphere_radius[idx]
+    rng = np.random.default_rng(1)
+    pts = rng.uniform(-0.5, 0.5, (5000, 3)) * np.array([0.711, 0.394, 0.238])
+    d = np.linalg.norm(pts[:, None, :] - c[None], axis=2) - r[None]
+    assert np.all(d.min(axis=1) <= 1e-12)
+
+
+def test_uvms_bad_params():
+    with pytest.raises(ConfigError, match="pitch"):
+        build_params(UVMSParams, {"rpy_lower_rad": [-1, -1.6, -3], "rpy_upper_rad": [1, 1.6, 3]}, "robot/uvms")
+    with pytest.raises(ConfigError, match="home_q_rad"):
+        build_params(UVMSParams, {"home_q_rad": [7, 1, 1, 1]}, "robot/uvms")
+    with pytest.raises(ConfigError, match="expected 3"):
+        build_params(UVMSParams, {"hull_size_m": [1, 2]}, "robot/uvms")
+
+
+def test_urdf_plugin_floating_and_fixed():
+    out = run_stage(URDFRobot, {"urdf_path": ARM, "tool_frame": "tip", "vehicle_frame": "base"}, {})
+    spec = out["robot"]
+    assert spec.floating_base and len(spec.dof_names) == 10
+    # continuous joint j2 without override gets ±2π
+    assert spec.pos_lower[7] == pytest.approx(-2 * math.pi)
+    assert set(spec.sphere_frame) == {"base", "l1", "l2", "tip"}
+    kin = Kinematics(spec)
+    assert kin.within_limits(spec.home)
+    fixed = run_stage(URDFRobot, {"urdf_path": ARM, "tool_frame": "tip", "vehicle_frame": "base",
+                                  "floating_base": False, "exclude_links": ["tip"],
+                                  "extra_spheres": [{"frame": "tip", "center": [-0.02, 0, 0], "radius": 0.01}]}, {})
+    assert len(fixed["robot"].dof_names) == 4 and "tip" in fixed["robot"].sphere_frame
+
+
+def _urdf(params):
+    base = {"urdf_path": ARM, "tool_frame": "tip", "vehicle_frame": "base"}
+    base.update(params)
+    return run_stage(URDFRobot, base, {})
+
+
+def test_urdf_bad_inputs(tmp_path):
+    with pytest.raises(InputError, match="urdf_path is empty"):
+        _urdf({"urdf_path": ""})
+    with pytest.raises(InputError, match="unreadable"):
+        _urdf({"urdf_path": str(tmp_path / "missing.urdf")})
+    empty = tmp_path / "empty.urdf"
+    empty.write_text("  \n")
+    with pytest.raises(InputError, match="is empty"):
+        _urdf({"urdf_path": str(empty)})
+    junk = tmp_path / "junk.urdf"
+    junk.write_text("<robot name='x'><link name='a'>")
+    with pytest.raises(InputError, match="pinocchio cannot build"):
+        _urdf({"urdf_path": str(junk)})
+    with pytest.raises(InputError, match=r"tool_frame = 'tool0' is not a frame.*'tip'"):
+        _urdf({"tool_frame": "tool0"})
+    with pytest.raises(InputError, match="vehicle_frame = 'hull'"):
+        _urdf({"vehicle_frame": "hull"})
+    with pytest.raises(InputError, match="moves with a joint"):
+        _urdf({"vehicle_frame": "l2"})
+    with pytest.raises(ConfigError, match="joint_lower"):
+        _urdf({"joint_lower": [0, 0]})
+    with pytest.raises(InputError, match="lower limit"):
+        _urdf({"joint_lower": [0, 0, 0, 2], "joint_upper": [1, 1, 1, 1]})
+    with pytest.raises(InputError, match="extra_spheres\\[0\\].frame = 'nope'"):
+        _urdf({"extra_spheres": [{"frame": "nope", "center": [0, 0, 0], "radius": 0.1}]})
+    with pytest.raises(ConfigError, match="extra_spheres\\[0\\]"):
+        _urdf({"extra_spheres": [{"frame": "tip"}]})
+    nocol = tmp_path / "nocol.urdf"
+    nocol.write_text(Path(ARM).read_text().replace("<collision>", "<visual>").replace("</collision>", "</visual>"))
+    with pytest.raises(InputError, match="no <collision> geometry"):
+        _urdf({"urdf_path": str(nocol)})
+    mesh = tmp_path / "mesh.urdf"
+    mesh.write_text(Path(ARM).read_text().replace('<sphere radius="0.04"/>', '<mesh filename="package://x/m.stl"/>'))
+    with pytest.raises(InputError, match="package://"):
+        _urdf({"urdf_path": str(mesh)})
+    planar = tmp_path / "planar.urdf"
+    planar.write_text(Path(ARM).read_text().replace('type="prismatic"', 'type="planar"'))
+    with pytest.raises(InputError, match="only revolute"):
+        _urdf({"urdf_path": str(planar)})
+
+
+def test_urdf_mesh_collision_uses_bounding_box(tmp_path):
+    import trimesh
+
+    trimesh.creation.box(extents=(0.1, 0.2, 0.3)).export(tmp_path / "b.stl")
+    mesh = tmp_path / "mesh.urdf"
+    mesh.write_text(Path(ARM).read_text().replace('<sphere radius="0.04"/>', '<mesh filename="b.stl"/>'))
+    spec = _urdf({"urdf_path": str(mesh)})["robot"]
+    idx = [i for i, f in enumerate(spec.sphere_frame) if f == "l2"]
+    c = spec.sphere_center[idx]
+    assert np.allclose(c.min(axis=0) + c.max(axis=0), 0) and len(idx) == 6  # 1 x 2 x 3 cells of ≤ 0.14 m
