@@ -23,3 +23,6 @@ hydra:
     subdir: ${hydra.job.num}
   job:
     chdir: false
+  callbacks:
+    sweep_status:   # fails `propcover run -m` when any job failed
+      _target_: propcover.core.app.SweepStatus

@@ -6,6 +6,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from hydra.experimental.callback import Callback
 from omegaconf import DictConfig, OmegaConf
 
 from propcover.core.cache import Cache
@@ -74,12 +75,46 @@ def hydra_main(argv: list[str]) -> int:
             status["code"] = exc.exit_code
             if HydraConfig.get().mode.name == "RUN":
                 raise SystemExit(exc.exit_code) from None
-            return exc.exit_code
+            _write_failed(Path(HydraConfig.get().runtime.output_dir), exc)
+            return exc.exit_code  # the sweep goes on; SweepStatus fails it at the end
 
     saved = sys.argv
     sys.argv = ["propcover run", *argv]
+    SweepStatus.failed.clear()
     try:
         task()
     finally:
         sys.argv = saved
+    if SweepStatus.failed:
+        print(f"error: {len(SweepStatus.failed)} job(s) of the sweep failed: " +
+              ", ".join(str(p) for p in SweepStatus.failed), file=sys.stderr)
+        return 2
     return status["code"]
+
+
+def _write_failed(run_dir: Path, exc: Exception) -> None:
+    """A failed job's run.json (no results are written for it)."""
+    import json
+
+    from propcover.core.artifacts import atomic_write_bytes
+
+    if not (run_dir / "run.json").exists():
+        doc = {"schema": 1, "status": "failed", "error": str(exc), "nodes": {}}
+        atomic_write_bytes(run_dir / "run.json", json.dumps(doc, indent=2).encode())
+
+
+class SweepStatus(Callback):
+    """Hydra callback (in the launching process): after a sweep, find the jobs that failed."""
+
+    failed: list[Path] = []
+
+    def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
+        import json
+
+        root = Path(config.hydra.sweep.dir)
+        for rj in sorted(root.glob("**/run.json")):
+            try:
+                if json.loads(rj.read_text()).get("status") != "ok":
+                    SweepStatus.failed.append(rj.parent)
+            except (OSError, ValueError):
+                SweepStatus.failed.append(rj.parent)

@@ -4,6 +4,7 @@
     propcover plugins                            list registered plugins and their params
     propcover cache ls | verify | gc             inspect and clean the content-addressed cache
     propcover view RUN_DIR                       open a run's rerun recording
+    propcover table SWEEP_DIR                    mean ± std of metrics.json over a sweep
     propcover gtsp solve FILE ...                solve a GTSP-LIB instance
 
 User errors print one line ``error: ...`` and exit non-zero; no traceback.
@@ -112,6 +113,17 @@ def cmd_plugins(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_table(args: argparse.Namespace) -> int:
+    from propcover.core.results import table
+
+    root = Path(args.sweep_dir)
+    if not root.is_dir():
+        raise PropcoverError(f"{root} is not a folder (give a sweep folder such as runs/multirun/<date>/<time>)")
+    print(table(root), end="")
+    print(f"(written to {root / 'table.md'} and {root / 'table.csv'})")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] == "run":
@@ -136,6 +148,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--older-than", help="gc: remove entries unused for this long (e.g. 7d, 12h)")
     p.add_argument("--max-size", help="gc: then remove least recently used entries until the cache fits (e.g. 5G)")
     p.add_argument("--dry-run", action="store_true", help="gc: only say what would be removed")
+    p = sub.add_parser("table", help="mean ± std of metrics.json over the runs of a sweep")
+    p.add_argument("sweep_dir")
     p = sub.add_parser("view", help="open a run's rerun recording (run.rrd)")
     p.add_argument("run_dir")
     p.add_argument("--print-only", action="store_true", help="only print how to open it")
@@ -155,6 +169,8 @@ def main(argv: list[str] | None = None) -> int:
             return cmd_cache(args)
         if args.command == "view":
             return cmd_view(args)
+        if args.command == "table":
+            return cmd_table(args)
         if args.command == "plugins":
             return cmd_plugins(args)
         if args.command == "gtsp" and gtsp_cli is not None:

@@ -147,3 +147,29 @@ def test_view_without_display(toy_cli, tmp_path):
 def test_help(tmp_path):
     p = cli("--help", cwd=tmp_path)
     assert p.returncode == 0 and "propcover run" in p.stdout
+
+
+def test_table_over_runs(tmp_path):
+    for i, (a, b) in enumerate([(1.0, 10), (3.0, 20)]):
+        d = tmp_path / "sweep" / str(i)
+        d.mkdir(parents=True)
+        (d / "metrics.json").write_text(json.dumps({"tool_path_length_m": a, "sharp_turns": b, "scene": "x"}))
+        (d / "run.json").write_text(json.dumps({"status": "ok"}))
+    bad = tmp_path / "sweep" / "2"
+    bad.mkdir()
+    (bad / "metrics.json").write_text(json.dumps({"tool_path_length_m": 100.0}))
+    (bad / "run.json").write_text(json.dumps({"status": "failed"}))
+    p = cli("table", str(tmp_path / "sweep"), cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    assert "| tool_path_length_m | 2 ± 1.4 | 2 |" in p.stdout
+    assert (tmp_path / "sweep" / "table.csv").read_text().count("\n") == 3
+
+
+def test_multirun_with_a_failing_job_fails(tmp_path):
+    p = cli("run", "-m", *__import__("conftest").TOY_ARGS, "toy_source.n=10,-1", "hydra/launcher=joblib",
+            f"cache.root={tmp_path / 'cache'}", f"hydra.sweep.dir={tmp_path / 'sweep'}", cwd=tmp_path)
+    assert p.returncode == 2
+    _no_traceback(p)
+    assert "toy_source.n = -1 is out of range" in p.stderr and "1 job(s) of the sweep failed" in p.stderr
+    assert json.loads((tmp_path / "sweep" / "1" / "run.json").read_text())["status"] == "failed"
+    assert not (tmp_path / "sweep" / "1" / "run.rrd").exists()
