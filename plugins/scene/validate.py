@@ -64,7 +64,8 @@ def load_mesh_file_with_map(path: str | Path, units_scale: float = 1.0) -> tuple
     V = np.asarray(getattr(loaded, "vertices", np.zeros((0, 3))), dtype=np.float64).reshape(-1, 3)
     F = np.asarray(getattr(loaded, "faces", np.zeros((0, 3))), dtype=np.int64).reshape(-1, 3)
     if len(V) == 0 or len(F) == 0:
-        raise InputError(f"{p}: no triangles in the file ({len(V)} vertices, {len(F)} triangles)")
+        raise InputError(f"{p}: no triangles in the file ({len(V)} vertices, {len(F)} triangles); "
+                         "is it a triangle mesh in STL/OBJ/PLY format?")
     check_finite(V, str(p))
     if F.min() < 0 or F.max() >= len(V):
         raise InputError(f"{p}: triangle vertex ids out of range 0…{len(V) - 1}")
@@ -89,8 +90,8 @@ def check_finite(V: np.ndarray, label: str) -> None:
     bad = ~np.isfinite(V).all(axis=1)
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
-        raise InputError(f"{label}: {int(bad.sum())} vertices have NaN or infinite coordinates "
-                         f"(first: vertex {i} = {V[i].tolist()})")
+        raise InputError(f"{label}: NaN or infinite vertex coordinates in {int(bad.sum())} vertex(es), "
+                         f"first: vertex {i} = {V[i].tolist()}")
 
 
 def triangle_areas(V: np.ndarray, F: np.ndarray) -> np.ndarray:
