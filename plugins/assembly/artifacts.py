@@ -27,7 +27,8 @@ class CSpacePath:
     of a single configuration; the time parameterisers drop zero-length steps.
 
     ``point_ids[i]`` is the surface-sample index that configuration i covers, −1 for
-    configurations between samples (interpolated or lift-off states).
+    configurations between samples (interpolated or lift-off states). ``total_points`` is
+    the number of surface samples the planner was asked to cover (for "covered / total").
     """
 
     xi: np.ndarray  # (N, n) float64 configurations [m | rad]
@@ -35,6 +36,7 @@ class CSpacePath:
     segment_kind: list[str]  # per segment: "contact" | "liftoff"
     point_ids: np.ndarray  # (N,) int64 surface-sample index, −1 between points
     dof_names: list[str]  # (n,) names of ξ's components
+    total_points: int = -1  # surface samples to cover (−1: unknown)
 
     def check(self) -> None:
         """Raise InputError if shapes, labels or segment numbering are inconsistent."""

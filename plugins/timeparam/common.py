@@ -99,11 +99,10 @@ def make_trajectory(method: str, path: CSpacePath, robot: RobotSpec, ap: Arcleng
     seg_of_interval = piece_seg[nodes.piece]
     contact_interval = np.array([kinds[s] == "contact" for s in seg_of_interval])
     knot_rows = np.where(nodes.knot >= 0, ap.rows[np.maximum(nodes.knot, 0)], -1)
-    knot_seg = np.where(nodes.knot >= 0, ap.segment[np.maximum(nodes.knot, 0)], seg_of_interval)
     # A node is in contact if the interval it starts or ends is a contact interval, or it is
-    # a knot of a contact segment (a contact segment of one configuration has no interval).
+    # a knot on a contact segment (a contact segment of one configuration has no interval).
     prev_contact = np.concatenate([[False], contact_interval[:-1]])
-    knot_contact = np.array([kinds[s] == "contact" for s in knot_seg])
+    knot_contact = np.where(nodes.knot >= 0, ap.contact[np.maximum(nodes.knot, 0)], False)
     contact = (contact_interval & (np.arange(len(nodes.t)) < len(nodes.t) - 1)) | prev_contact | knot_contact
 
     duration = float(nodes.t[-1])

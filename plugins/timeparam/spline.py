@@ -55,6 +55,7 @@ class ArclengthPath:
     xi: np.ndarray  # (K, n) kept knots
     rows: np.ndarray  # (K,) row of each kept knot in the CSpacePath
     segment: np.ndarray  # (K,) segment of each kept knot
+    contact: np.ndarray  # (K,) bool: the knot or a dropped repeat of it is on a contact segment
     l: np.ndarray  # (K,) global arclength at the knots (continuous across pieces)
     pieces: list[Piece]
     metric_weights: np.ndarray  # (n,) diagonal of A
@@ -98,11 +99,16 @@ def build_arclength_path(path: CSpacePath, metric_weights: np.ndarray | None = N
         raise InputError(f"metric_weights must be {n} positive numbers, got {w.tolist()}")
     seg_all = np.asarray(path.segment, dtype=np.int64)
 
+    on_contact = path.contact_mask()
     keep = [0]
+    contact = [bool(on_contact[0])]
     for i in range(1, len(xi_all)):  # sequential: a step is measured from the last kept row
         d = xi_all[i] - xi_all[keep[-1]]
         if np.sqrt(np.sum(w * d * d)) > min_step:
             keep.append(i)
+            contact.append(bool(on_contact[i]))
+        else:  # a repeat: it merges into the kept knot (e.g. a one-configuration contact segment)
+            contact[-1] = contact[-1] or bool(on_contact[i])
     rows = np.asarray(keep, dtype=np.int64)
     if len(rows) < 2:
         raise InputError("cspace_path: all configurations coincide; there is nothing to time-parameterise")
@@ -134,7 +140,7 @@ def build_arclength_path(path: CSpacePath, metric_weights: np.ndarray | None = N
         # The piece's motion is the segment of its *second* knot: the first knot of a
         # piece after a segment joint is the shared joint configuration.
         pieces.append(Piece(k0=k0, k1=k1, segment=int(seg[k0 + 1]), l0=float(l[k0]), spline=spline))
-    return ArclengthPath(xi=xi, rows=rows, segment=seg, l=l, pieces=pieces, metric_weights=w)
+    return ArclengthPath(xi=xi, rows=rows, segment=seg, contact=np.asarray(contact), l=l, pieces=pieces, metric_weights=w)
 
 
 @dataclass

@@ -90,4 +90,5 @@ def synthetic_path(n_points: int = 500, n_sweeps: int = 4, seed: int = 0, spacin
         # the next sweep's first row is `cur` again: the joint row shared by both segments
     xi = np.asarray(rows)
     return CSpacePath(xi=xi, segment=np.asarray(seg, dtype=np.int64), segment_kind=kinds,
-                      point_ids=np.asarray(pids, dtype=np.int64), dof_names=list(DOF_NAMES))
+                      point_ids=np.asarray(pids, dtype=np.int64), dof_names=list(DOF_NAMES),
+                      total_points=pid)

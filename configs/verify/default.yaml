@@ -1,0 +1,14 @@
+plugin: default
+rate_hz: 20.0
+rel_tol: 0.005
+pos_tol: 1.0e-06
+tau_p_m: 0.005
+tau_o: 0.2
+d_min_m: 0.0
+fcl_band_m: 0.05
+fcl_min_samples: 256
+check_uniform: true
+playback_rate_hz: 5.0
+sharp_turn_deg: 30.0
+min_turn_step_m: 0.001
+chunk: 4096

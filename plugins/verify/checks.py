@@ -1,0 +1,142 @@
+"""Planner-independent checks of a Trajectory: limits, consistency, and the fine resampling.
+
+The verifier reads only what the trajectory states (knots t_i, ξ_i, ξ̇_i, ξ̈_i and the
+uniformly resampled copy that the CSV/MCAP exports contain), never the planner's spline.
+Between knots it uses the piecewise *cubic Hermite* interpolant of (t_i, ξ_i, ξ̇_i), which
+is what a ROS joint-trajectory controller executes from position + velocity waypoints:
+* its velocity is quadratic and its acceleration linear on each interval, so their exact
+  maxima (interval ends and the velocity's vertex) are checked, not just samples;
+* positions, collisions and surface contact are checked on samples of it at ``rate_hz``
+  (every interval gets at least its two ends).
+Consistency: for any motion with |ξ̈_j| ≤ a_j on an interval of length h, the trapezoid
+residual r = Δξ_j − ½(ξ̇_j,i + ξ̇_j,i+1) h satisfies |r| ≤ a_j h² / 4; the check reports
+max |r| / (a_j h²/4), which must be ≤ 1 (catches positions or velocities that no
+limit-respecting motion could produce).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from propcover.plugins.timeparam.artifacts import Trajectory
+
+
+@dataclass
+class FineSamples:
+    """Samples of the Hermite interpolant: (K,) times, (K, n) ξ, ξ̇, ξ̈, interval index."""
+
+    t: np.ndarray
+    xi: np.ndarray
+    xi_dot: np.ndarray
+    xi_ddot: np.ndarray
+    interval: np.ndarray
+
+
+def hermite_eval(traj: Trajectory, interval: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Cubic Hermite ξ, ξ̇, ξ̈ at fraction ``s`` ∈ [0, 1] of knot interval ``interval``."""
+    i = np.asarray(interval)
+    h = (traj.t[i + 1] - traj.t[i])[:, None]
+    s = np.asarray(s, dtype=float)[:, None]
+    p0, p1, v0, v1 = traj.xi[i], traj.xi[i + 1], traj.xi_dot[i], traj.xi_dot[i + 1]
+    s2, s3 = s * s, s * s * s
+    pos = (2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * h * v0 + (-2 * s3 + 3 * s2) * p1 + (s3 - s2) * h * v1
+    vel = ((6 * s2 - 6 * s) * p0 + (3 * s2 - 4 * s + 1) * h * v0 + (-6 * s2 + 6 * s) * p1
+           + (3 * s2 - 2 * s) * h * v1) / h
+    acc = ((12 * s - 6) * p0 + (6 * s - 4) * h * v0 + (-12 * s + 6) * p1 + (6 * s - 2) * h * v1) / (h * h)
+    return pos, vel, acc
+
+
+def fine_samples(traj: Trajectory, rate_hz: float) -> FineSamples:
+    """The Hermite interpolant at ≥ ``rate_hz`` (both ends of every interval included)."""
+    h = np.diff(traj.t)
+    per = np.maximum(np.ceil(h * rate_hz).astype(np.int64), 1)  # sub-intervals per interval
+    interval = np.repeat(np.arange(len(h)), per)
+    start = np.concatenate([[0], np.cumsum(per)[:-1]])
+    k = np.arange(len(interval)) - np.repeat(start, per)
+    s = k / np.repeat(per, per)
+    # the final knot as s = 1 of the last interval
+    interval = np.append(interval, len(h) - 1)
+    s = np.append(s, 1.0)
+    pos, vel, acc = hermite_eval(traj, interval, s)
+    return FineSamples(t=traj.t[interval] + s * h[interval], xi=pos, xi_dot=vel, xi_ddot=acc, interval=interval)
+
+
+def hermite_extrema(traj: Trajectory) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Exact per-interval max |ξ̇_j| and max |ξ̈_j| of the Hermite interpolant, with times.
+
+    Returns (vel_abs (E, n), vel_t (E, n), acc_abs (E, n), acc_t (E, n)).
+    """
+    E = len(traj.t) - 1
+    idx = np.arange(E)
+    _, v0, a0 = hermite_eval(traj, idx, np.zeros(E))
+    _, v1, a1 = hermite_eval(traj, idx, np.ones(E))
+    h = np.diff(traj.t)[:, None]
+    t0 = traj.t[:-1, None]
+    acc_abs = np.maximum(np.abs(a0), np.abs(a1))
+    acc_t = np.where(np.abs(a0) >= np.abs(a1), t0, t0 + h)
+    # velocity vertex where the (linear) acceleration crosses zero inside the interval
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s_star = np.where(np.abs(a0 - a1) > 1e-300, a0 / (a0 - a1), -1.0)
+    inside = (s_star > 0) & (s_star < 1)
+    s_c = np.where(inside, s_star, 0.0)
+    v_star = v0 + a0 * s_c * h + 0.5 * (a1 - a0) * s_c ** 2 * h  # ∫ of the linear acceleration
+    cand = np.stack([np.abs(v0), np.abs(v1), np.where(inside, np.abs(v_star), 0.0)])
+    which = np.argmax(cand, axis=0)
+    vel_abs = np.max(cand, axis=0)
+    vel_t = np.choose(which, [t0 + 0 * h, t0 + h, t0 + s_c * h])
+    return vel_abs, vel_t, acc_abs, acc_t
+
+
+def _record(name: str, ratio: np.ndarray, value: np.ndarray, limit: np.ndarray, t: np.ndarray,
+            where: list[str], tol: float, unit: str, rule: str) -> dict:
+    """One check record from per-sample ratios (value / limit), worst first."""
+    if ratio.size == 0:
+        return {"name": name, "passed": True, "value": 0.0, "limit": None, "ratio": 0.0, "time_s": None,
+                "where": None, "unit": unit, "samples": 0, "rule": rule}
+    k = int(np.argmax(ratio))
+    worst = float(ratio.flat[k])
+    return {"name": name, "passed": bool(worst <= 1.0 + tol), "value": float(value.flat[k]),
+            "limit": float(limit.flat[k]), "ratio": worst, "time_s": float(t.flat[k]),
+            "where": where[k] if k < len(where) else None, "unit": unit, "samples": int(ratio.shape[0]),
+            "rule": rule}
+
+
+def limit_check(name: str, values: np.ndarray, times: np.ndarray, limit: np.ndarray, dof_names: list[str],
+                rel_tol: float, unit: str) -> dict:
+    """|values_j| ≤ limit_j (1 + rel_tol) over all samples (K, n)."""
+    v = np.abs(np.asarray(values, dtype=float))
+    lim = np.broadcast_to(np.asarray(limit, dtype=float), v.shape)
+    t = np.asarray(times, dtype=float)
+    t = np.broadcast_to(t.reshape(-1, 1) if t.ndim == 1 else t, v.shape)
+    names = np.broadcast_to(np.asarray(dof_names, dtype=object), v.shape)
+    return _record(name, (v / lim).ravel(), v.ravel(), lim.ravel(), t.ravel(), list(names.ravel()), rel_tol,
+                   unit, f"|{name}_j| ≤ limit_j · (1 + {rel_tol:g}) at knots, exact Hermite extrema and "
+                         "uniform samples")
+
+
+def position_check(values: np.ndarray, times: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+                   dof_names: list[str], abs_tol: float) -> dict:
+    """lower_j ≤ ξ_j ≤ upper_j (± abs_tol); value = worst excess beyond the box (≤ 0 passes)."""
+    x = np.asarray(values, dtype=float)
+    excess = np.maximum(lower - x, x - upper)  # > 0 outside
+    k = np.unravel_index(int(np.argmax(excess)), excess.shape)
+    worst = float(excess[k])
+    return {"name": "position", "passed": bool(worst <= abs_tol), "value": worst, "limit": 0.0,
+            "ratio": None, "time_s": float(np.asarray(times)[k[0]]), "where": dof_names[k[1]],
+            "unit": "m|rad beyond the limit", "samples": int(x.shape[0]),
+            "rule": f"pos_lower_j − {abs_tol:g} ≤ ξ_j ≤ pos_upper_j + {abs_tol:g}"}
+
+
+def consistency_check(traj: Trajectory, acc_limit: np.ndarray, rel_tol: float) -> dict:
+    """max |Δξ − ½(ξ̇_i + ξ̇_{i+1}) h| / (a h²/4) ≤ 1 (see module doc)."""
+    h = np.diff(traj.t)[:, None]
+    r = np.abs(np.diff(traj.xi, axis=0) - 0.5 * (traj.xi_dot[:-1] + traj.xi_dot[1:]) * h)
+    bound = np.asarray(acc_limit, dtype=float)[None, :] * h * h / 4.0
+    ratio = r / bound
+    k = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
+    worst = float(ratio[k])
+    return {"name": "consistency", "passed": bool(worst <= 1.0 + rel_tol), "value": float(r[k]),
+            "limit": float(bound[k]), "ratio": worst, "time_s": float(traj.t[k[0]]),
+            "where": traj.dof_names[k[1]], "unit": "m|rad", "samples": int(ratio.shape[0]),
+            "rule": "|Δξ_j − ½(ξ̇_j,i + ξ̇_j,i+1)·h| ≤ acc_max_j·h²/4 on every knot interval"}

@@ -1,0 +1,319 @@
+"""verify/default: check a trajectory independently of the planner that made it.
+
+The stage always produces a :class:`VerifyReport` (``passed`` may be False, so a failed
+run can still be logged and inspected); :func:`require_passed` raises VerificationError
+naming every failed check and its worst value, and the runner calls it after logging.
+
+Checks (``checks.py`` for the sampling rules), all on what the trajectory states:
+  position, velocity, acceleration   per DOF, at the knots, on the exact extrema of the
+                                     cubic Hermite interpolant and on the uniform samples
+                                     (the exported CSV/MCAP data); tolerance ``rel_tol``
+  consistency                        positions and velocities are reachable within the
+                                     acceleration limits (trapezoid bound)
+  time                               t starts at 0 and strictly increases
+  collision_sdf                      d_O > 0 (SDF of obstacles ∪ no-go, CollisionChecker.d_O)
+                                     at every fine and uniform sample
+  collision_fcl                      exact d_O > 0 (python-fcl, CollisionChecker.min_distance)
+                                     on every sample whose SDF d_O is below ``fcl_band_m`` +
+                                     the grid's measured error, and on the ``fcl_min_samples``
+                                     lowest; elsewhere the SDF value certifies clearance
+  no_go                              every collision sphere outside every no-go region
+                                     (analytic box / half-space distance)
+  clearance                          eq. (2e) σ_v·(k_t − η_p) ≥ d_safe (floating base only)
+  contact_position, contact_orientation
+                                     on contact intervals: ‖k_t − closest surface point‖ ≤ τ_p
+                                     and |σ_t·n + 1| ≤ τ_o with n the surface normal there
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from propcover.core.errors import InputError, VerificationError
+from propcover.core.params import param
+from propcover.core.registry import register
+from propcover.core.stage import Stage
+from propcover.plugins.assembly.artifacts import CSpacePath
+from propcover.plugins.collision.artifacts import CollisionModel
+from propcover.plugins.scene.artifacts import RobotSpec, SurfaceSet
+from propcover.plugins.timeparam.artifacts import Trajectory
+from propcover.plugins.verify.artifacts import VerifyReport
+from propcover.plugins.verify.checks import (consistency_check, fine_samples, hermite_extrema, limit_check,
+                                             position_check)
+from propcover.plugins.verify.metrics import table_metrics
+
+
+@dataclass
+class VerifyParams:
+    rate_hz: float = param(20.0, gt=0.0, help="fine resampling rate of the Hermite interpolant [Hz]")
+    rel_tol: float = param(0.005, ge=0.0, lt=0.1,
+                           help="tolerance on velocity/acceleration limits and consistency (relative)")
+    pos_tol: float = param(1e-6, ge=0.0, help="tolerance on position limits [m|rad]")
+    tau_p_m: float = param(0.005, gt=0.0, help="τ_p: max tool distance from the surface on contact [m]")
+    tau_o: float = param(0.2, gt=0.0, help="τ_o: max |σ_t·n + 1| on contact")
+    d_min_m: float = param(0.0, help="required obstacle clearance: d_O > d_min_m [m] (paper: 0)")
+    fcl_band_m: float = param(0.05, ge=0.0, help="exact fcl distance where the SDF d_O is below this + grid error [m]")
+    fcl_min_samples: int = param(256, ge=1, help="exact fcl distance on at least this many lowest-SDF samples")
+    check_uniform: bool = param(True, help="also check the uniformly resampled copy (the exported samples)")
+    playback_rate_hz: float = param(5.0, gt=0.0, help="rate of the tool/sphere playback kept in the report [Hz]")
+    sharp_turn_deg: float = param(30.0, gt=0.0, lt=180.0, help="sharp-turn threshold of Table I [deg]")
+    min_turn_step_m: float = param(1e-3, ge=0.0, help="tool steps shorter than this are skipped for turns [m]")
+    chunk: int = param(4096, ge=1, semantic=False, help="configurations per batched collision query")
+
+
+class SurfaceDistance:
+    """Closest points on the surface meshes M_s with interpolated vertex normals (Open3D)."""
+
+    def __init__(self, surfaces: SurfaceSet) -> None:
+        import open3d as o3d
+
+        self._scene = o3d.t.geometry.RaycastingScene()
+        self._normals: list[np.ndarray] = []
+        self._faces: list[np.ndarray] = []
+        for V, F in zip(surfaces.vertices, surfaces.faces):
+            V = np.asarray(V, dtype=np.float64)
+            F = np.asarray(F, dtype=np.int64)
+            fn = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])  # area-weighted face normals
+            vn = np.zeros_like(V)
+            for k in range(3):
+                np.add.at(vn, F[:, k], fn)
+            vn /= np.maximum(np.linalg.norm(vn, axis=1, keepdims=True), 1e-300)
+            self._normals.append(vn)
+            self._faces.append(F)
+            self._scene.add_triangles(o3d.core.Tensor(V.astype(np.float32)), o3d.core.Tensor(F.astype(np.uint32)))
+
+    def query(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(distance (K,), unit normal at the closest point (K, 3)) for ``points`` (K, 3)."""
+        import open3d as o3d
+
+        P = np.asarray(points, dtype=np.float64)
+        if len(P) == 0:
+            return np.zeros(0), np.zeros((0, 3))
+        r = self._scene.compute_closest_points(o3d.core.Tensor(P.astype(np.float32)))
+        cp = r["points"].numpy().astype(np.float64)
+        gid = r["geometry_ids"].numpy().astype(np.int64)
+        pid = r["primitive_ids"].numpy().astype(np.int64)
+        uv = r["primitive_uvs"].numpy().astype(np.float64)
+        n = np.zeros_like(P)
+        for g in np.unique(gid):
+            m = gid == g
+            tri = self._faces[g][pid[m]]
+            vn = self._normals[g]
+            w = np.stack([1.0 - uv[m, 0] - uv[m, 1], uv[m, 0], uv[m, 1]], axis=1)
+            n[m] = np.einsum("kj,kjd->kd", w, vn[tri])
+        n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
+        return np.linalg.norm(P - cp, axis=1), n
+
+
+def _check(name: str, passed: bool, value: float, limit: float | None, time_s: float | None, where: Any,
+           unit: str, samples: int, rule: str) -> dict:
+    return {"name": name, "passed": bool(passed), "value": float(value), "limit": limit, "ratio": None,
+            "time_s": None if time_s is None else float(time_s), "where": where, "unit": unit,
+            "samples": int(samples), "rule": rule}
+
+
+def require_passed(report: VerifyReport) -> None:
+    """Raise VerificationError if ``report`` failed, naming each failed check and its worst value."""
+    if report.passed:
+        return
+    parts = []
+    for c in report.checks:
+        if not c["passed"]:
+            at = f" at t = {c['time_s']:.3f} s" if c.get("time_s") is not None else ""
+            where = f" ({c['where']})" if c.get("where") else ""
+            lim = f", limit {c['limit']:.6g}" if c.get("limit") is not None else ""
+            parts.append(f"{c['name']}: worst {c['value']:.6g}{lim}{where}{at}")
+    raise VerificationError("trajectory failed verification: " + "; ".join(parts))
+
+
+@register
+class DefaultVerify(Stage):
+    """Independent verification of limits, collisions, no-go regions and surface contact."""
+
+    family = "verify"
+    name = "default"
+    version = "1"
+    Params = VerifyParams
+    inputs = {"trajectory": Trajectory, "path": CSpacePath, "robot": RobotSpec, "collision": CollisionModel,
+              "surfaces": SurfaceSet}
+    outputs = {"report": VerifyReport}
+    code_deps = ("propcover.plugins.verify.checks", "propcover.plugins.verify.metrics",
+                 "propcover.plugins.verify.artifacts")
+    description = "never trusts the planner: fine resampling, limits, d_O (SDF + fcl), no-go, contact, Table I"
+
+    def run(self, inputs: dict[str, Any], ctx: Any) -> dict[str, Any]:
+        from propcover.plugins.collision.checker import CollisionChecker
+        from propcover.plugins.collision.geometry import nogo_signed_distance
+        from propcover.plugins.robot.kinematics import Kinematics
+
+        p = self.params
+        traj: Trajectory = inputs["trajectory"]
+        path: CSpacePath = inputs["path"]
+        robot: RobotSpec = inputs["robot"]
+        model: CollisionModel = inputs["collision"]
+        if list(traj.dof_names) != list(robot.dof_names) or list(path.dof_names) != list(robot.dof_names):
+            raise InputError(f"trajectory DOFs {list(traj.dof_names)}, path DOFs {list(path.dof_names)} and robot "
+                             f"DOFs {list(robot.dof_names)} must be the same")
+        names = list(robot.dof_names)
+        lo, hi = np.asarray(robot.pos_lower, float), np.asarray(robot.pos_upper, float)
+        vmax, amax = np.asarray(robot.vel_max, float), np.asarray(robot.acc_max, float)
+        checks: list[dict] = []
+
+        # --- time and limits ------------------------------------------------------------
+        dt = np.diff(traj.t)
+        bad_t = (not np.all(np.isfinite(traj.t))) or abs(float(traj.t[0])) > 1e-12 or np.any(dt <= 0)
+        k_t = int(np.argmin(dt)) if len(dt) else 0
+        checks.append(_check("time", not bad_t, float(dt.min()) if len(dt) else 0.0, 0.0, float(traj.t[k_t]),
+                             "knots", "s (smallest Δt)", len(traj.t), "t_0 = 0 and Δt_i > 0"))
+        fine = fine_samples(traj, p.rate_hz)
+        v_ext, v_t, a_ext, a_t = hermite_extrema(traj)
+        pos_sets = [(traj.xi, traj.t), (fine.xi, fine.t)]
+        vel_sets = [(traj.xi_dot, traj.t), (v_ext, v_t)]
+        acc_sets = [(traj.xi_ddot, traj.t), (a_ext, a_t)]
+        if p.check_uniform:
+            pos_sets.append((traj.xi_u, traj.t_u))
+            vel_sets.append((traj.xi_dot_u, traj.t_u))
+            acc_sets.append((traj.xi_ddot_u, traj.t_u))
+
+        def stack(sets: list[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.ndarray]:
+            """Concatenate (values (K, n), times (K,) or (K, n)) into per-element times."""
+            vals = np.concatenate([v for v, _ in sets])
+            tt = np.concatenate([np.broadcast_to(t[:, None], v.shape) if np.ndim(t) == 1 else t for v, t in sets])
+            return vals, tt
+
+        P, Pt = stack(pos_sets)
+        checks.append(position_check(P, Pt[:, 0], lo, hi, names, p.pos_tol))
+        for name, sets, lim, unit in (("velocity", vel_sets, vmax, "m/s|rad/s"),
+                                      ("acceleration", acc_sets, amax, "m/s²|rad/s²")):
+            vals, tt = stack(sets)
+            checks.append(limit_check(name, vals, tt, lim, names, p.rel_tol, unit))
+        checks.append(consistency_check(traj, amax, p.rel_tol))
+
+        # --- collision, no-go, clearance, contact ----------------------------------------
+        kin = Kinematics(robot)
+        ck = CollisionChecker(model, robot, kinematics=kin)
+        seg_kind = list(path.segment_kind)
+        interval_contact = np.array([seg_kind[int(s)] == "contact" for s in traj.segment[:-1]], dtype=bool)
+        X = [fine.xi]
+        T = [fine.t]
+        C = [interval_contact[fine.interval]]
+        src = [np.zeros(len(fine.t), dtype=np.int8)]
+        if p.check_uniform:
+            X.append(traj.xi_u)
+            T.append(traj.t_u)
+            C.append(traj.contact_u.astype(bool))
+            src.append(np.ones(len(traj.t_u), dtype=np.int8))
+        X, T, C, src = np.concatenate(X), np.concatenate(T), np.concatenate(C), np.concatenate(src)
+        source_name = ("hermite", "uniform")
+        K = len(X)
+        d_sdf = np.empty(K)
+        nogo = np.full(K, np.inf)
+        clear = np.full(K, np.inf)
+        tool_p = np.empty((K, 3))
+        tool_n = np.empty((K, 3))
+        radii = np.asarray(robot.sphere_radius, dtype=float)
+        for a in range(0, K, p.chunk):
+            b = min(a + p.chunk, K)
+            centers = kin.sphere_centers(X[a:b])
+            d_sdf[a:b] = ck.sphere_clearance(centers).min(axis=1)
+            if model.no_go:
+                nogo[a:b] = (nogo_signed_distance(centers.reshape(-1, 3), model.no_go).reshape(centers.shape[:2])
+                             - radii[None, :]).min(axis=1)
+            tool_p[a:b], tool_n[a:b] = kin.tool_pose(X[a:b])
+            if robot.floating_base:
+                clear[a:b] = kin.clearance(X[a:b])
+        k = int(np.argmin(d_sdf))
+        min_sdf = float(d_sdf[k])
+        checks.append(_check("collision_sdf", min_sdf > p.d_min_m, min_sdf, p.d_min_m, T[k], source_name[src[k]],
+                             "m", K, "d_O(ξ) = min over spheres of f_SDF(centre) − radius > d_min_m"))
+        band = float(p.fcl_band_m + max(float(model.grid_error_m), 0.0))
+        order = np.argsort(d_sdf, kind="stable")
+        cand = np.union1d(order[:min(p.fcl_min_samples, K)], np.flatnonzero(d_sdf < band))
+        d_fcl = np.concatenate([ck.min_distance(X[cand[a:a + p.chunk]]) for a in range(0, len(cand), p.chunk)])
+        kf = int(np.argmin(d_fcl))
+        min_fcl = float(d_fcl[kf])
+        checks.append(_check("collision_fcl", min_fcl > p.d_min_m, min_fcl, p.d_min_m, T[cand[kf]],
+                             source_name[src[cand[kf]]], "m", len(cand),
+                             f"exact d_O (python-fcl) > d_min_m on the {len(cand)} samples with SDF d_O < "
+                             f"{band:.4g} m or among the {p.fcl_min_samples} lowest"))
+        if model.no_go:
+            kn = int(np.argmin(nogo))
+            checks.append(_check("no_go", nogo[kn] > 0.0, float(nogo[kn]), 0.0, T[kn], source_name[src[kn]], "m", K,
+                                 "every collision sphere outside every no-go region (distance − radius > 0)"))
+        else:
+            checks.append(_check("no_go", True, 0.0, None, None, "no no-go regions", "m", 0, "no no-go regions"))
+        if robot.floating_base:
+            kc = int(np.argmin(clear))
+            checks.append(_check("clearance", clear[kc] >= robot.d_safe_m - p.pos_tol, float(clear[kc]),
+                                 float(robot.d_safe_m), T[kc], source_name[src[kc]], "m", K,
+                                 "eq. (2e): σ_v·(k_t − η_p) ≥ d_safe"))
+        surf = SurfaceDistance(inputs["surfaces"])
+        ci = np.flatnonzero(C)
+        # the contact knots themselves (incl. single-configuration contact segments)
+        kc_idx = np.flatnonzero(traj.contact.astype(bool))
+        Xc = np.concatenate([X[ci], traj.xi[kc_idx]])
+        Tc = np.concatenate([T[ci], traj.t[kc_idx]])
+        if len(Xc):
+            pc, nc = (np.concatenate([tool_p[ci], kin.tool_pose(traj.xi[kc_idx])[0].reshape(-1, 3)]),
+                      np.concatenate([tool_n[ci], kin.tool_pose(traj.xi[kc_idx])[1].reshape(-1, 3)]))
+            dist, normal = surf.query(pc)
+            orient = np.abs(np.sum(nc * normal, axis=1) + 1.0)
+            kd, ko = int(np.argmax(dist)), int(np.argmax(orient))
+            checks.append(_check("contact_position", dist[kd] <= p.tau_p_m, float(dist[kd]), p.tau_p_m, Tc[kd],
+                                 "contact", "m", len(Xc), "‖k_t(ξ) − closest surface point‖ ≤ τ_p on contact"))
+            checks.append(_check("contact_orientation", orient[ko] <= p.tau_o, float(orient[ko]), p.tau_o, Tc[ko],
+                                 "contact", "-", len(Xc), "|σ_t(ξ)·n + 1| ≤ τ_o on contact"))
+        else:
+            for nm in ("contact_position", "contact_orientation"):
+                checks.append(_check(nm, True, 0.0, None, None, "no contact samples", "-", 0, "nothing to check"))
+
+        # --- metrics and playback ---------------------------------------------------------
+        fk_rows = kin.tool_pose(np.asarray(path.xi, float))[0].reshape(-1, 3)
+        nf = len(fine.t)
+        metrics = table_metrics(path, fk_rows, tool_p[:nf], interval_contact[fine.interval[1:]], traj.duration_s,
+                                min_fcl, min_sdf, p.sharp_turn_deg, p.min_turn_step_m)
+        metrics["max_velocity_ratio"] = next(c["ratio"] for c in checks if c["name"] == "velocity")
+        metrics["max_acceleration_ratio"] = next(c["ratio"] for c in checks if c["name"] == "acceleration")
+        metrics["method"] = traj.method
+        step = max(int(round(traj.rate_hz / p.playback_rate_hz)), 1)
+        pb = np.arange(0, len(traj.t_u), step)
+        if pb[-1] != len(traj.t_u) - 1:
+            pb = np.append(pb, len(traj.t_u) - 1)
+        pb_p, pb_n = kin.tool_pose(traj.xi_u[pb])
+        failed = [c["name"] for c in checks if not c["passed"]]
+        report = VerifyReport(
+            passed=not failed, failed=failed, checks=checks, min_obstacle_distance_sdf_m=min_sdf,
+            min_obstacle_distance_fcl_m=min_fcl, metrics=metrics, tool_t=traj.t_u[pb].copy(),
+            tool_p=np.asarray(pb_p).reshape(-1, 3), tool_axis=np.asarray(pb_n).reshape(-1, 3),
+            tool_contact=traj.contact_u[pb].astype(np.int8), sphere_centers=kin.sphere_centers(traj.xi_u[pb]),
+            sphere_radius=radii.copy())
+        ctx.note("verification " + ("passed" if report.passed else f"FAILED: {', '.join(failed)}")
+                 + f"; min d_O {100 * min_fcl:.2f} cm (fcl), {100 * min_sdf:.2f} cm (SDF)")
+        return {"report": report}
+
+    def log(self, outputs: dict[str, Any], rec: Any, path: str) -> None:
+        from propcover.plugins.exporters.rerun_playback import log_playback
+
+        r: VerifyReport = outputs["report"]
+        log_playback(rec, f"{path}/playback", r.tool_t, r.tool_p, r.tool_axis, r.tool_contact, r.sphere_centers,
+                     r.sphere_radius)
+
+    def export(self, outputs: dict[str, Any], folder: Path) -> list[Path]:
+        from propcover.plugins.exporters.trajectory import plot_tool_path
+
+        r: VerifyReport = outputs["report"]
+        folder = Path(folder)
+        folder.mkdir(parents=True, exist_ok=True)
+        m = folder / "metrics.json"
+        m.write_text(json.dumps(r.metrics, indent=2) + "\n")
+        v = folder / "verification.json"
+        v.write_text(json.dumps({"passed": r.passed, "failed": r.failed, "checks": r.checks,
+                                 "min_obstacle_distance_sdf_m": r.min_obstacle_distance_sdf_m,
+                                 "min_obstacle_distance_fcl_m": r.min_obstacle_distance_fcl_m}, indent=2) + "\n")
+        title = "tool path (" + ("verified" if r.passed else "FAILED verification") + ")"
+        png = plot_tool_path(r.tool_p, r.tool_contact, folder / "plots" / "tool_path.png", title=title)
+        return [m, v, png]
