@@ -251,7 +251,7 @@ def check_no_go(regions: list[Any], where: str) -> list[dict[str, Any]]:
             lo, hi = _vec3(reg.get("min"), f"{label}.min"), _vec3(reg.get("max"), f"{label}.max")
             if extra:
                 raise ConfigError(f"{label}: unknown key(s) {sorted(extra)} for a box")
-            if not np.all(lo < hi):
+            if not np.all(np.asarray(lo) < np.asarray(hi)):
                 raise ConfigError(f"{label}: box min {lo} must be below max {hi} on every axis")
             out.append({"name": name, "type": "box", "min": lo, "max": hi})
         else:
