@@ -87,7 +87,7 @@ def load_scene(p: FilesSceneParams, where: str = "scene/files") -> tuple[Surface
         V, F, old_to_new = val.load_mesh_file_with_map(e["path"], p.units_scale)
         label = f"surface {e['name']!r} ({e['path']})"
         warnings += val.check_surface(V, F, label)
-        R = val.root_vertices(V, F, e.get("root", p.root), label, old_to_new, p.units_scale)
+        R = val.root_vertices(V, F, e.get("root", p.root), label, old_to_new)
         names.append(e["name"])
         verts.append(V)
         faces.append(F)

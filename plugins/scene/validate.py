@@ -194,8 +194,8 @@ def loop_length(V: np.ndarray, loop: np.ndarray) -> float:
     return float(np.linalg.norm(V[np.roll(loop, -1)] - V[loop], axis=1).sum())
 
 
-def root_vertices(V: np.ndarray, F: np.ndarray, spec: Any, label: str, old_to_new: np.ndarray | None = None,
-                  units_scale: float = 1.0) -> np.ndarray:
+def root_vertices(V: np.ndarray, F: np.ndarray, spec: Any, label: str,
+                  old_to_new: np.ndarray | None = None) -> np.ndarray:
     """The root curve's vertex ids from a spec.
 
     spec: "largest" — the longest boundary loop; {"near": [x, y, z]} — the boundary loop

@@ -14,7 +14,7 @@ from propcover.core.executors import SerialExecutor
 from propcover.core.params import build_params
 from propcover.core.progress import quiet
 from propcover.core.stage import StageContext
-from propcover.core.testing import StageContract, run_stage
+from propcover.core.testing import StageContract
 from propcover.plugins.scene import validate as val
 from propcover.plugins.scene.files import FilesScene, FilesSceneParams
 

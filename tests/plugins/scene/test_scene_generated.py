@@ -16,7 +16,6 @@ from propcover.core.testing import StageContract, run_stage
 from propcover.plugins.scene import bseries as bs
 from propcover.plugins.scene import validate as val
 from propcover.plugins.scene.generated import BSeriesRudderParams, BSeriesRudderScene, generate
-from propcover.plugins.scene.viz import export_scene, log_scene
 
 D = 0.8
 EAR = 0.5
