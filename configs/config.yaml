@@ -2,6 +2,12 @@
 # that selects a registered plugin with `plugin: <name>` and sets its params.
 defaults:
   - pipeline: paper
+  - scene: bseries_rudder
+  - robot: uvms
+  - collision: sdf_grid
+  - sampler: isoline
+  - connectivity: ball_pivoting
+  - clusterer: affinity_propagation
   - _self_
 
 cache:

@@ -18,6 +18,7 @@ user-facing exports written, so a failed run leaves nothing that looks like a re
 """
 from __future__ import annotations
 
+import hashlib
 import json
 import logging
 import time
@@ -61,6 +62,18 @@ class RunResult:
     seconds: float
     error: str | None = None
     exports: list[str] = field(default_factory=list)
+
+
+def file_digests(paths: list[Path]) -> dict[str, str]:
+    """``{"file:<path>": sha256 of its bytes}``; an unreadable file hashes as "unreadable"
+    (the stage itself then reports it)."""
+    out = {}
+    for p in paths:
+        try:
+            out[f"file:{Path(p).expanduser().resolve()}"] = hashlib.sha256(Path(p).expanduser().read_bytes()).hexdigest()
+        except OSError:
+            out[f"file:{Path(p).expanduser().resolve()}"] = "unreadable"
+    return out
 
 
 def miss_reason(old: dict[str, Any] | None, new: dict[str, Any]) -> str:
@@ -136,6 +149,7 @@ class Runner:
         cls = node.stage_cls
         inputs = {port: values[up][up_port] for port, (up, up_port) in node.inputs.items()}
         input_digests = {port: digests[up][up_port] for port, (up, up_port) in node.inputs.items()}
+        input_digests.update(file_digests(cls(node.params).input_files()))
         kw = dict(family=cls.family, name=cls.name, version=cls.version, code_digest=source_digest(cls),
                   params=node.semantic_params(), input_digests=input_digests)
         key = cache_key(**kw)

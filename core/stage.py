@@ -74,6 +74,14 @@ class Stage:
         """Write user-facing files for ``outputs`` into ``folder``; return what was written."""
         return []
 
+    def input_files(self) -> list[Path]:
+        """Files named in the params whose *content* decides the output.
+
+        The runner hashes their bytes into the cache key, so editing a mesh or URDF in
+        place invalidates the entry even though the path (the param) is unchanged.
+        """
+        return []
+
     def check(self, outputs: dict[str, Any]) -> None:
         """Raise ``VerificationError`` if ``outputs`` must not be presented as a result.
 

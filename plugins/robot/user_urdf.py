@@ -156,6 +156,11 @@ class URDFRobot(Stage):
     code_deps = ("propcover.plugins.robot.chain", "propcover.plugins.robot.spheres")
     description = "robot from a user URDF: tool/vehicle frames, limits, collision spheres"
 
+    def input_files(self):
+        """The URDF's content is part of the cache key (mesh files it names are not: rename
+        or bump them when you edit one)."""
+        return [Path(self.params.urdf_path)] if self.params.urdf_path else []
+
     def run(self, inputs, ctx):
         return {"robot": build_urdf_spec(self.params)}
 

@@ -119,6 +119,19 @@ class FilesScene(Stage):
     code_deps = ("propcover.plugins.scene.validate", "propcover.plugins.scene.viz")
     description = "surfaces and obstacles from STL/OBJ/PLY files, checked"
 
+    def input_files(self) -> list[Path]:
+        """Every mesh (and root vertex file) named in the params: their content is in the key."""
+        p = self.params
+        files = []
+        for e in _entries(p.surfaces, _SURFACE_KEYS, "surfaces") + _entries(p.obstacles, _OBSTACLE_KEYS, "obstacles"):
+            files.append(Path(e["path"]))
+            root = e.get("root")
+            if isinstance(root, dict) and "vertex_file" in root:
+                files.append(Path(root["vertex_file"]))
+        if isinstance(p.root, dict) and "vertex_file" in p.root:
+            files.append(Path(p.root["vertex_file"]))
+        return files
+
     def run(self, inputs: dict[str, Any], ctx: StageContext) -> dict[str, Any]:
         surfaces, obstacles, warnings = load_scene(self.params)
         for w in warnings:

@@ -161,3 +161,43 @@ def test_gc_by_size_removes_least_recently_used(tmp_path):
     removed = cache.gc(max_bytes=sum(sizes.values()) - 1)
     assert len(removed) >= 1
     assert sum(sizes[k] for k in cache.keys()) <= sum(sizes.values()) - 1
+
+
+def test_input_file_content_is_in_the_key(tmp_path):
+    from dataclasses import dataclass
+
+    from propcover.core.params import param
+    from propcover.core.registry import REGISTRY, register
+    from propcover.core.stage import Stage
+    from toy_plugins import Vector
+
+    @dataclass
+    class P:
+        path: str = param("")
+
+    @register
+    class ReadFile(Stage):
+        family = "toy_file"
+        name = "read"
+        Params = P
+        outputs = {"vector": Vector}
+
+        def input_files(self):
+            return [Path(self.params.path)]
+
+        def run(self, inputs, ctx):
+            return {"vector": Vector(np.frombuffer(Path(self.params.path).read_bytes(), dtype=np.uint8).copy(), "f")}
+
+    try:
+        f = tmp_path / "data.bin"
+        f.write_bytes(b"abc")
+        spec = {"nodes": {"read": {"family": "toy_file"}}}
+        c = {"toy_file": {"plugin": "read", "path": str(f)}}
+        cache = Cache(tmp_path / "cache")
+        assert not Runner(build_pipeline(spec, c), cache).run().nodes["read"].hit
+        assert Runner(build_pipeline(spec, c), cache).run().nodes["read"].hit
+        f.write_bytes(b"abd")  # same path, new content
+        res = Runner(build_pipeline(spec, c), cache).run()
+        assert not res.nodes["read"].hit and res.nodes["read"].reason.startswith("input: file:")
+    finally:
+        REGISTRY.unregister("toy_file", "read")
