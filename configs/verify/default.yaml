@@ -5,8 +5,9 @@ pos_tol: 1.0e-06
 tau_p_m: 0.005
 tau_o: 0.2
 d_min_m: 0.0
-fcl_band_m: 0.05
+fcl_band_m: 0.02
 fcl_min_samples: 256
+fcl_max_pairs: 200000
 check_uniform: true
 playback_rate_hz: 5.0
 sharp_turn_deg: 30.0

@@ -13,10 +13,12 @@ Checks (``checks.py`` for the sampling rules), all on what the trajectory states
   time                               t starts at 0 and strictly increases
   collision_sdf                      d_O > 0 (SDF of obstacles ∪ no-go, CollisionChecker.d_O)
                                      at every fine and uniform sample
-  collision_fcl                      exact d_O > 0 (python-fcl, CollisionChecker.min_distance)
-                                     on every sample whose SDF d_O is below ``fcl_band_m`` +
-                                     the grid's measured error, and on the ``fcl_min_samples``
-                                     lowest; elsewhere the SDF value certifies clearance
+  collision_fcl                      exact clearance > 0 (python-fcl, the exact SDF behind
+                                     CollisionChecker.min_distance) for every (sample, sphere)
+                                     pair whose SDF clearance is below ``fcl_band_m`` + the
+                                     grid's measured error, and the ``fcl_min_samples`` lowest
+                                     pairs; elsewhere the SDF value bounds it (exact on every
+                                     pair would cost minutes on a 20k-triangle propeller)
   no_go                              every collision sphere outside every no-go region
                                      (analytic box / half-space distance)
   clearance                          eq. (2e) σ_v·(k_t − η_p) ≥ d_safe (floating base only)
@@ -56,8 +58,10 @@ class VerifyParams:
     tau_p_m: float = param(0.005, gt=0.0, help="τ_p: max tool distance from the surface on contact [m]")
     tau_o: float = param(0.2, gt=0.0, help="τ_o: max |σ_t·n + 1| on contact")
     d_min_m: float = param(0.0, help="required obstacle clearance: d_O > d_min_m [m] (paper: 0)")
-    fcl_band_m: float = param(0.05, ge=0.0, help="exact fcl distance where the SDF d_O is below this + grid error [m]")
-    fcl_min_samples: int = param(256, ge=1, help="exact fcl distance on at least this many lowest-SDF samples")
+    fcl_band_m: float = param(0.02, ge=0.0,
+                              help="exact fcl distance for spheres whose SDF clearance is below this + grid error [m]")
+    fcl_min_samples: int = param(256, ge=1, help="exact fcl distance for at least this many lowest (sample, sphere) pairs")
+    fcl_max_pairs: int = param(200_000, ge=1, help="cap on exact (sample, sphere) distance queries")
     check_uniform: bool = param(True, help="also check the uniformly resampled copy (the exported samples)")
     playback_rate_hz: float = param(5.0, gt=0.0, help="rate of the tool/sphere playback kept in the report [Hz]")
     sharp_turn_deg: float = param(30.0, gt=0.0, lt=180.0, help="sharp-turn threshold of Table I [deg]")
@@ -210,36 +214,62 @@ class DefaultVerify(Stage):
         X, T, C, src = np.concatenate(X), np.concatenate(T), np.concatenate(C), np.concatenate(src)
         source_name = ("hermite", "uniform")
         K = len(X)
-        d_sdf = np.empty(K)
+        radii = np.asarray(robot.sphere_radius, dtype=float)
+        S = len(radii)
+        sphere_sdf = np.empty((K, S))  # f_SDF(centre) − radius per sample and sphere
         nogo = np.full(K, np.inf)
         clear = np.full(K, np.inf)
         tool_p = np.empty((K, 3))
         tool_n = np.empty((K, 3))
-        radii = np.asarray(robot.sphere_radius, dtype=float)
         for a in range(0, K, p.chunk):
             b = min(a + p.chunk, K)
             centers = kin.sphere_centers(X[a:b])
-            d_sdf[a:b] = ck.sphere_clearance(centers).min(axis=1)
+            sphere_sdf[a:b] = ck.sphere_clearance(centers)
             if model.no_go:
                 nogo[a:b] = (nogo_signed_distance(centers.reshape(-1, 3), model.no_go).reshape(centers.shape[:2])
                              - radii[None, :]).min(axis=1)
             tool_p[a:b], tool_n[a:b] = kin.tool_pose(X[a:b])
             if robot.floating_base:
                 clear[a:b] = kin.clearance(X[a:b])
+        d_sdf = sphere_sdf.min(axis=1)
         k = int(np.argmin(d_sdf))
         min_sdf = float(d_sdf[k])
         checks.append(_check("collision_sdf", min_sdf > p.d_min_m, min_sdf, p.d_min_m, T[k], source_name[src[k]],
                              "m", K, "d_O(ξ) = min over spheres of f_SDF(centre) − radius > d_min_m"))
+        # exact distances for the (sample, sphere) pairs the SDF cannot certify, and the lowest ones
         band = float(p.fcl_band_m + max(float(model.grid_error_m), 0.0))
-        order = np.argsort(d_sdf, kind="stable")
-        cand = np.union1d(order[:min(p.fcl_min_samples, K)], np.flatnonzero(d_sdf < band))
-        d_fcl = np.concatenate([ck.min_distance(X[cand[a:a + p.chunk]]) for a in range(0, len(cand), p.chunk)])
-        kf = int(np.argmin(d_fcl))
-        min_fcl = float(d_fcl[kf])
-        checks.append(_check("collision_fcl", min_fcl > p.d_min_m, min_fcl, p.d_min_m, T[cand[kf]],
-                             source_name[src[cand[kf]]], "m", len(cand),
-                             f"exact d_O (python-fcl) > d_min_m on the {len(cand)} samples with SDF d_O < "
-                             f"{band:.4g} m or among the {p.fcl_min_samples} lowest"))
+        flat = sphere_sdf.ravel()
+        pairs = np.union1d(np.argsort(flat, kind="stable")[:min(p.fcl_min_samples, flat.size)],
+                           np.flatnonzero(flat < band))
+        err = max(float(model.grid_error_m), 0.0)
+        done = np.zeros(flat.size, dtype=bool)
+        exact = np.full(flat.size, np.inf)
+        while True:  # refine: any pair with SDF < best exact + error may still hold the exact minimum
+            todo = pairs[~done[pairs]][:max(p.fcl_max_pairs - int(done.sum()), 0)]
+            pk, ps = np.divmod(todo, S)
+            for a in range(0, len(todo), p.chunk):
+                sl = slice(a, a + p.chunk)
+                uk, inv = np.unique(pk[sl], return_inverse=True)
+                centers = kin.sphere_centers(X[uk])[inv, ps[sl]]
+                exact[todo[sl]] = ck.sphere_clearance(centers, radii[ps[sl]], exact=True)
+            done[todo] = True
+            best = float(exact.min())
+            pairs = np.flatnonzero((flat < best + err) & ~done)
+            if len(pairs) == 0 or done.sum() >= p.fcl_max_pairs:
+                break
+        capped = len(pairs) > 0
+        kf = int(np.argmin(exact))
+        pk, ps = np.divmod(np.flatnonzero(done), S)
+        min_fcl = float(exact[kf])
+        kfk, kfs = divmod(kf, S)
+        checks.append(_check("collision_fcl", min_fcl > p.d_min_m, min_fcl, p.d_min_m, T[kfk],
+                             f"{source_name[src[kfk]]}, sphere {kfs}", "m", int(done.sum()),
+                             f"exact sphere distance (python-fcl) − radius > d_min_m for the {int(done.sum())} "
+                             f"(sample, sphere) pairs with SDF clearance < {band:.4g} m (fcl_band_m + the grid's "
+                             f"measured error), the {p.fcl_min_samples} lowest, and every pair whose SDF is below "
+                             f"the exact minimum + the grid error"
+                             + (f" (capped at fcl_max_pairs = {p.fcl_max_pairs}: the minimum is an upper bound)"
+                                if capped else "")))
         if model.no_go:
             kn = int(np.argmin(nogo))
             checks.append(_check("no_go", nogo[kn] > 0.0, float(nogo[kn]), 0.0, T[kn], source_name[src[kn]], "m", K,
@@ -294,6 +324,11 @@ class DefaultVerify(Stage):
         ctx.note("verification " + ("passed" if report.passed else f"FAILED: {', '.join(failed)}")
                  + f"; min d_O {100 * min_fcl:.2f} cm (fcl), {100 * min_sdf:.2f} cm (SDF)")
         return {"report": report}
+
+    @staticmethod
+    def require(outputs: dict[str, Any]) -> None:
+        """Hook for the runner (after log/export): raise VerificationError on a failed report."""
+        require_passed(outputs["report"])
 
     def log(self, outputs: dict[str, Any], rec: Any, path: str) -> None:
         from propcover.plugins.exporters.rerun_playback import log_playback
