@@ -1,0 +1,339 @@
+"""GLNS-style adaptive large neighbourhood search for the GTSP (Smith & Imeson 2017, simplified).
+
+One iteration: remove k sets from the current tour (random / worst / segment removal),
+re-insert them one at a time choosing the set by cheapest / nearest / farthest / random
+insertion and, for that set, the node *and* position of least insertion cost (the "one
+node per set" choice), optionally with noise; then re-optimise the node of every set for
+the new set order exactly (shortest cycle through the layered graph, ``best_nodes_for_order``)
+and, for promising trials, run a move-opt local search (take one set out, put it back at
+its best position with its best node). Simulated-annealing acceptance on the relative cost
+difference; heuristic weights adapt to how often each produced a new best / improvement /
+accepted trial. All randomness comes from one seeded ``numpy`` Generator, so a run with
+an iteration bound is deterministic; a time limit makes it timing-dependent.
+
+Vectorised with numpy: insertion costs of all removed nodes at all tour edges are one
+(E, R) matrix updated by two rows per insertion. numba is not installed here, so there
+is no compiled path.
+"""
+from __future__ import annotations
+
+import itertools
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from propcover.plugins.gtsp.common import Closed, best_nodes_for_order, cycle_cost
+
+REMOVALS = ("random", "worst", "segment")
+INSERTIONS = (("cheapest", 0.0), ("cheapest", 1.0), ("nearest", 0.0), ("farthest", 0.0),
+              ("random", 0.0), ("random", 1.0))
+
+
+@dataclass
+class GLNSOptions:
+    """Search settings (see :mod:`propcover.plugins.gtsp.stages` for the config form)."""
+
+    seed: int = 0
+    max_iterations: int = 0  # 0 = auto: 400 · number of sets
+    stall_iterations: int = 0  # stop after this many iterations without a new best; 0 = auto: 100 · sets
+    time_limit_s: float | None = 30.0
+    max_removal_fraction: float = 0.3
+    max_removals: int = 50
+    temperature_start: float = 3e-3  # relative cost increase accepted with probability 1/e at the start
+    temperature_end: float = 1e-5
+    local_search_gap: float = 0.05  # run move-opt on trials within this relative gap of the best
+    segment_iterations: int = 100  # adaptive-weight update period
+    reaction: float = 0.2
+    noise: float = 0.1  # insertion noise amplitude, as a fraction of the median edge cost
+
+
+@dataclass
+class GLNSStats:
+    iterations: int = 0
+    improvements: int = 0
+    stopped_by: str = ""
+    removal_weights: dict = field(default_factory=dict)
+    insertion_weights: dict = field(default_factory=dict)
+
+
+def _exact_small(cf: Closed) -> np.ndarray:
+    """m ≤ 4 sets: try every cyclic set order (fixing the first) with the exact node DP."""
+    m = cf.n_sets
+    best, best_c = None, math.inf
+    for perm in itertools.permutations(range(1, m)):
+        nodes, c = best_nodes_for_order(cf.W, np.array((0,) + perm), cf.members)
+        if c < best_c - 1e-12 * max(1.0, abs(best_c)):
+            best, best_c = nodes, c
+    return best
+
+
+class _Search:
+    def __init__(self, cf: Closed, opts: GLNSOptions) -> None:
+        self.cf, self.o = cf, opts
+        self.W = cf.W
+        self.son = cf.set_of_node
+        self.members = cf.members
+        self.m = cf.n_sets
+        self.rng = np.random.default_rng(opts.seed)
+        self.eps = 1e-12 * float(np.abs(cf.W).max() + 1.0)
+        self.all_nodes = np.concatenate(cf.members)
+        self.set_starts = np.concatenate([[0], np.cumsum([len(x) for x in cf.members])[:-1]])
+
+    # -- removal ------------------------------------------------------------------
+    def remove(self, seq: np.ndarray, k: int, mode: str) -> tuple[np.ndarray, np.ndarray]:
+        m, rng, W = len(seq), self.rng, self.W
+        if mode == "random":
+            pos = rng.choice(m, size=k, replace=False)
+        elif mode == "segment":
+            pos = (int(rng.integers(m)) + np.arange(k)) % m
+        else:  # worst: large removal saving first, randomised (GLNS-style power bias)
+            prv, nxt = np.roll(seq, 1), np.roll(seq, -1)
+            saving = W[prv, seq] + W[seq, nxt] - W[prv, nxt]
+            cand = list(np.argsort(-saving, kind="stable"))
+            pos = np.array([cand.pop(int(len(cand) * rng.random() ** 4)) for _ in range(k)])
+        keep = np.ones(m, dtype=bool)
+        keep[pos] = False
+        return seq[keep], self.son[seq[pos]]
+
+    # -- insertion ----------------------------------------------------------------
+    def insert(self, seq: np.ndarray, sets: np.ndarray, mode: str, noise: float) -> np.ndarray:
+        W, rng = self.W, self.rng
+        K = len(sets)
+        R = np.concatenate([self.members[s] for s in sets])
+        sizes = np.array([len(self.members[s]) for s in sets])
+        starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+        E = len(seq)
+        cap = E + K
+        ea = np.empty(cap, dtype=np.int64)
+        eb = np.empty(cap, dtype=np.int64)
+        ea[:E], eb[:E] = seq, np.roll(seq, -1)
+        D = np.empty((cap, len(R)))
+        D[:E] = W[np.ix_(seq, R)] + W[np.ix_(R, eb[:E])].T - W[ea[:E], eb[:E]][:, None]
+        active = np.ones(K, dtype=bool)
+        dist = None
+        if mode in ("nearest", "farthest"):
+            dist = np.minimum(W[np.ix_(seq, R)].min(axis=0), W[np.ix_(R, seq)].min(axis=1))
+        perm = rng.permutation(K)
+        amp = 0.0
+        if noise > 0:
+            amp = noise * self.o.noise * float(np.median(np.abs(W[seq, np.roll(seq, -1)]))) + 0.0
+        for step in range(K):
+            Dv = D[:E]
+            if mode == "random" or K - step == 1:
+                g = int(perm[step]) if mode == "random" else int(np.flatnonzero(active)[0])
+            elif mode == "cheapest":
+                val = np.minimum.reduceat(Dv.min(axis=0), starts)
+                val[~active] = np.inf
+                g = int(np.argmin(val))
+            else:
+                val = np.minimum.reduceat(dist, starts)
+                if mode == "nearest":
+                    val[~active] = np.inf
+                    g = int(np.argmin(val))
+                else:
+                    val[~active] = -np.inf
+                    g = int(np.argmax(val))
+            c0, c1 = starts[g], starts[g] + sizes[g]
+            sub = Dv[:, c0:c1]
+            if amp > 0:
+                sub = sub + amp * rng.random(sub.shape)
+            e, c = np.unravel_index(int(np.argmin(sub)), sub.shape)
+            v, a, b = int(R[c0 + c]), int(ea[e]), int(eb[e])
+            D[e] = W[a, R] + W[R, v] - W[a, v]
+            D[E] = W[v, R] + W[R, b] - W[v, b]
+            eb[e] = v
+            ea[E], eb[E] = v, b
+            E += 1
+            active[g] = False
+            if dist is not None:
+                dist = np.minimum(dist, np.minimum(W[v, R], W[R, v]))
+        succ = {int(x): int(y) for x, y in zip(ea[:E], eb[:E])}
+        out = np.empty(E, dtype=np.int64)
+        cur = int(ea[0])
+        for i in range(E):
+            out[i] = cur
+            cur = succ[cur]
+        return out
+
+    # -- local improvement --------------------------------------------------------
+    def reopt(self, seq: np.ndarray) -> tuple[np.ndarray, float]:
+        return best_nodes_for_order(self.W, self.son[seq], self.members)
+
+    def move_opt(self, seq: np.ndarray, max_rounds: int = 1000) -> np.ndarray:
+        """Move-opt: take a set out and re-insert it at its cheapest (edge, node), while that helps.
+
+        Each round scores every (node, tour edge) insertion in one (m, N) matrix, keeps
+        the best move per set and applies a batch of improving moves that touch disjoint
+        nodes (so each one's gain stays exact), on a successor/predecessor linked list.
+        """
+        W, son = self.W, self.son
+        m = len(seq)
+        if m < 3:
+            return seq
+        N = W.shape[0]
+        cols = self.all_nodes  # nodes grouped by set
+        starts = self.set_starts
+        seq = seq.copy()
+        for _ in range(max_rounds):
+            nxt = np.concatenate([seq[1:], seq[:1]])
+            prv = np.concatenate([seq[-1:], seq[:-1]])
+            gain = W[prv, seq] + W[seq, nxt] - W[prv, nxt]  # (m,) saving of removing position i
+            M = W[seq][:, cols] + W[cols][:, nxt].T - W[seq, nxt][:, None]  # (m edges, N) insertion cost
+            pos = np.empty(self.m, dtype=np.int64)
+            pos[son[seq]] = np.arange(m)
+            p_col = pos[son[cols]]
+            ar = np.arange(len(cols))
+            M[p_col, ar] = np.inf  # edges incident to the set's own node do not exist after removal
+            M[(p_col - 1) % m, ar] = np.inf
+            best_e = M.argmin(axis=0)
+            best_c = M[best_e, ar]
+            set_best = np.minimum.reduceat(best_c, starts)
+            improve = gain[pos] - set_best  # per set
+            cand = np.flatnonzero(improve > self.eps)
+            if cand.size == 0:
+                break
+            succ = np.full(N, -1, dtype=np.int64)
+            succ[seq] = nxt
+            pred = np.full(N, -1, dtype=np.int64)
+            pred[nxt] = seq
+            used: set[int] = set()
+            for s in cand[np.argsort(-improve[cand], kind="stable")]:
+                c0, c1 = starts[s], (starts[s + 1] if s + 1 < self.m else len(cols))
+                j = c0 + int(np.argmin(best_c[c0:c1]))
+                u, e = int(cols[j]), int(best_e[j])
+                i = int(pos[s])
+                v, a, b = int(seq[i]), int(seq[e]), int(nxt[e])
+                p, n = int(prv[i]), int(nxt[i])
+                touched = {p, v, n, a, b}
+                if touched & used:
+                    continue
+                used |= touched
+                succ[p], pred[n] = n, p
+                succ[a], pred[u] = u, a
+                succ[u], pred[b] = b, u
+            out = np.empty(m, dtype=np.int64)
+            cur = int(succ[seq[0]]) if succ[seq[0]] >= 0 else int(seq[1])
+            for k in range(m):
+                out[k] = cur
+                cur = int(succ[cur])
+            seq = out
+        return seq
+
+    def polish(self, seq: np.ndarray, cost: float | None = None) -> tuple[np.ndarray, float]:
+        """Alternate exact node DP and move-opt until neither improves (``cost``: seq is DP-optimal)."""
+        if cost is None:
+            seq, cost = self.reopt(seq)
+        while True:
+            moved = self.move_opt(seq)
+            if np.array_equal(moved, seq):
+                return seq, cost
+            s2, c2 = self.reopt(moved)
+            if c2 < cost - self.eps:
+                seq, cost = s2, c2
+            else:
+                return seq, cost
+
+    # -- main loop ----------------------------------------------------------------
+    def run(self, initial: np.ndarray | None = None) -> tuple[np.ndarray, float, GLNSStats]:
+        o, rng, m = self.o, self.rng, self.m
+        stats = GLNSStats()
+        t_start = time.perf_counter()
+        if m <= 4:
+            nodes = _exact_small(self.cf)
+            stats.stopped_by = "exact (≤ 4 sets)"
+            return nodes, cycle_cost(self.W, nodes), stats
+        if initial is None:
+            order = rng.permutation(m)
+            first = self.members[order[0]]
+            seq0 = np.array([first[int(rng.integers(len(first)))]])
+            initial = self.insert(seq0, order[1:], "cheapest", 0.0)
+        cur, cur_c = self.polish(np.asarray(initial, dtype=np.int64))
+        best, best_c = cur.copy(), cur_c
+        max_it = o.max_iterations or 400 * m
+        stall = o.stall_iterations or 100 * m
+        kmax = max(1, min(o.max_removals, int(o.max_removal_fraction * m), m - 1))
+        w_r, w_i = np.ones(len(REMOVALS)), np.ones(len(INSERTIONS))
+        sc_r, sc_i = np.zeros(len(REMOVALS)), np.zeros(len(INSERTIONS))
+        n_r, n_i = np.zeros(len(REMOVALS)), np.zeros(len(INSERTIONS))
+        last_best = 0
+        it = 0
+        stats.stopped_by = "max_iterations"
+        for it in range(1, max_it + 1):
+            elapsed = time.perf_counter() - t_start
+            if o.time_limit_s is not None and elapsed >= o.time_limit_s:
+                stats.stopped_by = "time_limit"
+                break
+            if it - last_best > stall:
+                stats.stopped_by = "stall"
+                break
+            frac = it / max_it
+            if o.time_limit_s:
+                frac = max(frac, elapsed / o.time_limit_s)
+            temp = o.temperature_start * (o.temperature_end / o.temperature_start) ** frac
+            hr = int(rng.choice(len(REMOVALS), p=w_r / w_r.sum()))
+            hi = int(rng.choice(len(INSERTIONS), p=w_i / w_i.sum()))
+            k = int(rng.integers(1, kmax + 1))
+            part, removed = self.remove(cur, k, REMOVALS[hr])
+            mode, noise = INSERTIONS[hi]
+            trial = self.insert(part, removed, mode, noise)
+            trial, tc = self.reopt(trial)
+            if tc < best_c * (1 + o.local_search_gap) + self.eps or tc < cur_c:
+                trial, tc = self.polish(trial, tc)
+            score = 0.0
+            if tc < best_c - self.eps:
+                best, best_c, last_best = trial.copy(), tc, it
+                stats.improvements += 1
+                score = 3.0
+            if tc < cur_c - self.eps:
+                cur, cur_c = trial, tc
+                score = max(score, 2.0)
+            else:
+                rel = (tc - cur_c) / max(abs(cur_c), self.eps)
+                if rng.random() < math.exp(-rel / max(temp, 1e-300)):
+                    cur, cur_c = trial, tc
+                    score = max(score, 1.0)
+            sc_r[hr] += score
+            sc_i[hi] += score
+            n_r[hr] += 1
+            n_i[hi] += 1
+            if it % o.segment_iterations == 0:
+                for w, sc, nn in ((w_r, sc_r, n_r), (w_i, sc_i, n_i)):
+                    used = nn > 0
+                    w[used] = (1 - o.reaction) * w[used] + o.reaction * sc[used] / nn[used]
+                    np.maximum(w, 0.05, out=w)
+                    sc[:] = 0
+                    nn[:] = 0
+        best, best_c = self.polish(best)
+        stats.iterations = it
+        stats.removal_weights = {n: round(float(x), 3) for n, x in zip(REMOVALS, w_r)}
+        stats.insertion_weights = {f"{a}{'+noise' if b else ''}": round(float(x), 3)
+                                   for (a, b), x in zip(INSERTIONS, w_i)}
+        return best, best_c, stats
+
+
+def solve_glns(cf: Closed, opts: GLNSOptions, initial: np.ndarray | None = None) -> tuple[np.ndarray, GLNSStats]:
+    """Best closed tour (nodes of ``cf``) found by the adaptive large neighbourhood search."""
+    nodes, _, stats = _Search(cf, opts).run(initial)
+    return nodes, stats
+
+
+def improve(cf: Closed, nodes: np.ndarray, seed: int = 0) -> np.ndarray:
+    """Local polish only (exact node DP + move-opt until neither helps): used after other backends."""
+    s = _Search(cf, GLNSOptions(seed=seed))
+    if cf.n_sets <= 2:
+        return s.reopt(np.asarray(nodes, dtype=np.int64))[0]
+    return s.polish(np.asarray(nodes, dtype=np.int64))[0]
+
+
+def construct(cf: Closed, seed: int = 0) -> np.ndarray:
+    """A quick feasible closed tour: random set order, cheapest insertion, then local polish."""
+    s = _Search(cf, GLNSOptions(seed=seed))
+    m = cf.n_sets
+    if m <= 4:
+        return _exact_small(cf)
+    order = s.rng.permutation(m)
+    first = cf.members[order[0]]
+    seq = s.insert(np.array([first[int(s.rng.integers(len(first)))]]), order[1:], "cheapest", 0.0)
+    return s.polish(seq)[0]

@@ -1,0 +1,142 @@
+"""Backend ``lkh_noon_bean``: the Noon–Bean GTSP → ATSP transformation solved by LKH (elkai).
+
+Noon & Bean (1993): order the nodes of each set in a cycle v_1 → v_2 → … → v_k → v_1.
+* intra-set cycle arcs cost 0, every other intra-set arc is forbidden;
+* an inter-set arc v → w (w in another set) costs c(succ(v), w) + M.
+An optimal ATSP tour enters a set at some node v, runs the zero cycle round to pred(v)
+and leaves from there; the arc pred(v) → w then carries c(v, w): the GTSP edge of the
+*entry* node. So the GTSP tour is read back from the first node visited in each set.
+M must make leaving a set early (visiting it twice) never pay: every tour has m
+inter-set arcs when cluster-contiguous and ≥ m+1 otherwise, so with costs shifted to be
+≥ 0, M = UB + 1 (UB = integer cost of a known feasible GTSP tour) is enough; a huge M
+would waste LKH's integer range (see :mod:`propcover.plugins.gtsp.scaling`).
+
+LKH is a heuristic: the ATSP tour is validated; if it is not cluster-contiguous the GTSP
+tour is repaired (sets in order of first visit, first node of each). Either way the node
+of every set is then re-optimised exactly for the set order on the float costs, and (by
+default) polished by move-opt, which can only lower the cost.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from propcover.core.errors import ConfigError
+from propcover.plugins.gtsp.common import Closed, best_nodes_for_order, cycle_cost
+from propcover.plugins.gtsp.scaling import Quantized, lkh_budget, quantize
+
+
+@dataclass
+class LKHOptions:
+    """LKH settings (names as in LKH's parameter file, lower case)."""
+
+    runs: int = 1
+    max_trials: int = 0  # 0 = LKH's default (number of ATSP nodes)
+    seed: int = 1
+    time_limit_s: float | None = None  # LKH TIME_LIMIT (per run, after the candidate-set ascent)
+    max_candidates: int = 10  # 5 (LKH default) left some tiny Noon–Bean instances suboptimal
+    precision: int = 100  # LKH PRECISION; edge weights must stay below INT_MAX / (2·PRECISION)
+    initial_period: int = 0  # 0 = LKH default (n/2); smaller speeds up the ascent on big instances
+    compress_tiers: bool = True
+    polish: bool = True  # exact node DP + move-opt on the float costs after LKH
+
+
+@dataclass
+class LKHStats:
+    atsp_nodes: int = 0
+    contiguous: bool = True
+    repaired: bool = False
+    lkh_seconds: float = 0.0
+    scaling: str = ""
+    lkh_cost: float = 0.0  # float cost of the tour read back from LKH, before polishing
+    extra: dict = field(default_factory=dict)
+
+
+def noon_bean_matrix(cf: Closed, q: Quantized, ub_int: int) -> tuple[np.ndarray, np.ndarray]:
+    """The ATSP integer matrix A (N, N) and the cycle successor of every node."""
+    Q = q.Q
+    N = Q.shape[0]
+    succ = np.empty(N, dtype=np.int64)
+    for mem in cf.members:
+        succ[mem] = np.roll(mem, -1)
+    M = ub_int + 1
+    rows = Q[succ]  # row v carries the costs of succ(v)
+    A = rows + M
+    A[rows >= q.forbidden] = q.forbidden
+    same = cf.set_of_node[:, None] == cf.set_of_node[None, :]
+    A[same] = q.forbidden
+    A[np.arange(N), succ] = 0  # zero cycle inside each set (a 1-node set: its diagonal)
+    np.fill_diagonal(A, 0)
+    return A, succ
+
+
+def _problem_text(A: np.ndarray) -> str:
+    n = A.shape[0]
+    body = "\n".join(" ".join(map(str, row)) for row in A.tolist())
+    return (f"NAME : propcover_noon_bean\nTYPE : ATSP\nDIMENSION : {n}\nEDGE_WEIGHT_TYPE : EXPLICIT\n"
+            f"EDGE_WEIGHT_FORMAT : FULL_MATRIX\nEDGE_WEIGHT_SECTION\n{body}\nEOF\n")
+
+
+def _params_text(o: LKHOptions) -> str:
+    lines = ["PROBLEM_FILE = :stdin:", f"RUNS = {o.runs}", f"SEED = {o.seed}",
+             f"MAX_CANDIDATES = {o.max_candidates}", f"PRECISION = {o.precision}", "TRACE_LEVEL = 0"]
+    if o.max_trials:
+        lines.append(f"MAX_TRIALS = {o.max_trials}")
+    if o.time_limit_s is not None:
+        lines.append(f"TIME_LIMIT = {o.time_limit_s:.3f}"); lines.append(f"TOTAL_TIME_LIMIT = {o.time_limit_s:.3f}")
+    if o.initial_period:
+        lines.append(f"INITIAL_PERIOD = {o.initial_period}")
+    return "\n".join(lines) + "\n"
+
+
+def read_back(cf: Closed, atsp_tour: np.ndarray) -> tuple[np.ndarray, bool]:
+    """GTSP tour (first node visited in each set) from an ATSP tour; (nodes, cluster-contiguous)."""
+    sets = cf.set_of_node[atsp_tour]
+    change = np.flatnonzero(sets != np.roll(sets, 1))
+    m = cf.n_sets
+    contiguous = len(change) == m or (m == 1)
+    if contiguous:
+        return atsp_tour[change] if m > 1 else atsp_tour[:1], True
+    _, first = np.unique(sets, return_index=True)  # repair: order of first visit, first node
+    first.sort()
+    return atsp_tour[first], False
+
+
+def solve_noon_bean(cf: Closed, opts: LKHOptions, upper_bound: np.ndarray) -> tuple[np.ndarray, LKHStats]:
+    """Best closed tour found by LKH on the Noon–Bean ATSP; ``upper_bound`` is a feasible tour of ``cf``."""
+    import elkai._elkai as lkh
+
+    if opts.precision < 1:
+        raise ConfigError(f"gtsp/lkh_noon_bean.precision = {opts.precision} must be ≥ 1")
+    stats = LKHStats()
+    budget = lkh_budget(opts.precision)
+    C = np.where(cf.forbidden, np.inf, cf.W)
+    q = quantize(C, cf.set_of_node, budget, compress_tiers=opts.compress_tiers, tour=upper_bound)
+    ub_int = int(q.Q[upper_bound, np.roll(upper_bound, -1)].sum())
+    A, _ = noon_bean_matrix(cf, q, ub_int)
+    if int(A.max()) > budget:  # never hand LKH a weight that aborts the process
+        raise AssertionError(f"Noon–Bean weight {int(A.max())} exceeds the LKH budget {budget}")
+    stats.atsp_nodes = int(A.shape[0])
+    stats.scaling = q.describe()
+    if A.shape[0] < 3:
+        seq = upper_bound
+    else:
+        t0 = time.perf_counter()
+        tour = np.asarray(lkh.solve_problem(_params_text(opts), _problem_text(A)), dtype=np.int64) - 1
+        stats.lkh_seconds = time.perf_counter() - t0
+        if sorted(tour.tolist()) != list(range(A.shape[0])):
+            raise AssertionError("LKH returned a tour that is not a permutation of the ATSP nodes")
+        seq, stats.contiguous = read_back(cf, tour)
+        stats.repaired = not stats.contiguous
+    stats.lkh_cost = cycle_cost(cf.W, seq)
+    seq, c = best_nodes_for_order(cf.W, cf.set_of_node[seq], cf.members)
+    if opts.polish:
+        from propcover.plugins.gtsp.glns import improve
+
+        seq = improve(cf, seq, seed=opts.seed)
+    ub_c = cycle_cost(cf.W, upper_bound)
+    if cycle_cost(cf.W, seq) > ub_c:  # LKH did worse than the bound it was given
+        seq = upper_bound
+    return seq, stats

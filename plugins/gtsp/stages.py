@@ -1,0 +1,110 @@
+"""Stages ``gtsp/lkh_noon_bean`` and ``gtsp/glns``: instance → tour, backend chosen by config.
+
+Both take ``instance: GTSPInstance`` and give ``tour: GTSPTour``. Wall time and solver
+statistics go to ``ctx.note`` (not into the artifact, which must be deterministic). A run
+is deterministic for fixed params unless its time limit is reached; the note says so
+when that happens.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from propcover.core.params import param
+from propcover.core.registry import register
+from propcover.core.stage import Stage, StageContext
+from propcover.plugins.gtsp.artifacts import GTSPInstance, GTSPTour
+from propcover.plugins.gtsp.api import solve_with_stats
+
+
+@dataclass
+class LKHNoonBeanParams:
+    runs: int = param(1, ge=1, help="LKH RUNS (independent restarts)")
+    max_trials: int = param(0, ge=0, help="LKH MAX_TRIALS per run; 0 = LKH default (number of ATSP nodes)")
+    seed: int = param(1, ge=0, help="LKH SEED (also seeds the upper-bound tour)")
+    time_limit_s: float | None = param(None, help="LKH TIME_LIMIT per run [s of CPU]; reaching it makes "
+                                                  "the result timing-dependent")
+    max_candidates: int = param(10, ge=2, help="LKH MAX_CANDIDATES (5 left tiny Noon–Bean instances suboptimal)")
+    precision: int = param(100, ge=1, help="LKH PRECISION; weights must stay below INT_MAX/(2·PRECISION)")
+    initial_period: int = param(0, ge=0, help="LKH INITIAL_PERIOD of the ascent; 0 = LKH default")
+    compress_tiers: bool = param(True, help="shrink the gaps between cost tiers before integer scaling")
+    polish: bool = param(True, help="exact node DP + move-opt on the float costs after LKH")
+
+    def validate(self, where: str) -> None:
+        from propcover.core.errors import ConfigError
+
+        if self.time_limit_s is not None and self.time_limit_s <= 0:
+            raise ConfigError(f"{where}.time_limit_s = {self.time_limit_s} must be > 0 (or null for none)")
+
+
+@dataclass
+class GLNSParams:
+    seed: int = param(0, ge=0, help="RNG seed")
+    max_iterations: int = param(0, ge=0, help="iteration bound; 0 = 400 · number of sets")
+    stall_iterations: int = param(0, ge=0, help="stop after this many iterations without a new best; "
+                                                "0 = 100 · number of sets")
+    time_limit_s: float | None = param(60.0, help="wall-clock limit [s]; reaching it makes the result "
+                                                  "timing-dependent; null = none")
+    max_removal_fraction: float = param(0.3, gt=0.0, le=1.0, help="largest share of sets removed per iteration")
+    max_removals: int = param(50, ge=1, help="largest number of sets removed per iteration")
+    temperature_start: float = param(3e-3, gt=0.0, help="annealing temperature at the start (relative cost)")
+    temperature_end: float = param(1e-5, gt=0.0, help="annealing temperature at the end (relative cost)")
+    local_search_gap: float = param(0.05, ge=0.0, help="move-opt on trials within this relative gap of the best")
+    segment_iterations: int = param(100, ge=1, help="iterations between adaptive-weight updates")
+    reaction: float = param(0.2, gt=0.0, le=1.0, help="adaptive-weight reaction factor")
+    noise: float = param(0.1, ge=0.0, help="insertion noise amplitude / median edge cost")
+
+    def validate(self, where: str) -> None:
+        from propcover.core.errors import ConfigError
+
+        if self.time_limit_s is not None and self.time_limit_s <= 0:
+            raise ConfigError(f"{where}.time_limit_s = {self.time_limit_s} must be > 0 (or null for none)")
+        if self.temperature_end > self.temperature_start:
+            raise ConfigError(f"{where}: temperature_end = {self.temperature_end} exceeds "
+                              f"temperature_start = {self.temperature_start}")
+
+
+class _GTSPStage(Stage):
+    family = "gtsp"
+    inputs = {"instance": GTSPInstance}
+    outputs = {"tour": GTSPTour}
+    code_deps = ("propcover.plugins.gtsp.artifacts", "propcover.plugins.gtsp.common",
+                 "propcover.plugins.gtsp.glns", "propcover.plugins.gtsp.noon_bean",
+                 "propcover.plugins.gtsp.scaling", "propcover.plugins.gtsp.api")
+
+    def run(self, inputs: dict[str, Any], ctx: StageContext) -> dict[str, Any]:
+        inst: GTSPInstance = inputs["instance"]
+        res = solve_with_stats(inst, self.name, **dataclasses.asdict(self.params))
+        msg = (f"{inst.n_sets} sets / {inst.n_nodes} nodes: cost {res.tour.cost:.6g} "
+               f"in {res.seconds:.2f} s")
+        if res.stats.get("stopped_by") == "time_limit":
+            msg += " (time limit reached: result depends on timing)"
+        if res.stats.get("repaired"):
+            msg += " (LKH tour was not cluster-contiguous: repaired)"
+        ctx.note(msg)
+        return {"tour": res.tour}
+
+    def export(self, outputs: dict[str, Any], folder: Path) -> list[Path]:
+        t: GTSPTour = outputs["tour"]
+        p = Path(folder) / "gtsp_tour.json"
+        p.parent.mkdir(parents=True, exist_ok=True)
+        p.write_text(json.dumps({"backend": t.backend, "cost": t.cost, "open_path": t.open_path,
+                                 "nodes": t.nodes.tolist()}, indent=1))
+        return [p]
+
+
+@register
+class LKHNoonBean(_GTSPStage):
+    name = "lkh_noon_bean"
+    description = "Noon–Bean GTSP→ATSP transformation solved by LKH-3 (elkai)"
+    Params = LKHNoonBeanParams
+
+
+@register
+class GLNS(_GTSPStage):
+    name = "glns"
+    description = "GLNS-style adaptive large neighbourhood search with exact node re-optimisation"
+    Params = GLNSParams
