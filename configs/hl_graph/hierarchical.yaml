@@ -1,0 +1,14 @@
+# HL-GTSP of eq. (6) (paper III-C): groups = IK families at the exemplars.
+plugin: hierarchical
+n_lin: 2                  # N_lin (paper)
+tau_p_m: 0.005            # τ_p [m] (paper 0.5 cm)
+tau_o: 0.2                # τ_o (paper)
+a_weights: []             # diag(A); [] = identity (paper A = I)
+motion_check: true        # also certify each linear segment at the collision resolution
+ik_solver: dls            # f_IK inside f_S: the IK family's batched DLS solver
+eps: 0.001                # ε of B_HL,1..3
+planner: ompl_rrt_connect # lift-off planner (case C)
+planner_params: {}        # {} = the planner's defaults (configs/liftoff/ompl_rrt_connect.yaml)
+seed: 0
+tau_c_m: 1.0              # τ_C [m] (paper)
+max_cross_pairs: 12       # planner calls per pair of components (nearest in ‖ξ̄_i − ξ̄_j‖_A); 0 = all

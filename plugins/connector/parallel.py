@@ -1,0 +1,126 @@
+"""Connection checks and lift-off planner calls spread over ``ctx.map``.
+
+Work is cut into chunks of a *fixed* size (independent of the worker count) and every
+chunk is a pure function of its arguments, so results are identical for any number of
+workers. Module-level functions with picklable arguments (robot spec, collision model,
+plain arrays) as the process pool requires; each worker process builds its kinematics and
+checker once per (robot, model) and keeps them in a small cache.
+"""
+from __future__ import annotations
+
+from dataclasses import asdict
+from typing import Any
+
+import numpy as np
+
+from propcover.plugins.connector.connect import Connector, ConnectorSettings
+
+_CACHE: dict[tuple, Any] = {}
+CHUNK_PAIRS = 512  # connection checks per map item
+CHUNK_PLANS = 4  # planner calls per map item
+
+
+def _key(robot: Any, model: Any) -> tuple:
+    from propcover.core.artifacts import content_digest
+
+    return (content_digest(robot), content_digest(model))
+
+
+def tools(robot: Any, model: Any, settings: ConnectorSettings | None = None) -> Connector:
+    """A Connector (kinematics + checker + IK projection) for (robot, model), cached per process."""
+    from propcover.plugins.collision.checker import CollisionChecker
+    from propcover.plugins.robot.kinematics import Kinematics
+
+    rk = id(robot), id(model)
+    base = _CACHE.get(rk)
+    if base is None or base[0] is not robot or base[1] is not model:
+        key = _key(robot, model)
+        base = _CACHE.get(key)
+        if base is None:
+            kin = Kinematics(robot)
+            base = (robot, model, kin, CollisionChecker(model, robot, kinematics=kin))
+            if len(_CACHE) > 8:
+                _CACHE.clear()
+            _CACHE[key] = base
+        _CACHE[rk] = base
+    _, _, kin, checker = base
+    return Connector(kin, checker, settings or ConnectorSettings())
+
+
+def chunks(n: int, size: int) -> list[tuple[int, int]]:
+    """[(start, stop)] covering range(n) in pieces of ``size``."""
+    return [(s, min(n, s + size)) for s in range(0, n, size)]
+
+
+# --------------------------------------------------------------------------- connections
+def _connect_chunk(item: tuple) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(lin_ok, s_ok, s_len, s_path) for one chunk of pairs; f_S only where f_lin fails."""
+    robot, model, settings_dict, XA, XB, PA, NA, PB, NB, want_s = item
+    con = tools(robot, model, ConnectorSettings(**settings_dict))
+    lin = con.f_lin(XA, XB, PA, NA, PB, NB)
+    B, n = XA.shape
+    T = con.settings.n_lin
+    s_ok = np.zeros(B, dtype=bool)
+    s_len = np.full(B, np.inf)
+    s_path = np.zeros((B, T + 2, n))
+    todo = np.flatnonzero(~lin & want_s)
+    if todo.size:
+        r = con.f_S(XA[todo], XB[todo], PA[todo], NA[todo], PB[todo], NB[todo])
+        s_ok[todo], s_len[todo], s_path[todo] = r.ok, r.length, r.path
+    return lin, s_ok, s_len, s_path, np.array(con.checker.states_checked)
+
+
+def connect_pairs(ctx: Any, robot: Any, model: Any, settings: ConnectorSettings, XA: np.ndarray, XB: np.ndarray,
+                  PA: np.ndarray, NA: np.ndarray, PB: np.ndarray, NB: np.ndarray,
+                  want_s: np.ndarray | None = None, desc: str = "connections") -> dict[str, np.ndarray]:
+    """f_lin for every pair and f_S where f_lin fails (and ``want_s``), over ``ctx.map``.
+
+    Returns lin (B,), s_ok (B,), s_len (B,), s_path (B, N_lin+2, n).
+    """
+    B = len(XA)
+    n = XA.shape[1] if XA.ndim == 2 else 0
+    T = settings.n_lin
+    if B == 0:
+        return {"lin": np.zeros(0, bool), "s_ok": np.zeros(0, bool), "s_len": np.zeros(0),
+                "s_path": np.zeros((0, T + 2, n))}
+    ws = np.ones(B, dtype=bool) if want_s is None else np.asarray(want_s, dtype=bool)
+    sd = asdict(settings)
+    items = [(robot, model, sd, XA[a:b], XB[a:b], PA[a:b], NA[a:b], PB[a:b], NB[a:b], ws[a:b])
+             for a, b in chunks(B, CHUNK_PAIRS)]
+    res = ctx.map(_connect_chunk, items, desc=desc)
+    return {"lin": np.concatenate([r[0] for r in res]), "s_ok": np.concatenate([r[1] for r in res]),
+            "s_len": np.concatenate([r[2] for r in res]), "s_path": np.concatenate([r[3] for r in res])}
+
+
+# --------------------------------------------------------------------------- lift-off planner
+def _plan_chunk(item: tuple) -> list[tuple[bool, np.ndarray, float, str]]:
+    """Run the lift-off planner on a chunk of (ξ_a, ξ_b, seed) -> [(ok, path, length, reason)]."""
+    robot, model, planner_name, planner_params, jobs = item
+    from propcover.plugins.liftoff import make_planner
+
+    con = tools(robot, model)
+    planner = make_planner(planner_name, planner_params, con.checker)
+    out = []
+    for xa, xb, seed in jobs:
+        r = planner.plan(np.asarray(xa, float), np.asarray(xb, float), int(seed))
+        path = np.array(r.path, dtype=np.float64) if r.ok and r.path is not None else np.zeros((0, len(xa)))
+        if len(path) >= 2:
+            path[0], path[-1] = xa, xb  # exact endpoints, so pieces join without a gap
+        out.append((bool(r.ok), path, float(r.length) if r.ok else float("inf"), str(r.reason or "")))
+    return out
+
+
+def plan_liftoffs(ctx: Any, robot: Any, model: Any, planner_name: str, planner_params: dict,
+                  XA: np.ndarray, XB: np.ndarray, seeds: np.ndarray, desc: str = "lift-off paths"
+                  ) -> list[tuple[bool, np.ndarray, float, str]]:
+    """RRT-Connect (or the configured planner) for every (XA[k], XB[k]) with its own seed."""
+    jobs = [(XA[k], XB[k], int(seeds[k])) for k in range(len(XA))]
+    items = [(robot, model, planner_name, dict(planner_params), jobs[a:b]) for a, b in chunks(len(jobs), CHUNK_PLANS)]
+    res = ctx.map(_plan_chunk, items, desc=desc)
+    return [r for chunk in res for r in chunk]
+
+
+def pair_seed(seed: int, a: int, b: int) -> int:
+    """A per-call planner seed from the stage seed and the (unordered) pair: order-free, worker-free."""
+    lo, hi = (a, b) if a <= b else (b, a)
+    return int((seed * 1_000_003 + lo * 7919 + hi * 104_729) % (2**31 - 1))

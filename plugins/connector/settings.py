@@ -1,0 +1,35 @@
+"""Params shared by the hl_graph and ll_graph stages (paper Section IV defaults)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from propcover.core.errors import ConfigError
+from propcover.core.params import param
+from propcover.plugins.connector.connect import ConnectorSettings
+
+
+@dataclass
+class ConnectionParams:
+    """Tolerances of f_lin / f_S, the ‖·‖_A weights, ε and the lift-off planner."""
+
+    n_lin: int = param(2, ge=1, le=50, help="N_lin: interpolated states checked per connection (eq. 4/5)")
+    tau_p_m: float = param(0.005, gt=0.0, help="τ_p: tool position tolerance [m] (4a)")
+    tau_o: float = param(0.2, gt=0.0, le=2.0, help="τ_o: tool orientation tolerance |σ_t·n + 1| (4b)")
+    a_weights: list[float] = param([], help="diagonal of A in ‖ξ‖_A (n values); [] = identity (paper)")
+    motion_check: bool = param(True, help="also certify every linear segment with the collision "
+                                          "checker's motion check (beyond eq. 4's N_lin states)")
+    ik_solver: str = param("dls", choices=("dls", "projection"),
+                           help="f_IK of f_S: the IK family's batched DLS solver, or a Gauss-Newton projection")
+    eps: float = param(1e-3, gt=0.0, help="ε of the constants B_1..3 [cost units]")
+    planner: str = param("ompl_rrt_connect", help="lift-off planner plugin (propcover.plugins.liftoff)")
+    planner_params: dict = param({}, help="params of the lift-off planner; {} = its defaults")
+    seed: int = param(0, ge=0, help="base seed of the planner calls (each pair gets its own seed)")
+
+    def validate(self, where: str) -> None:
+        if any(w <= 0 for w in self.a_weights):
+            raise ConfigError(f"{where}.a_weights = {self.a_weights}: A must be positive definite (all > 0)")
+
+    def connector_settings(self) -> ConnectorSettings:
+        return ConnectorSettings(n_lin=self.n_lin, tau_p_m=self.tau_p_m, tau_o=self.tau_o,
+                                 motion_check=self.motion_check, a_diag=tuple(self.a_weights),
+                                 ik_solver=self.ik_solver)
