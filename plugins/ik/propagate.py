@@ -1,0 +1,259 @@
+"""Paper III-B for one input cluster: exemplar sampling, propagation, removal, splitting.
+
+``solve_cluster(setup, job)`` is the unit of work handed to ``ctx.map`` (one input
+cluster per item, so results cannot depend on the worker count). Within it:
+
+1. **Exemplar sampling.** Q_sam: M_sam arm configurations uniform within the joint
+   limits (one set for the whole run, seeded). For each q_sam the vehicle seed is the
+   base pose putting the tool exactly on (p, −n) (``problem.vehicle_seed``); solve
+   f_IK(‖q − q_sam‖, x) (vehicle DOFs get weight ``base_weight`` so the problem is not
+   singular), keep the valid solutions (``IKValidator``), drop near-duplicates
+   (wrapped ∞-norm state distance < ``dup_tol``; first in seed order wins). If the
+   exemplar has none, the cluster's points are tried in order of distance from it and
+   the first with solutions is promoted; if none has, all are removed.
+2. **Propagation.** For every other point j and exemplar solution k, solve
+   f_IK(‖ξ − ξ^k‖_A, x_j) warm-started at ξ^k.
+3. **Removal rule** (fraction ``a``): while fewer than ceil(a·M) exemplar solutions
+   reach every remaining point, remove the point whose removal leaves the most
+   families reaching all remaining points (ties: the point with fewer successes, then
+   the one farther from the exemplar, then the larger id). Then keep only the part of
+   the cluster connected (in E_c) to the exemplar.
+4. **Splitting.** The removed points, split into E_c-connected pieces, become new
+   clusters (exemplar: the piece's point nearest its centroid) and go through 1–4
+   again; a piece none of whose points has solutions is removed, each point with the
+   reason of its best failed attempt. Each new cluster is a strict subset of its
+   parent, so this terminates.
+5. Only the families that reached all points are kept, in exemplar-solution order, so
+   family k at the exemplar is family k at every point.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from propcover.plugins.ik.artifacts import OK
+from propcover.plugins.ik.problem import IKValidator, drop_near_duplicates, removal_reason, vehicle_seed
+from propcover.plugins.scene.artifacts import RobotSpec
+
+_CTX_CACHE: dict[str, Any] = {}
+
+
+@dataclass
+class IKSetup:
+    """Everything a worker needs, shared by all jobs of one stage run (picklable)."""
+
+    key: str  # content digest of robot + collision + params (per-process cache key)
+    robot: RobotSpec
+    collision: Any  # CollisionModel
+    points: np.ndarray  # (N, 3)
+    normals: np.ndarray  # (N, 3) outward
+    edges: np.ndarray  # (E, 2)
+    solver: str  # "casadi_ipopt" | "batched_dls"
+    solver_opts: dict
+    m_sam: int
+    seed: int
+    a: float
+    tau_p_m: float
+    tau_o: float
+    dup_tol: float
+    A_diag: list[float]
+    base_weight: float
+
+
+@dataclass
+class ClusterResult:
+    """Output of one input cluster: its sub-clusters and removed points (picklable)."""
+
+    source: int
+    exemplars: list[int] = field(default_factory=list)
+    members: list[np.ndarray] = field(default_factory=list)  # ordered, exemplar first
+    families: list[np.ndarray] = field(default_factory=list)  # (M_c, len(members), n)
+    d_O: list[np.ndarray] = field(default_factory=list)  # (M_c, len(members))
+    removed: list[int] = field(default_factory=list)
+    removed_reason: list[int] = field(default_factory=list)
+    solves: int = 0
+    valid_solves: int = 0
+    duplicates: int = 0
+    splits: int = 0
+    promotions: int = 0
+
+
+def _context(setup: IKSetup) -> tuple[Any, IKValidator, Any]:
+    """(kinematics, validator, solver) for this process, built once per setup key."""
+    hit = _CTX_CACHE.get(setup.key)
+    if hit is None:
+        from propcover.plugins.collision.checker import CollisionChecker
+        from propcover.plugins.ik.solvers import CasadiIKSolver, DLSIKSolver
+        from propcover.plugins.robot.kinematics import Kinematics
+
+        kin = Kinematics(setup.robot)
+        checker = CollisionChecker(setup.collision, setup.robot, kinematics=kin)
+        validator = IKValidator(checker, setup.tau_p_m, setup.tau_o)
+        if setup.solver == "casadi_ipopt":
+            solver = CasadiIKSolver.cached(kin, **setup.solver_opts)
+        else:
+            solver = DLSIKSolver(kin, **setup.solver_opts)
+        hit = (kin, validator, solver)
+        _CTX_CACHE.clear()  # one setup at a time per process: bounded memory
+        _CTX_CACHE[setup.key] = hit
+    return hit
+
+
+def q_samples(robot: RobotSpec, m_sam: int, seed: int) -> np.ndarray:
+    """Q_sam: M_sam arm configurations uniform within the joint limits (seeded)."""
+    off = 6 if robot.floating_base else 0
+    lo, hi = np.asarray(robot.pos_lower[off:], float), np.asarray(robot.pos_upper[off:], float)
+    lo, hi = np.where(np.isfinite(lo), lo, -np.pi), np.where(np.isfinite(hi), hi, np.pi)
+    return np.random.default_rng(seed).uniform(lo, hi, size=(m_sam, len(lo)))
+
+
+class _ClusterSolver:
+    def __init__(self, setup: IKSetup, res: ClusterResult) -> None:
+        self.s = setup
+        self.kin, self.validator, self.solver = _context(setup)
+        self.res = res
+        self.Q = q_samples(setup.robot, setup.m_sam, setup.seed)
+        n = self.kin.n
+        off = 6 if setup.robot.floating_base else 0
+        self.w_sample = np.r_[np.full(off, setup.base_weight), np.ones(n - off)]
+        self.A = np.asarray(setup.A_diag, float) if setup.A_diag else np.ones(n)
+        self.sampled: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}  # point -> (sols, d_O, codes)
+        self.adj: dict[int, set[int]] = {}
+
+    def set_adjacency(self, members: np.ndarray) -> None:
+        mem = set(int(i) for i in members)
+        self.adj = {i: set() for i in mem}
+        for u, v in self.s.edges:
+            if int(u) in mem and int(v) in mem:
+                self.adj[int(u)].add(int(v))
+                self.adj[int(v)].add(int(u))
+
+    def components(self, nodes: list[int]) -> list[list[int]]:
+        """E_c-connected pieces of ``nodes`` (each sorted; pieces ordered by smallest id)."""
+        left, out = set(nodes), []
+        for start in sorted(nodes):
+            if start not in left:
+                continue
+            stack, comp = [start], []
+            left.discard(start)
+            while stack:
+                u = stack.pop()
+                comp.append(u)
+                for v in self.adj.get(u, ()):
+                    if v in left:
+                        left.discard(v)
+                        stack.append(v)
+            out.append(sorted(comp))
+        return out
+
+    def sample_at(self, j: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Valid, de-duplicated exemplar solutions at point j: (sols (M,n), d_O (M,), all codes)."""
+        if j not in self.sampled:
+            p, nrm = self.s.points[j], self.s.normals[j]
+            M = len(self.Q)
+            P, N = np.tile(p, (M, 1)), np.tile(nrm, (M, 1))
+            X0 = vehicle_seed(self.kin, self.Q, P, N)
+            W = np.tile(self.w_sample, (M, 1))
+            X = self.solver.solve(P, N, X0, X0, W)
+            v = self.validator.check(X, P, N)
+            self.res.solves += M
+            ok = np.flatnonzero(v.code == OK)
+            self.res.valid_solves += len(ok)
+            keep = ok[drop_near_duplicates(self.kin, X[ok], self.s.dup_tol)] if len(ok) else ok
+            self.res.duplicates += len(ok) - len(keep)
+            self.sampled[j] = (X[keep], v.d_O[keep], v.code)
+        return self.sampled[j]
+
+    def propagate(self, sols: np.ndarray, targets: list[int]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Solve every (target j, family k): (success (T,M), configs (T,M,n), d_O (T,M), codes (T,M))."""
+        T, M, n = len(targets), len(sols), self.kin.n
+        if T == 0:
+            return np.zeros((0, M), bool), np.zeros((0, M, n)), np.zeros((0, M)), np.zeros((0, M), np.int64)
+        idx = np.asarray(targets)
+        P = np.repeat(self.s.points[idx], M, axis=0)
+        N = np.repeat(self.s.normals[idx], M, axis=0)
+        X0 = np.tile(sols, (T, 1))
+        W = np.tile(self.A, (T * M, 1))
+        X = self.solver.solve(P, N, X0, X0, W)
+        v = self.validator.check(X, P, N)
+        self.res.solves += T * M
+        ok = v.code == OK
+        self.res.valid_solves += int(ok.sum())
+        return ok.reshape(T, M), X.reshape(T, M, n), v.d_O.reshape(T, M), v.code.reshape(T, M)
+
+    def run(self, members: np.ndarray, exemplar: int) -> None:
+        self.set_adjacency(members)
+        queue: list[tuple[list[int], int]] = [(sorted(int(i) for i in members), int(exemplar))]
+        prop_codes: dict[int, list[int]] = {}
+        first = True
+        while queue:
+            mem, ex = queue.pop(0)
+            d = np.linalg.norm(self.s.points[mem] - self.s.points[ex], axis=1)
+            order = [mem[i] for i in np.lexsort((np.asarray(mem), d))]
+            found, sols, dO = None, None, None
+            for cand in order:
+                s, dd, _ = self.sample_at(cand)
+                if len(s):
+                    found, sols, dO = cand, s, dd
+                    break
+            if found is None:
+                for j in mem:
+                    codes = np.r_[self.sampled[j][2], prop_codes.get(j, [])]
+                    self.res.removed.append(j)
+                    self.res.removed_reason.append(removal_reason(codes))
+                continue
+            if found != ex and first:
+                self.res.promotions += 1
+            first = False
+            ex = found
+            others = [j for j in order if j != ex]
+            ok, X, dP, codes = self.propagate(sols, others)
+            for t, j in enumerate(others):
+                prop_codes.setdefault(j, []).extend(codes[t].tolist())
+            M = len(sols)
+            need = math.ceil(self.s.a * M - 1e-12)
+            dist = np.linalg.norm(self.s.points[others] - self.s.points[ex], axis=1) if others else np.zeros(0)
+            alive = np.ones(len(others), bool)
+            while True:
+                fails = (~ok[alive]).sum(axis=0)  # per family, failing remaining points
+                if (fails == 0).sum() >= need or not alive.any():
+                    break
+                cand = np.flatnonzero(alive)
+                surv = ((fails[None, :] - (~ok[cand]).astype(int)) == 0).sum(axis=1)
+                succ = ok[cand].sum(axis=1)
+                pick = np.lexsort((-np.asarray(others)[cand], -dist[cand], succ, -surv))[0]
+                alive[cand[pick]] = False
+            kept = [ex] + [others[t] for t in np.flatnonzero(alive)]
+            comp = next(c for c in self.components(kept) if ex in c)
+            comp_set = set(comp)
+            ordered = [ex] + [j for j in others if j in comp_set]
+            rows = [others.index(j) for j in ordered[1:]]
+            fam = np.flatnonzero(ok[rows].all(axis=0)) if rows else np.arange(M)
+            F = np.empty((len(fam), len(ordered), self.kin.n))
+            D = np.empty((len(fam), len(ordered)))
+            F[:, 0], D[:, 0] = sols[fam], dO[fam]
+            if rows:
+                F[:, 1:] = X[rows][:, fam].transpose(1, 0, 2)
+                D[:, 1:] = dP[rows][:, fam].T
+            self.res.exemplars.append(ex)
+            self.res.members.append(np.asarray(ordered, np.int64))
+            self.res.families.append(F)
+            self.res.d_O.append(D)
+            dropped = [j for j in mem if j not in comp_set]
+            if dropped:
+                self.res.splits += 1
+                for piece in self.components(dropped):
+                    c = self.s.points[piece].mean(axis=0)
+                    dd = np.linalg.norm(self.s.points[piece] - c, axis=1)
+                    queue.append((piece, piece[int(np.lexsort((np.asarray(piece), dd))[0])]))
+
+
+def solve_cluster(setup: IKSetup, job: tuple[int, np.ndarray, int]) -> ClusterResult:
+    """Paper III-B for input cluster ``job = (cluster id, member sample ids, exemplar id)``."""
+    cid, members, exemplar = job
+    res = ClusterResult(source=int(cid))
+    _ClusterSolver(setup, res).run(np.asarray(members), int(exemplar))
+    return res

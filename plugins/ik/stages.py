@@ -1,0 +1,239 @@
+"""ik/casadi_ipopt and ik/batched_dls: IK families per cluster (paper III-B).
+
+Both plugins run the same algorithm (``propagate.py``) and accept solutions by the same
+test (``problem.IKValidator``); they differ only in the solver of eq. (2)
+(``solvers.py``): IPOPT on the CasADi FK (paper-faithful), or batched damped least
+squares in numpy (fast). Defaults are the paper's: M_sam = 100, A = I, τ_p = 0.5 cm,
+τ_o = 0.2 (d_safe comes with the robot). The fraction ``a`` is not given in the paper:
+0.5 is assumed.
+"""
+from __future__ import annotations
+
+import functools
+import hashlib
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import networkx as nx
+import numpy as np
+
+from propcover.core.artifacts import content_digest
+from propcover.core.errors import ConfigError, InputError
+from propcover.core.params import param, semantic_params
+from propcover.core.registry import register
+from propcover.core.stage import Stage
+from propcover.plugins.clusterer.artifacts import Clusters
+from propcover.plugins.collision.artifacts import CollisionModel
+from propcover.plugins.connectivity.artifacts import Adjacency
+from propcover.plugins.ik.artifacts import REASONS, IKFamilies
+from propcover.plugins.ik.propagate import IKSetup, solve_cluster
+from propcover.plugins.sampler.artifacts import Samples
+from propcover.plugins.scene.artifacts import RobotSpec
+
+
+def _common_fields():
+    return dict(
+        m_sam=param(100, ge=1, help="M_sam: arm seeds sampled at each exemplar"),
+        seed=param(0, help="seed of Q_sam"),
+        a=param(0.5, gt=0.0, le=1.0, help="fraction of exemplar solutions that must reach every cluster point"),
+        tau_p_m=param(0.005, gt=0.0, help="τ_p: tool position tolerance [m]"),
+        tau_o=param(0.2, gt=0.0, le=2.0, help="τ_o: tolerance on |σ_t·n + 1|"),
+        dup_tol=param(0.05, ge=0.0, help="near-duplicate threshold: wrapped ∞-norm of Δξ [m | rad]"),
+        A_diag=param([], help="diagonal of A in ‖ξ − ξ^k‖_A (empty: identity)"),
+        base_weight=param(1e-3, gt=0.0, help="weight of the vehicle DOFs in J = ‖q − q_sam‖ (regularisation)"),
+    )
+
+
+@dataclass
+class CasadiIKParams:
+    m_sam: int = _common_fields()["m_sam"]
+    seed: int = _common_fields()["seed"]
+    a: float = _common_fields()["a"]
+    tau_p_m: float = _common_fields()["tau_p_m"]
+    tau_o: float = _common_fields()["tau_o"]
+    dup_tol: float = _common_fields()["dup_tol"]
+    A_diag: list[float] = _common_fields()["A_diag"]
+    base_weight: float = _common_fields()["base_weight"]
+    max_iter: int = param(100, ge=1, help="IPOPT iteration limit per solve")
+
+
+@dataclass
+class DLSIKParams:
+    m_sam: int = _common_fields()["m_sam"]
+    seed: int = _common_fields()["seed"]
+    a: float = _common_fields()["a"]
+    tau_p_m: float = _common_fields()["tau_p_m"]
+    tau_o: float = _common_fields()["tau_o"]
+    dup_tol: float = _common_fields()["dup_tol"]
+    A_diag: list[float] = _common_fields()["A_diag"]
+    base_weight: float = _common_fields()["base_weight"]
+    iters: int = param(60, ge=1, help="Gauss-Newton iterations with the null-space objective")
+    polish_iters: int = param(15, ge=0, help="final iterations on the task only")
+    damping: float = param(1e-3, gt=0.0, help="λ of the damped pseudo-inverse")
+    null_gain: float = param(0.5, ge=0.0, le=1.0, help="gain of the pull toward the objective's reference")
+    max_step: float = param(0.15, gt=0.0, help="cap on the largest |Δξ_i| per iteration [m | rad]")
+
+
+class _IKStage(Stage):
+    family = "ik"
+    version = "1"
+    inputs = {"samples": Samples, "adjacency": Adjacency, "clusters": Clusters, "robot": RobotSpec,
+              "collision": CollisionModel}
+    outputs = {"ik": IKFamilies}
+    code_deps = ("propcover.plugins.ik.propagate", "propcover.plugins.ik.problem", "propcover.plugins.ik.solvers",
+                 "propcover.plugins.ik.artifacts", "propcover.plugins.robot.kinematics",
+                 "propcover.plugins.robot.casadi_fk", "propcover.plugins.robot.chain",
+                 "propcover.plugins.collision.checker", "propcover.plugins.collision.geometry")
+
+    def solver_opts(self) -> dict:
+        raise NotImplementedError
+
+    def run(self, inputs: dict[str, Any], ctx: Any) -> dict[str, Any]:
+        t0 = time.perf_counter()
+        s: Samples = inputs["samples"]
+        adj: Adjacency = inputs["adjacency"]
+        cl: Clusters = inputs["clusters"]
+        robot: RobotSpec = inputs["robot"]
+        p = self.params
+        N = len(s)
+        if len(cl.labels) != N:
+            raise InputError(f"clusters label {len(cl.labels)} points but there are {N} samples: "
+                             f"the clusters were built for other samples")
+        n = len(robot.dof_names)
+        if p.A_diag and (len(p.A_diag) != n or min(p.A_diag) <= 0):
+            raise ConfigError(f"ik/{self.name}.A_diag = {p.A_diag}: needs {n} positive weights (one per DOF of ξ)")
+        key = hashlib.sha256(json.dumps({"robot": content_digest(robot), "collision": content_digest(inputs["collision"]),
+                                         "params": semantic_params(p), "plugin": self.name}, sort_keys=True).encode()
+                             ).hexdigest()
+        setup = IKSetup(key=key, robot=robot, collision=inputs["collision"],
+                        points=np.asarray(s.points, float), normals=np.asarray(s.normals, float),
+                        edges=np.asarray(adj.edges, np.int64).reshape(-1, 2), solver=self.name,
+                        solver_opts=self.solver_opts(), m_sam=p.m_sam, seed=p.seed, a=p.a, tau_p_m=p.tau_p_m,
+                        tau_o=p.tau_o, dup_tol=p.dup_tol, A_diag=list(p.A_diag), base_weight=p.base_weight)
+        labels = np.asarray(cl.labels, np.int64)
+        jobs = [(c, np.flatnonzero(labels == c), int(cl.exemplars[c])) for c in range(len(cl.exemplars))]
+        results = ctx.map(functools.partial(solve_cluster, setup), jobs, desc="IK per cluster")
+        out = assemble(results, N, setup.edges, n, p.tau_p_m, p.tau_o)
+        add_geometry(out, robot, setup.points)
+        counts = {REASONS[c]: int((out.removed_reason == c).sum()) for c in range(1, len(REASONS))}
+        ctx.note(f"{len(out.exemplars)} clusters ({len(cl.exemplars)} in), {int(out.n_families.sum())} families, "
+                 f"{len(out.removed)} of {N} points removed {counts}, {out.n_components} components "
+                 f"({cl.n_components} in); {out.stats['solves']} solves, {out.stats['valid_solves']} valid, "
+                 f"{time.perf_counter() - t0:.1f} s")
+        return {"ik": out}
+
+    def log(self, outputs: dict[str, Any], rec: Any, path: str) -> None:
+        from propcover.plugins.ik.viz import log_ik
+
+        log_ik(outputs["ik"], rec, path)
+
+    def export(self, outputs: dict[str, Any], folder: Path) -> list[Path]:
+        ik: IKFamilies = outputs["ik"]
+        folder.mkdir(parents=True, exist_ok=True)
+        out = folder / "ik_summary.json"
+        summary = {
+            "clusters": int(len(ik.exemplars)), "components": int(ik.n_components),
+            "families_per_cluster": ik.n_families.tolist(),
+            "removed": {REASONS[c]: ik.removed[ik.removed_reason == c].tolist() for c in range(1, len(REASONS))},
+            "stats": ik.stats,
+        }
+        out.write_text(json.dumps(summary, indent=1))
+        return [out]
+
+
+def assemble(results: list, N: int, edges: np.ndarray, n: int, tau_p: float, tau_o: float) -> IKFamilies:
+    """Merge per-cluster results into one IKFamilies; recompute E_C and κ (networkx)."""
+    configs, point, cluster, family, dO = [], [], [], [], []
+    exemplars, n_fam, source = [], [], []
+    labels = np.full(N, -1, np.int64)
+    removed, reason = [], []
+    stats = {"solves": 0, "valid_solves": 0, "duplicates_dropped": 0, "clusters_split": 0, "promotions": 0}
+    for res in results:
+        stats["solves"] += res.solves
+        stats["valid_solves"] += res.valid_solves
+        stats["duplicates_dropped"] += res.duplicates
+        stats["clusters_split"] += res.splits
+        stats["promotions"] += res.promotions
+        removed += res.removed
+        reason += res.removed_reason
+        for ex, mem, F, D in zip(res.exemplars, res.members, res.families, res.d_O):
+            c = len(exemplars)
+            exemplars.append(ex)
+            n_fam.append(F.shape[0])
+            source.append(res.source)
+            labels[mem] = c
+            M, L = F.shape[0], F.shape[1]
+            configs.append(F.reshape(M * L, n))
+            dO.append(D.reshape(M * L))
+            point.append(np.tile(mem, M))
+            family.append(np.repeat(np.arange(M), L))
+            cluster.append(np.full(M * L, c))
+    C = len(exemplars)
+    e = edges[(labels[edges[:, 0]] >= 0) & (labels[edges[:, 1]] >= 0)] if len(edges) else edges
+    le = np.sort(labels[e], axis=1) if len(e) else np.zeros((0, 2), np.int64)
+    le = le[le[:, 0] != le[:, 1]]
+    ex_edges = np.unique(le, axis=0) if len(le) else np.zeros((0, 2), np.int64)
+    g = nx.Graph()
+    g.add_nodes_from(range(C))
+    g.add_edges_from(map(tuple, ex_edges.tolist()))
+    kappa = np.full(C, -1, np.int64)
+    for k, comp in enumerate(sorted((sorted(c) for c in nx.connected_components(g)), key=lambda c: c[0])):
+        kappa[comp] = k
+    order = np.argsort(removed, kind="stable")
+    cat = lambda xs, shape, dt: np.concatenate(xs).astype(dt) if xs else np.zeros(shape, dt)  # noqa: E731
+    return IKFamilies(
+        configs=cat(configs, (0, n), np.float64), point=cat(point, (0,), np.int64),
+        cluster=cat(cluster, (0,), np.int64), family=cat(family, (0,), np.int64), d_O=cat(dO, (0,), np.float64),
+        labels=labels, exemplars=np.asarray(exemplars, np.int64), n_families=np.asarray(n_fam, np.int64),
+        source_cluster=np.asarray(source, np.int64), exemplar_edges=ex_edges.astype(np.int64), kappa=kappa,
+        n_components=int(len(set(kappa.tolist()))), removed=np.asarray(removed, np.int64)[order],
+        removed_reason=np.asarray(reason, np.int64)[order], reason_names=list(REASONS),
+        tau_p_m=float(tau_p), tau_o=float(tau_o), stats=stats,
+        tool_p=np.zeros((0, 3)), tool_n=np.zeros((0, 3)), points=np.zeros((N, 3)),
+        ghost_centers=np.zeros((0, 0, 3)), ghost_cluster=np.zeros(0, np.int64), sphere_radius=np.zeros(0),
+    )
+
+
+def add_geometry(ik: IKFamilies, robot: RobotSpec, points: np.ndarray, ghosts_per_exemplar: int = 3) -> None:
+    """Fill the logging fields: tool poses of all solutions, ghosts at exemplars, points."""
+    from propcover.plugins.robot.kinematics import Kinematics
+
+    kin = Kinematics(robot)
+    S = len(robot.sphere_radius)
+    if len(ik.configs):
+        ik.tool_p, ik.tool_n = kin.tool_pose(ik.configs)
+    rows = np.concatenate([np.flatnonzero((ik.cluster == c) & (ik.point == ex))[:ghosts_per_exemplar]
+                           for c, ex in enumerate(ik.exemplars)] or [np.zeros(0, np.int64)]).astype(np.int64)
+    ik.ghost_centers = kin.sphere_centers(ik.configs[rows]) if len(rows) else np.zeros((0, S, 3))
+    ik.ghost_cluster = ik.cluster[rows]
+    ik.sphere_radius = np.asarray(robot.sphere_radius, float)
+    ik.points = np.asarray(points, float)
+
+
+@register
+class CasadiIpoptIK(_IKStage):
+    """Paper-faithful IK: CasADi + IPOPT on the symbolic FK, solver built once per process."""
+
+    name = "casadi_ipopt"
+    Params = CasadiIKParams
+    description = "IK sampling and propagation with CasADi/IPOPT (paper III-B)"
+
+    def solver_opts(self) -> dict:
+        return {"max_iter": self.params.max_iter}
+
+
+@register
+class BatchedDLSIK(_IKStage):
+    """Fast IK: batched damped least squares over all seeds/targets of a cluster at once."""
+
+    name = "batched_dls"
+    Params = DLSIKParams
+    description = "IK sampling and propagation with vectorised damped least squares"
+
+    def solver_opts(self) -> dict:
+        p = self.params
+        return {"iters": p.iters, "polish_iters": p.polish_iters, "damping": p.damping,
+                "null_gain": p.null_gain, "max_step": p.max_step}

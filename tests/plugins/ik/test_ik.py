@@ -1,0 +1,195 @@
+"""IK sampling and propagation: contract, independent validity of every solution, reasons, workers."""
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from propcover.core.artifacts import content_digest
+from propcover.core.executors import ProcessExecutor
+from propcover.core.testing import StageContract, run_stage
+from propcover.plugins.collision.checker import CollisionChecker
+from propcover.plugins.collision.geometry import nogo_signed_distance
+from propcover.plugins.ik.artifacts import COLLISION, NO_GO, NO_IK, REASONS, IKFamilies
+from propcover.plugins.ik.problem import IKValidator, drop_near_duplicates, state_distance, vehicle_seed
+from propcover.plugins.ik.propagate import q_samples
+from propcover.plugins.ik.solvers import CasadiIKSolver, DLSIKSolver
+from propcover.plugins.ik.stages import BatchedDLSIK, CasadiIpoptIK
+from propcover.plugins.robot.kinematics import Kinematics
+
+from .ik_scene import ik_scene
+
+M_SAM = 6
+
+
+@functools.lru_cache(maxsize=None)
+def scene():
+    return ik_scene()
+
+
+@functools.lru_cache(maxsize=None)
+def result(name: str) -> IKFamilies:
+    cls = {"casadi_ipopt": CasadiIpoptIK, "batched_dls": BatchedDLSIK}[name]
+    return run_stage(cls, {"m_sam": M_SAM}, scene()[0])["ik"]
+
+
+class TestCasadiContract(StageContract):
+    stage_cls = CasadiIpoptIK
+    params = {"m_sam": 3}
+
+    def make_inputs(self):
+        return dict(scene()[0])
+
+
+class TestDLSContract(StageContract):
+    stage_cls = BatchedDLSIK
+    params = {"m_sam": 3}
+
+    def make_inputs(self):
+        return dict(scene()[0])
+
+
+def independent_check(inputs, ik: IKFamilies) -> None:
+    """(2b)–(2e), limits, no-go and d_O > 0 of every solution, with pinocchio's own FK."""
+    robot, samples = inputs["robot"], inputs["samples"]
+    model = pin.buildModelFromXML(robot.urdf, pin.JointModelFreeFlyer())
+    data = model.createData()
+    ft, fv = model.getFrameId(robot.tool_frame), model.getFrameId(robot.vehicle_frame)
+    fids = [model.getFrameId(f) for f in robot.sphere_frame]
+    checker = CollisionChecker(inputs["collision"], robot)
+    for xi, j in zip(ik.configs, ik.point):
+        quat = pin.Quaternion(pin.rpy.rpyToMatrix(*xi[3:6]))
+        q = np.r_[xi[:3], quat.x, quat.y, quat.z, quat.w, xi[6:]]
+        pin.framesForwardKinematics(model, data, q)
+        T, V = data.oMf[ft], data.oMf[fv]
+        p_a, n_a = samples.points[j], samples.normals[j]
+        assert np.linalg.norm(T.translation - p_a) <= ik.tau_p_m  # (2b)
+        assert abs(T.rotation[:, 0] @ n_a + 1) <= ik.tau_o  # (2c)
+        assert np.all(xi >= robot.pos_lower - 1e-9) and np.all(xi <= robot.pos_upper + 1e-9)  # (2d)
+        assert V.rotation[:, 0] @ (T.translation - V.translation) >= robot.d_safe_m - 1e-9  # (2e)
+        centres = np.array([data.oMf[f].act(c) for f, c in zip(fids, robot.sphere_center)])
+        assert np.all(nogo_signed_distance(centres, inputs["collision"].no_go) - robot.sphere_radius > 0)
+    assert np.all(checker.d_O(ik.configs) > 0)
+
+
+@pytest.mark.parametrize("name", ["casadi_ipopt", "batched_dls"])
+def test_every_solution_is_valid_by_an_independent_check(name):
+    inputs, _ = scene()
+    ik = result(name)
+    assert len(ik.configs) > 0
+    independent_check(inputs, ik)
+
+
+@pytest.mark.parametrize("name", ["casadi_ipopt", "batched_dls"])
+def test_families_are_complete_and_ordered(name):
+    inputs, info = scene()
+    ik = result(name)
+    labels = ik.labels
+    for c in range(len(ik.exemplars)):
+        pts = ik.cluster_points(c)
+        assert pts[0] == ik.exemplars[c] and set(pts) == set(np.flatnonzero(labels == c))
+        F = ik.families_of(c)
+        assert F.shape == (ik.n_families[c], len(pts), 10)
+        rows = np.flatnonzero(ik.cluster == c)
+        assert np.array_equal(ik.point[rows].reshape(ik.n_families[c], -1), np.tile(pts, (ik.n_families[c], 1)))
+        # family k at a point is the propagation of family k at the exemplar: it is its closest
+        if ik.n_families[c] > 1 and len(pts) > 1:
+            d = np.linalg.norm(F[:, 1:, None, :] - F[None, :, 0, :][:, None], axis=-1)  # (k, j, k')
+            assert np.mean(np.argmin(d, axis=-1) == np.arange(F.shape[0])[:, None]) > 0.9
+    # removed points: exactly the unlabelled ones, each once
+    assert np.array_equal(np.sort(ik.removed), np.flatnonzero(labels < 0))
+    assert len(ik.removed_reason) == len(ik.removed)
+    # κ and E_C are consistent with the adjacency of the kept points
+    e = inputs["adjacency"].edges
+    for a, b in ik.exemplar_edges:
+        assert np.any((labels[e[:, 0]] == a) & (labels[e[:, 1]] == b) | (labels[e[:, 0]] == b) & (labels[e[:, 1]] == a))
+        assert ik.kappa[a] == ik.kappa[b]
+    assert ik.n_components == len(set(ik.kappa.tolist()))
+
+
+@pytest.mark.parametrize("name", ["casadi_ipopt", "batched_dls"])
+def test_unreachable_points_are_removed_with_reasons(name):
+    inputs, info = scene()
+    ik = result(name)
+    reason = dict(zip(ik.removed.tolist(), ik.removed_reason.tolist()))
+    assert reason[info["far"]] == NO_IK  # far outside the vehicle workspace: never raises
+    for j in info["back"]:
+        assert reason[j] == NO_GO  # the robot would sit in the no-go halfspace
+    front_removed = [j for j in info["front"] if j in reason]
+    assert front_removed and all(reason[j] == COLLISION for j in front_removed)  # behind the block
+    # the upper-right part is blocked; the lower-left part is kept
+    assert ik.labels[0] >= 0 and ik.labels[4] >= 0
+    assert ik.reason_names == REASONS
+
+
+def test_promotion_and_split_happen_in_the_blocked_cluster():
+    ik = result("batched_dls")
+    assert ik.stats["promotions"] >= 1  # input cluster 1's exemplar sits behind the block
+    assert set(ik.source_cluster.tolist()) == {0, 1}
+
+
+def test_one_and_two_workers_give_identical_results():
+    inputs, _ = scene()
+    serial = run_stage(BatchedDLSIK, {"m_sam": 3}, inputs)
+    ex = ProcessExecutor(2)
+    try:
+        par = run_stage(BatchedDLSIK, {"m_sam": 3}, inputs, executor=ex)
+    finally:
+        ex.close()
+    assert content_digest(serial["ik"]) == content_digest(par["ik"])
+
+
+def test_vehicle_seed_puts_the_tool_on_the_target_and_keeps_the_vehicle_level():
+    robot = scene()[0]["robot"]
+    kin = Kinematics(robot)
+    Q = q_samples(robot, 50, 1)
+    rng = np.random.default_rng(2)
+    P = rng.uniform(-1, 1, (50, 3))
+    N = rng.normal(size=(50, 3))
+    N /= np.linalg.norm(N, axis=1, keepdims=True)
+    X = vehicle_seed(kin, Q, P, N)
+    p, n = kin.tool_pose(X)
+    assert np.abs(p - P).max() < 1e-12 and np.abs(n + N).max() < 1e-12
+    assert np.allclose(X[:, 6:], Q)
+    # no other rotation about the tool axis makes the vehicle more level
+    from propcover.plugins.robot.chain import rpy_matrix
+
+    up = rpy_matrix(X[:, 3:6])[:, 2, 2]
+    for psi in np.linspace(0, 2 * np.pi, 13)[1:-1]:
+        Y = X.copy()
+        # rotate the whole robot about the tool axis through p_t by ψ and compare the vehicle z
+        from scipy.spatial.transform import Rotation
+
+        for b in range(len(X)):
+            Rr = Rotation.from_rotvec(psi * n[b]).as_matrix()
+            R = Rr @ rpy_matrix(X[b:b + 1, 3:6])[0]
+            Y[b, :3] = Rr @ (X[b, :3] - p[b]) + p[b]
+            Y[b, 3:6] = Rotation.from_matrix(R).as_euler("xyz")
+        assert np.all(rpy_matrix(Y[:, 3:6])[:, 2, 2] <= up + 1e-9)
+
+
+def test_near_duplicates_use_wrapped_angles():
+    kin = Kinematics(scene()[0]["robot"])
+    a = np.zeros(10)
+    b = a.copy()
+    b[5] = 2 * np.pi + 0.01  # yaw differs by a full turn: the same state
+    c = a.copy()
+    c[0] = 0.2
+    assert state_distance(kin, a, b) == pytest.approx(0.01)
+    assert list(drop_near_duplicates(kin, np.stack([a, b, c]), 0.05)) == [0, 2]
+
+
+def test_unreachable_target_does_not_raise_in_either_solver():
+    inputs, _ = scene()
+    robot = inputs["robot"]
+    kin = Kinematics(robot)
+    checker = CollisionChecker(inputs["collision"], robot, kinematics=kin)
+    val = IKValidator(checker, 0.005, 0.2)
+    P, N = np.array([[9.0, 9.0, 9.0]]), np.array([[0.0, 0.0, 1.0]])
+    X0 = np.tile(robot.home, (1, 1))
+    W = np.ones((1, 10))
+    for solver in (CasadiIKSolver.cached(kin), DLSIKSolver(kin)):
+        X = solver.solve(P, N, X0, X0, W)
+        assert np.all(np.isfinite(X)) and val.check(X, P, N).code[0] == NO_IK
