@@ -325,9 +325,8 @@ class DefaultVerify(Stage):
                  + f"; min d_O {100 * min_fcl:.2f} cm (fcl), {100 * min_sdf:.2f} cm (SDF)")
         return {"report": report}
 
-    @staticmethod
-    def require(outputs: dict[str, Any]) -> None:
-        """Hook for the runner (after log/export): raise VerificationError on a failed report."""
+    def check(self, outputs: dict[str, Any]) -> None:
+        """Runner hook (before anything is exported): a failed report fails the run."""
         require_passed(outputs["report"])
 
     def log(self, outputs: dict[str, Any], rec: Any, path: str) -> None:
