@@ -1,0 +1,14 @@
+# LL-GTSP of eq. (7) (paper III-D): one node per point (the guide's IK family).
+plugin: hierarchical
+n_lin: 2                  # N_lin (paper)
+tau_p_m: 0.005            # τ_p [m]
+tau_o: 0.2                # τ_o
+a_weights: []             # diag(A); [] = identity
+motion_check: true
+ik_solver: dls
+eps: 0.001                # ε of B_LL,1..3
+planner: ompl_rrt_connect # lift-off planner (case G)
+planner_params: {}
+seed: 0
+beta: 10.0                # β of Δφ (paper: 10 for isoline sampling, 0 for uniform)
+max_liftoff_pairs: 16     # planner calls per guide lift-off (nearest pairs in ‖ξ_i − ξ_j‖_A); 0 = all

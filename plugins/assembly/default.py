@@ -1,0 +1,222 @@
+"""assembly/default: the C-space path Ξ from the LL-GTSP tour and the stored sub-paths (paper III-D end).
+
+The LL tour is an open path (the backends drop the dummy node and start right after it).
+Each tour edge u → v becomes a piece:
+    E  the straight segment [ξ_u, ξ_v]                       contact
+    F  the stored piecewise-linear f_S path                   contact
+    G  the stored RRT-Connect path                            lift-off
+    H  a new lift-off planner call (only edges the tour uses) lift-off
+Consecutive pieces of one kind merge into one segment; a contact segment and the next
+lift-off share their joint configuration (stored in both, as CSpacePath requires).
+
+Planner failures on H edges are retried with other seeds (``retries``). If an edge still
+fails, the tour is cut there and the path is the longest connected run of the tour (most
+covered points); the dropped points are reported. Only if not even that exists (no run
+with two configurations) does the stage raise ``AssemblyError``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from propcover.core.errors import PropcoverError
+from propcover.core.params import param
+from propcover.core.registry import register
+from propcover.core.stage import Stage
+from propcover.plugins.assembly.artifacts import CSpacePath
+from propcover.plugins.assembly.toolpath import ToolPath
+from propcover.plugins.collision.artifacts import CollisionModel
+from propcover.plugins.connector.classes import LIFTOFF, LINEAR, LL_NAMES, NONE, OTHER, PIECEWISE
+from propcover.plugins.connector.parallel import pair_seed, plan_liftoffs
+from propcover.plugins.gtsp.artifacts import GTSPTour
+from propcover.plugins.ik.artifacts import IKFamilies
+from propcover.plugins.ll_graph.artifacts import LLGraph
+from propcover.plugins.sampler.artifacts import Samples
+from propcover.plugins.scene.artifacts import RobotSpec
+
+
+class AssemblyError(PropcoverError):
+    """No C-space path can be assembled from the tour."""
+
+
+@dataclass
+class AssemblyParams:
+    planner: str = param("ompl_rrt_connect", help="lift-off planner plugin for H edges the tour uses")
+    planner_params: dict = param({}, help="params of the lift-off planner; {} = its defaults")
+    seed: int = param(0, ge=0, help="base seed of the H-edge planner calls")
+    retries: int = param(2, ge=0, help="extra planner attempts (other seeds) for a failed H edge")
+
+
+Piece = tuple[str, np.ndarray, np.ndarray]  # (kind, configurations (k, n), point ids (k,))
+
+
+def _stored(pairs: np.ndarray, u: int, v: int) -> tuple[int, bool]:
+    """Row of the unordered pair (u, v) in ``pairs`` (a < b) and whether it must be reversed."""
+    a, b = (u, v) if u < v else (v, u)
+    hit = np.flatnonzero((pairs[:, 0] == a) & (pairs[:, 1] == b))
+    if hit.size == 0:
+        raise AssemblyError(f"assembly: no stored path for LL edge {u} → {v}")
+    return int(hit[0]), u > v
+
+
+def tour_pieces(ll: LLGraph, nodes: np.ndarray, ctx, p: AssemblyParams, robot, model) -> tuple[list[Piece | None], dict]:
+    """One piece per tour edge (None where the H planner failed), plus counts."""
+    X, pid = ll.node_xi, ll.node_point
+    n = X.shape[1]
+    pieces: list[Piece | None] = []
+    used = {name: 0 for name in LL_NAMES.values()}
+    h_edges: list[tuple[int, int, int]] = []  # (edge index, u, v)
+    for e, (u, v) in enumerate(zip(nodes[:-1], nodes[1:])):
+        u, v = int(u), int(v)
+        c = int(ll.edge_class[u, v])
+        if c == NONE:
+            raise AssemblyError(f"assembly: the tour uses the invalid LL edge {u} → {v}")
+        used[LL_NAMES[c]] += 1
+        if c == LINEAR:
+            pieces.append(("contact", X[[u, v]], pid[[u, v]]))
+        elif c == PIECEWISE:
+            r, rev = _stored(ll.f_pairs, u, v)
+            Q = ll.f_paths[r][::-1] if rev else ll.f_paths[r]
+            ids = np.full(len(Q), -1, dtype=np.int64)
+            ids[0], ids[-1] = pid[u], pid[v]
+            pieces.append(("contact", Q, ids))
+        elif c == LIFTOFF:
+            r, rev = _stored(ll.g_pairs, u, v)
+            Q = ll.g_path_xi[ll.g_path_offsets[r]:ll.g_path_offsets[r + 1]]
+            Q = Q[::-1] if rev else Q
+            ids = np.full(len(Q), -1, dtype=np.int64)
+            ids[0], ids[-1] = pid[u], pid[v]
+            pieces.append(("liftoff", Q, ids))
+        else:
+            pieces.append(None)
+            h_edges.append((e, u, v))
+    stats = {"edges_used": used, "h_planned": len(h_edges), "h_failed": 0, "planner_failure_reasons": []}
+    todo = list(h_edges)
+    reasons: set[str] = set()
+    for attempt in range(p.retries + 1):
+        if not todo:
+            break
+        seeds = np.array([pair_seed(p.seed + 7777 * attempt, int(pid[u]), int(pid[v])) for _, u, v in todo])
+        res = plan_liftoffs(ctx, robot, model, p.planner, p.planner_params, X[[u for _, u, _ in todo]],
+                            X[[v for _, _, v in todo]], seeds, desc=f"H lift-offs (attempt {attempt + 1})")
+        left = []
+        for (e, u, v), (ok, Q, _, why) in zip(todo, res):
+            if ok and len(Q) >= 2:
+                ids = np.full(len(Q), -1, dtype=np.int64)
+                ids[0], ids[-1] = pid[u], pid[v]
+                Q = np.array(Q, dtype=np.float64)
+                Q[0], Q[-1] = X[u], X[v]  # exact endpoints
+                pieces[e] = ("liftoff", Q, ids)
+            else:
+                left.append((e, u, v))
+                reasons.add(why)
+        todo = left
+    stats["h_failed"] = len(todo)
+    stats["planner_failure_reasons"] = sorted(reasons) if todo else []
+    stats["n"] = n
+    return pieces, stats
+
+
+def concatenate(pieces: list[Piece]) -> tuple[np.ndarray, np.ndarray, list[str], np.ndarray]:
+    """(xi, segment, segment_kind, point_ids) of consecutive pieces (see module doc)."""
+    rows, segs, kinds, ids = [], [], [], []
+    for kind, Q, P in pieces:
+        if not kinds:
+            kinds.append(kind)
+            rows.append(Q)
+            ids.append(P)
+            segs.append(np.zeros(len(Q), dtype=np.int64))
+        elif kind == kinds[-1]:
+            rows.append(Q[1:])
+            ids.append(P[1:])
+            segs.append(np.full(len(Q) - 1, len(kinds) - 1, dtype=np.int64))
+        else:
+            kinds.append(kind)
+            rows.append(Q)
+            ids.append(P)
+            segs.append(np.full(len(Q), len(kinds) - 1, dtype=np.int64))
+    return np.concatenate(rows), np.concatenate(segs), kinds, np.concatenate(ids)
+
+
+def assemble(ll: LLGraph, tour: GTSPTour, ctx, p: AssemblyParams, robot, model) -> tuple[CSpacePath, dict]:
+    """The CSpacePath of the tour (see module doc) and assembly counts."""
+    nodes = np.asarray(tour.nodes, dtype=np.int64)
+    M = len(ll.node_point)
+    if len(nodes) != M or len(np.unique(nodes)) != M:
+        raise AssemblyError(f"assembly: the LL tour has {len(nodes)} nodes ({len(np.unique(nodes))} distinct); "
+                            f"the LL graph has {M}")
+    if M == 1:
+        u = int(nodes[0])
+        pieces: list[Piece | None] = [("contact", ll.node_xi[[u, u]], ll.node_point[[u, u]])]
+        stats = {"edges_used": {}, "h_planned": 0, "h_failed": 0, "planner_failure_reasons": []}
+    else:
+        pieces, stats = tour_pieces(ll, nodes, ctx, p, robot, model)
+    # longest run of connected pieces (all of them unless an H edge failed)
+    runs, cur = [], []
+    for q in pieces:
+        if q is None:
+            runs.append(cur)
+            cur = []
+        else:
+            cur.append(q)
+    runs.append(cur)
+    covered = [len({int(i) for _, _, P in r for i in P if i >= 0}) for r in runs]
+    best = int(np.argmax(covered))
+    if not runs[best]:
+        raise AssemblyError(f"assembly: the lift-off planner failed on every needed H edge "
+                            f"({stats['h_failed']} failed: {stats['planner_failure_reasons']}); no path exists")
+    all_points = {int(i) for i in ll.node_point}
+    kept_points = {int(i) for _, _, P in runs[best] for i in P if i >= 0}
+    stats["uncovered_points"] = sorted(all_points - kept_points)
+    xi, seg, kinds, ids = concatenate(runs[best])
+    cp = CSpacePath(xi=xi, segment=seg, segment_kind=kinds, point_ids=ids, dof_names=list(robot.dof_names))
+    cp.check()
+    stats["n_liftoffs"] = sum(1 for k in kinds if k == "liftoff")
+    stats["n_configurations"] = int(len(xi))
+    return cp, stats
+
+
+@register
+class DefaultAssembly(Stage):
+    """Concatenate the E/F/G/H pieces of the LL tour into Ξ with contact / lift-off labels."""
+
+    family = "assembly"
+    name = "default"
+    version = "1"
+    Params = AssemblyParams
+    inputs = {"tour": GTSPTour, "ll": LLGraph, "ik": IKFamilies, "samples": Samples, "robot": RobotSpec,
+              "collision": CollisionModel}
+    outputs = {"path": CSpacePath, "tool_path": ToolPath}
+    code_deps = ("propcover.plugins.connector.parallel", "propcover.plugins.connector.classes",
+                 "propcover.plugins.assembly.toolpath")
+    description = "C-space path Ξ from the LL-GTSP tour; H edges planned with the lift-off planner"
+
+    def run(self, inputs, ctx):
+        from propcover.plugins.robot.kinematics import Kinematics
+
+        robot = inputs["robot"]
+        cp, stats = assemble(inputs["ll"], inputs["tour"], ctx, self.params, robot, inputs["collision"])
+        if stats["h_failed"]:
+            ctx.note(f"assembly: {stats['h_failed']} H lift-off(s) could not be planned "
+                     f"({stats['planner_failure_reasons']}); kept the longest connected part, "
+                     f"{len(stats['uncovered_points'])} points dropped")
+        ctx.note(f"path: {stats['n_configurations']} configurations, {len(cp.segment_kind)} segments, "
+                 f"{stats['n_liftoffs']} lift-offs; tour edges {stats.get('edges_used', {})}, "
+                 f"{stats['h_planned']} H edges planned")
+        kin = Kinematics(robot)
+        xyz, axis = kin.tool_pose(cp.xi)
+        tp = ToolPath(xyz=xyz, axis=axis, segment=cp.segment.copy(), segment_kind=list(cp.segment_kind),
+                      point_ids=cp.point_ids.copy(), stats=stats)
+        return {"path": cp, "tool_path": tp}
+
+    def log(self, outputs, rec, path):
+        from propcover.plugins.connector.viz import log_path
+
+        log_path(outputs["path"], outputs["tool_path"].xyz, rec, path)
+
+    def export(self, outputs, folder: Path) -> list[Path]:
+        from propcover.plugins.connector.viz import plot_tool_path
+
+        return [plot_tool_path(outputs["path"], outputs["tool_path"].xyz, folder / "plots" / "tool_path.png")]

@@ -1,0 +1,1 @@
+"""ll_graph family: the LL-GTSP of eq. (7) (paper III-D)."""

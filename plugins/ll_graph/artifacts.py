@@ -1,0 +1,47 @@
+"""Port type of the ll_graph family: the LL-GTSP graph of eq. (7) (paper III-D).
+
+The guide path of the HL-GTSP, G = {g_k} (clusters) and J = {j_k} (families), fixes one IK
+family per cluster, so Ξ_LL has exactly one configuration per kept surface point: LL node
+m is point ``node_point[m]`` with ξ = ``node_xi[m]`` (family ``node_family[m]`` of cluster
+``node_cluster[m]``); every node is its own GTSP set. ``edge_class[a, b]``: 0 = E (linear),
+1 = F (piecewise linear), 2 = G (lift-off with a planned RRT-Connect path), 3 = H (any
+other pair, planned only if the tour uses it), −1 on the diagonal.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from propcover.core.artifacts import artifact
+
+
+@artifact("ll_graph")
+@dataclass
+class LLGraph:
+    """The LL-GTSP graph, its guide, and the stored F and G sub-paths."""
+
+    guide_clusters: np.ndarray  # (N_C,) int64 G: cluster of the k-th guide node
+    guide_families: np.ndarray  # (N_C,) int64 J: its IK family
+    k_rrt: np.ndarray  # (R,) int64 indices k with W_HL(g_k → g_{k+1}) ≥ B_HL,2 (guide lift-offs)
+    node_point: np.ndarray  # (M,) int64 sample id of each LL node
+    node_cluster: np.ndarray  # (M,) int64
+    node_family: np.ndarray  # (M,) int64
+    node_xi: np.ndarray  # (M, n) float64 Ξ_LL
+    edge_class: np.ndarray  # (M, M) int8 class code (see module doc)
+    B: np.ndarray  # (3,) float64 B_LL,1..3
+    eps: float
+    beta: float  # β of Δφ = β|φ_i − φ_j|
+    f_pairs: np.ndarray  # (Q, 2) int64 node pairs a < b of class F
+    f_paths: np.ndarray  # (Q, N_lin+2, n) piecewise-linear paths a → b
+    g_pairs: np.ndarray  # (P, 2) int64 node pairs a < b with a planned lift-off (class G)
+    g_length: np.ndarray  # (P,) float64 ℓ_RRT
+    g_path_xi: np.ndarray  # (K, n) their paths a → b, concatenated
+    g_path_offsets: np.ndarray  # (P+1,) int64
+    g_path_tool: np.ndarray  # (K, 3) tool positions along the G paths [m] (for logging)
+    guide_xyz: np.ndarray  # (L, 3) tool polylines of the guide edges, concatenated [m]
+    guide_offsets: np.ndarray  # (N_C,) int64 edge k = guide_xyz[off[k]:off[k+1]]
+    guide_liftoff: np.ndarray  # (N_C − 1,) bool guide edge k is a lift-off (k ∈ K_RRT)
+    guide_exemplar_xyz: np.ndarray  # (N_C, 3) exemplar positions in guide order [m]
+    liftoff_rule: str  # how G candidates were chosen (the bound on planner calls)
+    stats: dict  # counts: edges per class, checks, planner calls and failures

@@ -1,0 +1,178 @@
+"""LL-GTSP construction, eq. (7), from the HL guide path (paper III-C end, III-D).
+
+Guide: G = clusters and J = families of the HL tour (an open path); K_RRT = guide edges
+with W_HL ≥ B_HL,2 (classes C and D: the guide's lift-offs). Ξ_LL = family j_k at every
+point of cluster g_k, so every kept point has exactly one LL node. For points i ≠ j:
+    E  f_lin and (i, j) ∈ E_c                 W = ‖ξ_i − ξ_j‖_A + Δφ_ij
+    F  ¬f_lin, f_S and (i, j) ∈ E_c           W = B_1 + ℓ_S + Δφ_ij
+    G  ¬E, ¬F, (ξ_i, ξ_j) ∈ Ξ_RRT, planned    W = B_2 + ℓ_RRT(ξ_i, ξ_j)
+    H  otherwise                              W = B_3
+with Δφ_ij = β|φ_i − φ_j|. Ξ_RRT pairs the points of g_k and g_{k+1} for k ∈ K_RRT.
+
+Bound on planner calls (``max_liftoff_pairs``): for each guide lift-off, only the
+``max_liftoff_pairs`` point pairs of Ξ_RRT with the smallest ‖ξ_i − ξ_j‖_A are planned
+(0 = all pairs, as in the paper). ‖ξ_i − ξ_j‖_A is a lower bound of ℓ_RRT, so the pairs
+left out are those whose lift-off can only be longer than the straight line between them;
+the kept ones still let the LL tour choose its exit and entry points. The rule and the
+counts are recorded in ``LLGraph.liftoff_rule`` / ``stats``.
+"""
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from propcover.core.errors import InputError
+from propcover.plugins.connector.classes import LIFTOFF, LINEAR, LL_NAMES, NONE, OTHER, PIECEWISE, assemble_weights, class_counts
+from propcover.plugins.connector.families import FamilyTable
+from propcover.plugins.connector.geometry import a_norm, a_weights
+from propcover.plugins.connector.parallel import connect_pairs, pair_seed, plan_liftoffs
+from propcover.plugins.gtsp.artifacts import GTSPInstance
+from propcover.plugins.ll_graph.artifacts import LLGraph
+
+
+def guide_from_tour(hl: Any, tour: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(G, J, K_RRT, guide HL nodes) from the HL tour; refuses a tour that is not one node per cluster."""
+    nodes = np.asarray(tour.nodes, dtype=np.int64)
+    n_c = len(hl.exemplar)
+    if len(nodes) != n_c or len(np.unique(hl.node_cluster[nodes])) != n_c:
+        raise InputError(f"ll_graph: the HL tour has {len(nodes)} nodes over "
+                         f"{len(np.unique(hl.node_cluster[nodes]))} clusters; expected one node in each of {n_c}")
+    G = hl.node_cluster[nodes]
+    J = hl.node_family[nodes]
+    cls = hl.edge_class[nodes[:-1], nodes[1:]] if n_c > 1 else np.zeros(0, np.int8)
+    K = np.flatnonzero(cls >= LIFTOFF).astype(np.int64)  # W ≥ B_HL,2
+    return G, J, K, nodes
+
+
+def _guide_polylines(hl: Any, G: np.ndarray, nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Tool polylines of the guide edges (for Fig. 6): exemplar to exemplar, or the HL lift-off path."""
+    segs, lift = [], []
+    pair_row = {(int(a), int(b)): r for r, (a, b) in enumerate(hl.rrt_pairs)}
+    for k in range(len(G) - 1):
+        a, b = int(G[k]), int(G[k + 1])
+        c = int(hl.edge_class[nodes[k], nodes[k + 1]])
+        line = hl.exemplar_xyz[[a, b]]
+        if c == LIFTOFF:
+            r = pair_row.get((min(a, b), max(a, b)))
+            if r is not None and hl.rrt_ok[r]:
+                q = hl.rrt_path_tool[hl.rrt_path_offsets[r]:hl.rrt_path_offsets[r + 1]]
+                line = q if a < b else q[::-1]
+        segs.append(line)
+        lift.append(c >= LIFTOFF)
+    offsets = np.concatenate([[0], np.cumsum([len(s) for s in segs])]).astype(np.int64)
+    xyz = np.concatenate(segs) if segs else np.zeros((0, 3))
+    return xyz, offsets, np.array(lift, dtype=bool)
+
+
+def build_ll(table: FamilyTable, hl: Any, tour: Any, robot: Any, model: Any, p: Any, ctx: Any,
+             kin: Any = None) -> tuple[GTSPInstance, LLGraph]:
+    """The LL-GTSP instance (open path, one node per point) and the LLGraph record."""
+    n = table.xi[0].shape[2]
+    A = a_weights(p.a_weights, n)
+    settings = p.connector_settings()
+    G, J, K_rrt, hl_nodes = guide_from_tour(hl, tour)
+    row = table.row_of()
+
+    # ---- Ξ_LL in guide order ------------------------------------------------------------
+    pts, clu, fam, xis = [], [], [], []
+    for g, j in zip(G, J):
+        mem = table.members[g]
+        pts.append(mem)
+        clu.append(np.full(len(mem), g))
+        fam.append(np.full(len(mem), j))
+        xis.append(table.xi[g][:, j])
+    node_point = np.concatenate(pts).astype(np.int64)
+    node_cluster = np.concatenate(clu).astype(np.int64)
+    node_family = np.concatenate(fam).astype(np.int64)
+    node_xi = np.concatenate(xis)
+    M = len(node_point)
+    node_of_point = np.full(len(table.points), -1, dtype=np.int64)
+    node_of_point[node_point] = np.arange(M)
+    del row
+
+    klass = np.full((M, M), OTHER, dtype=np.int8)
+    np.fill_diagonal(klass, NONE)
+    base = np.zeros((M, M))
+    stats: dict = {"n_nodes": M, "n_clusters": len(G), "guide_liftoffs": int(len(K_rrt))}
+
+    # ---- E, F on the point adjacency ------------------------------------------------------
+    E = table.point_edges
+    ta, tb = node_of_point[E[:, 0]], node_of_point[E[:, 1]]
+    Pp, Np, phi = table.points, table.normals, table.phi
+    pa, pb = node_point[ta], node_point[tb]
+    res = connect_pairs(ctx, robot, model, settings, node_xi[ta], node_xi[tb], Pp[pa], Np[pa], Pp[pb], Np[pb],
+                        desc="LL f_lin / f_S")
+    lin, s_ok = res["lin"], res["s_ok"] & ~res["lin"]
+    dphi = p.beta * np.abs(phi[pa] - phi[pb])
+    stats["f_lin_checks"] = int(len(ta))
+    stats["f_S_checks"] = int((~lin).sum())
+    for mask, code, cost in ((lin, LINEAR, a_norm(node_xi[tb] - node_xi[ta], A) + dphi),
+                             (s_ok, PIECEWISE, res["s_len"] + dphi)):
+        klass[ta[mask], tb[mask]] = klass[tb[mask], ta[mask]] = code
+        base[ta[mask], tb[mask]] = base[tb[mask], ta[mask]] = cost[mask]
+    f_pairs = np.stack([ta[s_ok], tb[s_ok]], axis=1).astype(np.int64) if s_ok.any() else np.zeros((0, 2), np.int64)
+    f_paths = res["s_path"][s_ok] if s_ok.any() else np.zeros((0, settings.n_lin + 2, n))
+    # store pairs as a < b with the path oriented a → b
+    flip = f_pairs[:, 0] > f_pairs[:, 1]
+    f_pairs[flip] = f_pairs[flip][:, ::-1]
+    f_paths[flip] = f_paths[flip][:, ::-1]
+
+    # ---- G: lift-off candidates between the clusters of guide lift-offs ---------------------
+    cand: dict[tuple[int, int], None] = {}
+    n_pairs_total = 0
+    for k in K_rrt:
+        na = np.flatnonzero(node_cluster == G[k])
+        nb = np.flatnonzero(node_cluster == G[k + 1])
+        a, b = np.meshgrid(na, nb, indexing="ij")
+        a, b = a.ravel(), b.ravel()
+        free = klass[a, b] == OTHER
+        a, b = a[free], b[free]
+        n_pairs_total += len(a)
+        if p.max_liftoff_pairs > 0 and len(a) > p.max_liftoff_pairs:
+            d = a_norm(node_xi[a] - node_xi[b], A)
+            keep = np.lexsort((b, a, d))[:p.max_liftoff_pairs]
+            a, b = a[keep], b[keep]
+        for u, v in zip(a, b):
+            cand[(int(min(u, v)), int(max(u, v)))] = None
+    g_pairs = np.array(list(cand), dtype=np.int64).reshape(-1, 2)
+    stats["liftoff_candidate_pairs"] = int(n_pairs_total)
+    stats["planner_calls"] = int(len(g_pairs))
+    seeds = np.array([pair_seed(p.seed, int(node_point[u]), int(node_point[v])) for u, v in g_pairs], dtype=np.int64)
+    plans = plan_liftoffs(ctx, robot, model, p.planner, p.planner_params, node_xi[g_pairs[:, 0]],
+                          node_xi[g_pairs[:, 1]], seeds, desc="LL lift-off paths") if len(g_pairs) else []
+    ok = np.array([r[0] for r in plans], dtype=bool)
+    stats["planner_failures"] = int((~ok).sum())
+    stats["planner_failure_reasons"] = sorted({r[3] for r in plans if not r[0]})
+    keep = np.flatnonzero(ok)
+    g_pairs = g_pairs[keep]
+    g_len = np.array([plans[i][2] for i in keep], dtype=np.float64)
+    g_paths = [plans[i][1] for i in keep]
+    if len(g_pairs):
+        u, v = g_pairs[:, 0], g_pairs[:, 1]
+        klass[u, v] = klass[v, u] = LIFTOFF
+        base[u, v] = base[v, u] = g_len
+
+    W, B = assemble_weights(M, klass, base, p.eps)
+    stats["edges"] = class_counts(klass, LL_NAMES)
+    stats["B"] = [float(x) for x in B]
+    offsets = np.concatenate([[0], np.cumsum([len(q) for q in g_paths])]).astype(np.int64)
+    g_xi = np.concatenate(g_paths) if g_paths else np.zeros((0, n))
+    if kin is None:
+        from propcover.plugins.robot.kinematics import Kinematics
+
+        kin = Kinematics(robot)
+    g_tool = kin.tool_pose(g_xi)[0] if len(g_xi) else np.zeros((0, 3))
+    gxyz, goff, glift = _guide_polylines(hl, G, hl_nodes)
+    rule = (f"for each of the {len(K_rrt)} guide lift-offs, the "
+            + (f"{p.max_liftoff_pairs} point pairs" if p.max_liftoff_pairs > 0 else "all point pairs")
+            + " between the two clusters with the smallest ‖ξ_i − ξ_j‖_A (not already E/F)")
+    inst = GTSPInstance(set_of_node=np.arange(M), cost=W, open_path=True, name="ll",
+                        comment=f"LL-GTSP eq. (7): {M} points; beta = {p.beta}; B = {B.tolist()}")
+    ll = LLGraph(guide_clusters=G.astype(np.int64), guide_families=J.astype(np.int64), k_rrt=K_rrt,
+                 node_point=node_point, node_cluster=node_cluster, node_family=node_family, node_xi=node_xi,
+                 edge_class=klass, B=B, eps=float(p.eps), beta=float(p.beta), f_pairs=f_pairs, f_paths=f_paths,
+                 g_pairs=g_pairs, g_length=g_len, g_path_xi=g_xi, g_path_offsets=offsets, g_path_tool=g_tool,
+                 guide_xyz=gxyz, guide_offsets=goff, guide_liftoff=glift,
+                 guide_exemplar_xyz=hl.exemplar_xyz[G], liftoff_rule=rule, stats=stats)
+    return inst, ll

@@ -1,0 +1,64 @@
+"""ll_graph/hierarchical: the LL-GTSP of eq. (7) on Ξ_LL, guided by the HL tour."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from propcover.core.params import param
+from propcover.core.registry import register
+from propcover.core.stage import Stage
+from propcover.plugins.collision.artifacts import CollisionModel
+from propcover.plugins.connectivity.artifacts import Adjacency
+from propcover.plugins.connector.families import family_table
+from propcover.plugins.connector.settings import ConnectionParams
+from propcover.plugins.gtsp.artifacts import GTSPInstance, GTSPTour
+from propcover.plugins.hl_graph.artifacts import HLGraph
+from propcover.plugins.ik.artifacts import IKFamilies
+from propcover.plugins.ll_graph.artifacts import LLGraph
+from propcover.plugins.ll_graph.build import build_ll
+from propcover.plugins.sampler.artifacts import Samples
+from propcover.plugins.scene.artifacts import RobotSpec
+
+
+@dataclass
+class LLParams(ConnectionParams):
+    beta: float = param(10.0, ge=0.0, help="β of the isoline term Δφ = β|φ_i − φ_j| (paper: 10 isoline, 0 uniform)")
+    max_liftoff_pairs: int = param(16, ge=0, help="planner calls per guide lift-off: the point pairs with the "
+                                                  "smallest ‖ξ_i − ξ_j‖_A; 0 = all pairs (paper)")
+
+
+@register
+class HierarchicalLL(Stage):
+    """LL-GTSP: one node per point (the guide's family); cases E–H; F and G paths stored."""
+
+    family = "ll_graph"
+    name = "hierarchical"
+    version = "1"
+    Params = LLParams
+    inputs = {"hl_tour": GTSPTour, "hl": HLGraph, "ik": IKFamilies, "samples": Samples, "adjacency": Adjacency,
+              "robot": RobotSpec, "collision": CollisionModel}
+    outputs = {"instance": GTSPInstance, "ll": LLGraph}
+    code_deps = ("propcover.plugins.connector.connect", "propcover.plugins.connector.geometry",
+                 "propcover.plugins.connector.project", "propcover.plugins.connector.classes",
+                 "propcover.plugins.connector.families", "propcover.plugins.connector.parallel",
+                 "propcover.plugins.connector.settings", "propcover.plugins.ll_graph.build")
+    description = "LL-GTSP of eq. (7) (f_lin, f_S, isoline term, RRT-Connect lift-offs of the guide)"
+
+    def run(self, inputs, ctx):
+        p = self.params
+        table = family_table(inputs["ik"], inputs["samples"], inputs["adjacency"])
+        inst, ll = build_ll(table, inputs["hl"], inputs["hl_tour"], inputs["robot"], inputs["collision"], p, ctx)
+        st = ll.stats
+        ctx.note(f"LL-GTSP: {st['n_nodes']} points, guide lift-offs {st['guide_liftoffs']}; edges {st['edges']}; "
+                 f"{st['planner_calls']} RRT-Connect calls ({st['planner_failures']} failed)")
+        return {"instance": inst, "ll": ll}
+
+    def log(self, outputs, rec, path):
+        from propcover.plugins.connector.viz import log_ll
+
+        log_ll(outputs["ll"], rec, path)
+
+    def export(self, outputs, folder: Path) -> list[Path]:
+        from propcover.plugins.connector.viz import write_instance
+
+        return write_instance(outputs["instance"], folder, "ll")

@@ -1,0 +1,96 @@
+"""assembly/default: the C-space path from the LL tour, checked independently.
+
+The cylinder scene is analytic, so "on the surface" is checked against the exact cylinder,
+and validity with the Kinematics/CollisionChecker queries directly (not the stage's flags).
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from propcover.core.testing import StageContract
+from propcover.plugins.assembly.default import AssemblyError, DefaultAssembly, concatenate
+from propcover.plugins.collision.checker import CollisionChecker
+from propcover.plugins.robot.kinematics import Kinematics
+
+
+class TestAssemblyContract(StageContract):
+    stage_cls = DefaultAssembly
+    params = {}
+
+    @pytest.fixture(autouse=True)
+    def _inputs(self, scene, ll_solved):
+        _, ll, tour = ll_solved
+        self._in = {"tour": tour, "ll": ll, "ik": scene.ik, "samples": scene.samples, "robot": scene.robot,
+                    "collision": scene.model}
+
+    def make_inputs(self):
+        return self._in
+
+
+def test_path_is_valid_everywhere(assembled, scene):
+    cp = assembled["path"]
+    cp.check()
+    kin = Kinematics(scene.robot)
+    ck = CollisionChecker(scene.model, scene.robot, kinematics=kin)
+    X = cp.xi
+    assert kin.within_limits(X).all()
+    assert (ck.d_O(X) > 0).all()
+    assert (kin.clearance(X) >= scene.robot.d_safe_m).all()
+    # every motion between consecutive configurations, sampled densely (1 mm of sphere travel)
+    for a, b in zip(X[:-1], X[1:]):
+        S = ck.motion_samples(a, b, step_m=0.001)
+        assert kin.within_limits(S).all() and (ck.d_O(S) > 0).all()
+
+
+def test_contact_segments_keep_the_tool_on_the_cylinder(assembled, scene):
+    from synthetic import RADIUS
+
+    cp = assembled["path"]
+    kin = Kinematics(scene.robot)
+    p0, n0 = kin.tool_pose(np.asarray(scene.robot.home, float))
+    c = p0 + RADIUS * n0
+    contact = cp.contact_mask()
+    same = (cp.segment[:-1] == cp.segment[1:]) & contact[:-1]
+    for i in np.flatnonzero(same):
+        for t in (0.0, 1 / 3, 0.5, 2 / 3, 1.0):
+            x = cp.xi[i] + t * (cp.xi[i + 1] - cp.xi[i])
+            p, s = kin.tool_pose(x)
+            r = p[:2] - c[:2]
+            assert abs(np.linalg.norm(r) - RADIUS) <= 0.005 + 1e-9  # τ_p
+            outward = np.r_[r / np.linalg.norm(r), 0.0]
+            assert abs(s @ outward + 1.0) <= 0.2  # τ_o
+
+
+def test_covers_every_point_with_components_minus_one_liftoffs(assembled, scene):
+    cp = assembled["path"]
+    kept = set(np.flatnonzero(scene.ik.labels >= 0).tolist())
+    assert set(cp.point_ids[cp.point_ids >= 0].tolist()) == kept
+    assert sum(k == "liftoff" for k in cp.segment_kind) == scene.ik.n_components - 1
+    tp = assembled["tool_path"]
+    assert tp.xyz.shape == (len(cp.xi), 3)
+
+
+def test_concatenate_shares_joints_between_segments():
+    a = np.zeros((2, 3))
+    b = np.ones((3, 3))
+    xi, seg, kinds, ids = concatenate([("contact", np.array([[0, 0, 0], [1, 1, 1.0]]), np.array([0, 1])),
+                                       ("contact", np.array([[1, 1, 1.0], [2, 2, 2]]), np.array([1, 2])),
+                                       ("liftoff", np.array([[2, 2, 2.0], [5, 5, 5], [3, 3, 3]]), np.array([2, -1, 3])),
+                                       ("contact", np.array([[3, 3, 3.0], [4, 4, 4]]), np.array([3, 4]))])
+    assert kinds == ["contact", "liftoff", "contact"]
+    assert seg.tolist() == [0, 0, 0, 1, 1, 1, 2, 2]
+    assert ids.tolist() == [0, 1, 2, 2, -1, 3, 3, 4]
+    assert np.array_equal(xi[2], xi[3]) and np.array_equal(xi[5], xi[6])
+    del a, b
+
+
+def test_assembly_refuses_a_tour_of_another_graph(ll_solved, scene):
+    from propcover.core.testing import run_stage
+    from propcover.plugins.gtsp.artifacts import GTSPTour
+
+    _, ll, tour = ll_solved
+    bad = GTSPTour(nodes=tour.nodes[:-1], cost=0.0, backend="x", open_path=True)
+    with pytest.raises(AssemblyError, match="LL tour"):
+        run_stage(DefaultAssembly, {}, {"tour": bad, "ll": ll, "ik": scene.ik, "samples": scene.samples,
+                                        "robot": scene.robot, "collision": scene.model})
