@@ -193,3 +193,18 @@ def test_unreachable_target_does_not_raise_in_either_solver():
     for solver in (CasadiIKSolver.cached(kin), DLSIKSolver(kin)):
         X = solver.solve(P, N, X0, X0, W)
         assert np.all(np.isfinite(X)) and val.check(X, P, N).code[0] == NO_IK
+
+
+def test_rerun_logging(tmp_path):
+    import rerun as rr
+
+    from propcover.plugins.robot.uvms import UVMSRobot
+
+    rec = rr.RecordingStream("propcover-test", recording_id="ik")
+    rec.save(str(tmp_path / "ik.rrd"))
+    ik = result("batched_dls")
+    BatchedDLSIK().log({"ik": ik}, rec, "ik")
+    UVMSRobot().log({"robot": scene()[0]["robot"]}, rec, "robot")
+    rec.flush()
+    assert len(ik.ghost_centers) == len(ik.ghost_cluster) > 0
+    assert (tmp_path / "ik.rrd").stat().st_size > 1000
