@@ -98,13 +98,14 @@ class MeshSDF:
         self._o3d = o3d
         self.rays = occupancy_rays
         self.all = o3d.t.geometry.RaycastingScene()
-        self.closed = []
+        self.closed = []  # (scene, bbox min, bbox max) of each watertight mesh
         for v, f, w in zip(vertices, faces, watertight):
             self.all.add_triangles(_o3d_mesh(v, f))
             if w:
                 s = o3d.t.geometry.RaycastingScene()
                 s.add_triangles(_o3d_mesh(v, f))
-                self.closed.append(s)
+                v = np.asarray(v, float)
+                self.closed.append((s, v.min(axis=0) - 1e-6, v.max(axis=0) + 1e-6))
         self.empty = len(vertices) == 0
 
     def unsigned(self, points: np.ndarray) -> np.ndarray:
@@ -118,9 +119,11 @@ class MeshSDF:
         """True where a point is inside any watertight mesh (majority of ``rays`` rays)."""
         p = np.ascontiguousarray(np.asarray(points).reshape(-1, 3), dtype=np.float32)
         occ = np.zeros(len(p), dtype=bool)
-        t = self._o3d.core.Tensor(p)
-        for s in self.closed:
-            occ |= s.compute_occupancy(t, nsamples=self.rays).numpy() > 0.5
+        for s, lo, hi in self.closed:  # only points in the mesh's bounding box can be inside it
+            idx = np.flatnonzero(np.all((p >= lo) & (p <= hi), axis=1))
+            if len(idx):
+                t = self._o3d.core.Tensor(np.ascontiguousarray(p[idx]))
+                occ[idx] |= s.compute_occupancy(t, nsamples=self.rays).numpy() > 0.5
         return occ
 
     def signed(self, points: np.ndarray) -> np.ndarray:
@@ -168,6 +171,11 @@ class FclDistance:
 class GridSDF:
     """f_SDF sampled on a regular grid with batched trilinear lookup (float32).
 
+    For speed the grid is re-laid out once as a "quad" array: for each node (i, j, k) the
+    four values at (j, k), (j, k+1), (j+1, k), (j+1, k+1) are stored contiguously (16
+    bytes), so one lookup is two gathers (x = i and i+1) instead of eight (about 2× faster
+    than eight fancy-index gathers or scipy.ndimage.map_coordinates; memory 4× the grid).
+
     Points outside the grid get the value at the nearest grid point minus their distance
     to the grid box: a valid lower bound, since a signed distance is 1-Lipschitz. So a
     robot leaving the workspace looks closer to obstacles than it is, never farther.
@@ -176,12 +184,18 @@ class GridSDF:
     def __init__(self, origin: np.ndarray, spacing_m: float, grid: np.ndarray) -> None:
         if grid.ndim != 3 or min(grid.shape) < 2:
             raise InputError(f"SDF grid must have at least 2 nodes per axis, got shape {grid.shape}")
+        g = np.asarray(grid, dtype=np.float32)
         self.origin = np.asarray(origin, dtype=np.float32)
         self.h = np.float32(spacing_m)
         self.inv_h = np.float32(1.0 / spacing_m)
-        self.flat = np.ascontiguousarray(grid, dtype=np.float32).ravel()
-        nx, ny, nz = grid.shape
-        self.shape = grid.shape
+        nx, ny, nz = g.shape
+        self.shape = g.shape
+        q = np.zeros((nx, ny, nz, 4), dtype=np.float32)
+        q[:, :-1, :-1, 0] = g[:, :-1, :-1]
+        q[:, :-1, :-1, 1] = g[:, :-1, 1:]
+        q[:, :-1, :-1, 2] = g[:, 1:, :-1]
+        q[:, :-1, :-1, 3] = g[:, 1:, 1:]
+        self.quad = q.reshape(-1, 4).view(np.dtype((np.void, 16))).ravel()
         self.sx, self.sy = ny * nz, nz
         self.u_max = np.array([nx - 1, ny - 1, nz - 1], dtype=np.float32)
         self.i_max = np.array([nx - 2, ny - 2, nz - 2], dtype=np.float32)
@@ -190,33 +204,24 @@ class GridSDF:
         """Signed distance [m] at ``points`` (K,3) → (K,) float32."""
         p = np.asarray(points).reshape(-1, 3)
         u = (p.astype(np.float32, copy=False) - self.origin) * self.inv_h
-        uc = np.clip(u, 0.0, self.u_max)
+        inside = bool(u.min() >= 0.0) and bool(np.all(u.max(axis=0) <= self.u_max)) if len(u) else True
+        uc = u if inside else np.clip(u, 0.0, self.u_max)
         fl = np.minimum(np.floor(uc), self.i_max)  # cell index (float32), last cell at the top face
         f = uc - fl
         i = fl.astype(np.int32)
         base = i[:, 0] * self.sx + i[:, 1] * self.sy + i[:, 2]
-        g, sx, sy = self.flat, self.sx, self.sy
-        fx, fy, fz = f[:, 0], f[:, 1], f[:, 2]
-        c000 = g[base]
-        c001 = g[base + 1]
-        c010 = g[base + sy]
-        c011 = g[base + (sy + 1)]
-        b1 = base + sx
-        c100 = g[b1]
-        c101 = g[b1 + 1]
-        c110 = g[b1 + sy]
-        c111 = g[b1 + (sy + 1)]
-        c00 = c000 + (c001 - c000) * fz
-        c01 = c010 + (c011 - c010) * fz
-        c10 = c100 + (c101 - c100) * fz
-        c11 = c110 + (c111 - c110) * fz
-        c0 = c00 + (c01 - c00) * fy
-        c1 = c10 + (c11 - c10) * fy
-        val = c0 + (c1 - c0) * fx
-        du = u - uc
-        ex2 = np.einsum("ij,ij->i", du, du)
-        if ex2.any():
-            val -= np.sqrt(ex2) * self.h
+        a = self.quad.take(base).view(np.float32).reshape(-1, 4)  # x = i: (y,z) (0,0) (0,1) (1,0) (1,1)
+        b = self.quad.take(base + self.sx).view(np.float32).reshape(-1, 4)  # x = i + 1
+        fz = f[:, 2:3]
+        a2 = a[:, 0::2] + (a[:, 1::2] - a[:, 0::2]) * fz
+        b2 = b[:, 0::2] + (b[:, 1::2] - b[:, 0::2]) * fz
+        fy = f[:, 1]
+        c0 = a2[:, 0] + (a2[:, 1] - a2[:, 0]) * fy
+        c1 = b2[:, 0] + (b2[:, 1] - b2[:, 0]) * fy
+        val = c0 + (c1 - c0) * f[:, 0]
+        if not inside:
+            du = u - uc
+            val -= np.sqrt(np.einsum("ij,ij->i", du, du)) * self.h
         return val
 
 
