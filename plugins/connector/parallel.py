@@ -111,13 +111,21 @@ def _plan_chunk(item: tuple) -> list[tuple[bool, np.ndarray, float, str]]:
 
 
 def plan_liftoffs(ctx: Any, robot: Any, model: Any, planner_name: str, planner_params: dict,
-                  XA: np.ndarray, XB: np.ndarray, seeds: np.ndarray, desc: str = "lift-off paths"
-                  ) -> list[tuple[bool, np.ndarray, float, str]]:
-    """RRT-Connect (or the configured planner) for every (XA[k], XB[k]) with its own seed."""
+                  XA: np.ndarray, XB: np.ndarray, seeds: np.ndarray, desc: str = "lift-off paths",
+                  A: np.ndarray | None = None) -> list[tuple[bool, np.ndarray, float, str]]:
+    """RRT-Connect (or the configured planner) for every (XA[k], XB[k]) with its own seed.
+
+    Returns (ok, path, ℓ, reason) per pair; ℓ is recomputed as Σ‖Δξ‖_A when ``A`` is given.
+    """
     jobs = [(XA[k], XB[k], int(seeds[k])) for k in range(len(XA))]
     items = [(robot, model, planner_name, dict(planner_params), jobs[a:b]) for a, b in chunks(len(jobs), CHUNK_PLANS)]
     res = ctx.map(_plan_chunk, items, desc=desc)
-    return [r for chunk in res for r in chunk]
+    out = [r for chunk in res for r in chunk]
+    if A is not None:
+        from propcover.plugins.connector.geometry import path_length
+
+        out = [(ok, q, path_length(q, A) if ok else float("inf"), why) for ok, q, _, why in out]
+    return out
 
 
 def pair_seed(seed: int, a: int, b: int) -> int:

@@ -140,7 +140,7 @@ def build_ll(table: FamilyTable, hl: Any, tour: Any, robot: Any, model: Any, p: 
     stats["planner_calls"] = int(len(g_pairs))
     seeds = np.array([pair_seed(p.seed, int(node_point[u]), int(node_point[v])) for u, v in g_pairs], dtype=np.int64)
     plans = plan_liftoffs(ctx, robot, model, p.planner, p.planner_params, node_xi[g_pairs[:, 0]],
-                          node_xi[g_pairs[:, 1]], seeds, desc="LL lift-off paths") if len(g_pairs) else []
+                          node_xi[g_pairs[:, 1]], seeds, desc="LL lift-off paths", A=A) if len(g_pairs) else []
     ok = np.array([r[0] for r in plans], dtype=bool)
     stats["planner_failures"] = int((~ok).sum())
     stats["planner_failure_reasons"] = sorted({r[3] for r in plans if not r[0]})
