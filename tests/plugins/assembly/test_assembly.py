@@ -94,3 +94,29 @@ def test_assembly_refuses_a_tour_of_another_graph(ll_solved, scene):
     with pytest.raises(AssemblyError, match="LL tour"):
         run_stage(DefaultAssembly, {}, {"tour": bad, "ll": ll, "ik": scene.ik, "samples": scene.samples,
                                         "robot": scene.robot, "collision": scene.model})
+
+
+def test_exports_and_rerun_logging(assembled, ll_solved, hl_solved, tmp_path):
+    import rerun as rr
+
+    from propcover.plugins.hl_graph.hierarchical import HierarchicalHL
+    from propcover.plugins.ll_graph.hierarchical import HierarchicalLL
+
+    hl_inst, hl, _ = hl_solved
+    ll_inst, ll, _ = ll_solved
+    files = DefaultAssembly().export(assembled, tmp_path)
+    files += HierarchicalHL().export({"instance": hl_inst, "hl": hl}, tmp_path)
+    files += HierarchicalLL().export({"instance": ll_inst, "ll": ll}, tmp_path)
+    names = sorted(str(f.relative_to(tmp_path)) for f in files)
+    assert names == ["gtsp/hl.gtsp", "gtsp/ll.gtsp", "plots/tool_path.png"]
+    assert all(f.stat().st_size > 0 for f in files)
+    from propcover.plugins.gtsp.gtsplib import read_gtsp
+
+    assert read_gtsp(tmp_path / "gtsp" / "ll.gtsp").n_nodes >= ll_inst.n_nodes
+    rec = rr.RecordingStream("test", recording_id="t")
+    rec.save(str(tmp_path / "run.rrd"))
+    HierarchicalHL().log({"instance": hl_inst, "hl": hl}, rec, "hl_graph")
+    HierarchicalLL().log({"instance": ll_inst, "ll": ll}, rec, "ll_graph")
+    DefaultAssembly().log(assembled, rec, "path")
+    rec.flush()
+    assert (tmp_path / "run.rrd").stat().st_size > 0
