@@ -6,4 +6,5 @@ radius_factor: 0.83        # Poisson-disk radius r = 0.83·h
 candidates_per_disk: 30.0  # candidate density for the dart throwing
 refine_edge_factor: 0.25   # heat-method mesh: max edge = 0.25·h
 heat_t_coef: 1.0
+heat_robust: false        # potpourri3d robust mode (intrinsic Delaunay) for poor meshes
 seed: 0

@@ -3,9 +3,11 @@
 Per surface (so that no edge can join two surfaces): Open3D's BPA with ball radii
 ``radius_factors``·h over the points and their normals; E_c = the edges of the resulting
 triangles, minus any longer than ``max_edge_factor``·h. BPA can leave a surface in pieces
-(holes at sharp curvature, thin edges): with ``bridge_components`` the pieces of one
-surface are joined by their shortest point pair if it is within ``bridge_factor``·h,
-which is reported. Isolated points are reported too.
+(holes at sharp curvature; single points at thin blade edges, where the two faces are
+closer than the ball): points of pieces of at most ``patch_max_points`` points get fan
+edges to their ``patch_neighbours`` nearest same-side points, then with
+``bridge_components`` the remaining pieces of one surface are joined by their shortest
+point pair, both within ``bridge_factor``·h and reported. Isolated points are reported too.
 """
 from __future__ import annotations
 
@@ -30,8 +32,11 @@ class BallPivotingParams:
     radius_factors: list[float] = param(
         [0.75, 1.0, 1.5], help="BPA ball radii as multiples of the sample spacing h (ascending)")
     max_edge_factor: float = param(2.0, gt=0.0, help="drop reconstructed edges longer than this × h")
-    bridge_components: bool = param(True, help="join BPA pieces of one surface by their closest point pair")
-    bridge_factor: float = param(2.0, gt=0.0, help="longest bridge edge, × h; farther pieces stay apart")
+    patch_max_points: int = param(
+        3, ge=0, help="pieces of at most this many points get fan edges to their nearest same-side points")
+    patch_neighbours: int = param(3, ge=1, help="fan edges per point of such a piece")
+    bridge_components: bool = param(True, help="join the remaining pieces of one surface by their closest pair")
+    bridge_factor: float = param(2.0, gt=0.0, help="longest patch/bridge edge, × h; farther pieces stay apart")
 
     def validate(self, where: str) -> None:
         if not self.radius_factors or any(not r > 0 for r in self.radius_factors):
@@ -62,16 +67,48 @@ def triangle_edges(tri: np.ndarray) -> np.ndarray:
     return np.unique(e, axis=0)
 
 
-def bridges(points: np.ndarray, edges: np.ndarray, max_len: float) -> np.ndarray:
-    """Edges joining the components of (points, edges): repeatedly link the component pair
-    with the shortest point-to-point distance (≤ max_len), like Kruskal on components."""
-    n = len(points)
+def _components(n: int, edges: np.ndarray) -> np.ndarray:
+    """Component label per point, numbered by smallest member."""
     g = nx.Graph()
     g.add_nodes_from(range(n))
-    g.add_edges_from(map(tuple, edges))
+    g.add_edges_from(map(tuple, edges.tolist()))
     comp = np.empty(n, np.int64)
     for k, c in enumerate(sorted(nx.connected_components(g), key=min)):
         comp[list(c)] = k
+    return comp
+
+
+def patch_small_pieces(points: np.ndarray, normals: np.ndarray, edges: np.ndarray, max_len: float,
+                       max_piece: int, k: int) -> np.ndarray:
+    """Edges from every point of a piece of at most ``max_piece`` points to its ``k`` nearest
+    same-side points (n_i·n_j > 0.5) outside the piece, within ``max_len``.
+
+    BPA leaves single points unconnected where the two faces of a thin blade edge are
+    closer than the ball (the ball cannot rest on one face there); this fan restores the
+    triangle-like neighbourhood such a point would have had.
+    """
+    n = len(points)
+    comp = _components(n, edges)
+    size = np.bincount(comp)
+    small = np.flatnonzero(size[comp] <= max_piece)
+    if len(small) == 0 or len(small) == n:
+        return np.zeros((0, 2), np.int64)
+    tree = cKDTree(points)
+    kk = min(n, k + max_piece + 8)
+    dist, nb = tree.query(points[small], kk, distance_upper_bound=max_len)
+    out = []
+    for row, i in enumerate(small):
+        ok = (np.isfinite(dist[row])) & (nb[row] < n)
+        cand = nb[row][ok]
+        cand = cand[(comp[cand] != comp[i]) & ((normals[cand] @ normals[i]) > 0.5)][:k]
+        out += [(min(i, j), max(i, j)) for j in cand.tolist()]
+    return np.unique(np.asarray(out, np.int64).reshape(-1, 2), axis=0)
+
+
+def bridges(points: np.ndarray, normals: np.ndarray, edges: np.ndarray, max_len: float) -> np.ndarray:
+    """Edges joining the components of (points, edges): repeatedly link the component pair
+    with the shortest point pair (≤ max_len, same-side pairs first), like Kruskal on components."""
+    comp = _components(len(points), edges)
     if comp.max(initial=0) == 0:
         return np.zeros((0, 2), np.int64)
     pairs = cKDTree(points).query_pairs(max_len, output_type="ndarray")
@@ -79,7 +116,8 @@ def bridges(points: np.ndarray, edges: np.ndarray, max_len: float) -> np.ndarray
     if len(pairs) == 0:
         return np.zeros((0, 2), np.int64)
     d = np.linalg.norm(points[pairs[:, 0]] - points[pairs[:, 1]], axis=1)
-    order = np.lexsort((pairs[:, 1], pairs[:, 0], d))
+    other_side = (normals[pairs[:, 0]] * normals[pairs[:, 1]]).sum(1) <= 0.5
+    order = np.lexsort((pairs[:, 1], pairs[:, 0], d, other_side))
     uf = nx.utils.UnionFind(range(comp.max() + 1))
     out = []
     for i, j in pairs[order]:
@@ -112,10 +150,16 @@ class BallPivoting(Stage):
             e = triangle_edges(tri)
             if len(e):
                 e = e[np.linalg.norm(P[e[:, 0]] - P[e[:, 1]], axis=1) <= p.max_edge_factor * h]
+            if p.patch_max_points > 0 and len(ids) > 1:
+                f = patch_small_pieces(P, N, e, p.bridge_factor * h, p.patch_max_points, p.patch_neighbours)
+                if len(f):
+                    ctx.note(f"{name}: ball pivoting left small pieces (≤ {p.patch_max_points} points); "
+                             f"added {len(f)} fan edge(s) ≤ {p.bridge_factor:g}·h to nearest same-side points")
+                    e = np.unique(np.concatenate([e, f]), axis=0)
             if p.bridge_components and len(ids) > 1:
-                b = bridges(P, e, p.bridge_factor * h)
+                b = bridges(P, N, e, p.bridge_factor * h)
                 if len(b):
-                    ctx.note(f"{name}: ball pivoting left {len(b) + 1}+ pieces; joined by {len(b)} bridge "
+                    ctx.note(f"{name}: {len(b) + 1} pieces after ball pivoting; joined by {len(b)} bridge "
                              f"edge(s) ≤ {p.bridge_factor:g}·h")
                     e = np.concatenate([e, b])
             all_tri.append(ids[tri])

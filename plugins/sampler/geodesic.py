@@ -60,48 +60,101 @@ def max_edge_length(V: np.ndarray, F: np.ndarray) -> float:
     return float(np.sqrt((e * e).sum(1)).max())
 
 
-def subdivide(V: np.ndarray, F: np.ndarray, root_mask: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """One level of 1-to-4 midpoint subdivision (conforming: no T-junctions).
-
-    A new midpoint belongs to the root curve iff both ends of its edge do; this keeps
-    the root curve a polyline of the refined mesh.
-    """
+def _edges(F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Unique undirected edges (U, 2) and, per face, the id of its edges (v0v1, v1v2, v2v0)."""
     e = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
     e.sort(axis=1)
     uniq, inv = np.unique(e, axis=0, return_inverse=True)
-    inv = inv.reshape(-1)
-    mid_id = len(V) + np.arange(len(uniq))
+    return uniq, inv.reshape(3, -1).T
+
+
+def split_long_edges(V: np.ndarray, F: np.ndarray, root_mask: np.ndarray,
+                     max_edge_m: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One conforming refinement pass: bisect every edge longer than ``max_edge_m``.
+
+    A face with 1, 2 or 3 split edges becomes 2, 3 or 4 faces (the red-green patterns),
+    so neighbours always share the new midpoints (no T-junctions) and the winding is kept.
+    A midpoint belongs to the root curve iff both ends of its edge do, which keeps the
+    root curve a polyline of the refined mesh.
+    """
+    uniq, fe = _edges(F)
+    long = np.linalg.norm(V[uniq[:, 0]] - V[uniq[:, 1]], axis=1) > max_edge_m
+    mid = np.full(len(uniq), -1, np.int64)
+    mid[long] = len(V) + np.arange(int(long.sum()))
+    V2 = np.concatenate([V, 0.5 * (V[uniq[long, 0]] + V[uniq[long, 1]])])
+    root2 = np.concatenate([root_mask, root_mask[uniq[long, 0]] & root_mask[uniq[long, 1]]])
+    m = mid[fe]  # (F, 3) midpoint on edge k = (v_k, v_k+1), or -1
+    cnt = (m >= 0).sum(1)
+    # rotate each face so that: 1 split → edge 0 is split; 2 splits → edge 2 is the unsplit one
+    rot = np.zeros(len(F), np.int64)
+    one, two = cnt == 1, cnt == 2
+    rot[one] = np.argmax(m[one] >= 0, axis=1)
+    rot[two] = (np.argmax(m[two] < 0, axis=1) + 1) % 3
+    k = (rot[:, None] + np.arange(3)) % 3
+    v = np.take_along_axis(F, k, axis=1)
+    mm = np.take_along_axis(m, k, axis=1)
+    out = [F[cnt == 0]]
+    f1 = one
+    out += [np.c_[v[f1, 0], mm[f1, 0], v[f1, 2]], np.c_[mm[f1, 0], v[f1, 1], v[f1, 2]]]
+    f2 = two
+    out += [np.c_[mm[f2, 0], v[f2, 1], mm[f2, 1]], np.c_[v[f2, 0], mm[f2, 0], mm[f2, 1]],
+            np.c_[v[f2, 0], mm[f2, 1], v[f2, 2]]]
+    f3 = cnt == 3
+    a, b, c = v[f3, 0], v[f3, 1], v[f3, 2]
+    m01, m12, m20 = mm[f3, 0], mm[f3, 1], mm[f3, 2]
+    out += [np.c_[a, m01, m20], np.c_[m01, b, m12], np.c_[m20, m12, c], np.c_[m01, m12, m20]]
+    return V2, np.concatenate(out).astype(np.int64), root2
+
+
+def subdivide(V: np.ndarray, F: np.ndarray, root_mask: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One level of uniform 1-to-4 midpoint subdivision (keeps a regular mesh regular)."""
+    uniq, fe = _edges(F)
+    mid = len(V) + np.arange(len(uniq))
     V2 = np.concatenate([V, 0.5 * (V[uniq[:, 0]] + V[uniq[:, 1]])])
     root2 = np.concatenate([root_mask, root_mask[uniq[:, 0]] & root_mask[uniq[:, 1]]])
-    nf = len(F)
-    m01, m12, m20 = mid_id[inv[:nf]], mid_id[inv[nf:2 * nf]], mid_id[inv[2 * nf:]]
     a, b, c = F[:, 0], F[:, 1], F[:, 2]
-    F2 = np.concatenate([
-        np.c_[a, m01, m20], np.c_[m01, b, m12], np.c_[m20, m12, c], np.c_[m01, m12, m20],
-    ])
-    return V2, F2, root2
+    m01, m12, m20 = mid[fe[:, 0]], mid[fe[:, 1]], mid[fe[:, 2]]
+    F2 = np.concatenate([np.c_[a, m01, m20], np.c_[m01, b, m12], np.c_[m20, m12, c], np.c_[m01, m12, m20]])
+    return V2, F2.astype(np.int64), root2
+
+
+def _edge_lengths(V: np.ndarray, F: np.ndarray) -> np.ndarray:
+    uniq, _ = _edges(F)
+    return np.linalg.norm(V[uniq[:, 0]] - V[uniq[:, 1]], axis=1)
 
 
 def refine(V: np.ndarray, F: np.ndarray, root: np.ndarray, max_edge_m: float,
            name: str = "surface") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Subdivide until no edge is longer than ``max_edge_m``; return (V, F, root ids)."""
+    """Refine until no edge is longer than ``max_edge_m``; return (V, F, root ids).
+
+    Uniform 1-to-4 subdivision while the median edge is too long (the heat method is most
+    accurate on regular meshes), then bisection of the remaining long edges only, so a mesh
+    that is already fine in most places stays small.
+    """
     mask = np.zeros(len(V), dtype=bool)
     mask[root] = True
-    longest = max_edge_length(V, F)
-    levels = max(0, int(np.ceil(np.log2(longest / max_edge_m)))) if longest > max_edge_m else 0
-    if len(F) * 4 ** levels > MAX_REFINED_FACES:
-        raise InputError(
-            f"surface {name!r}: refining edges of {longest:.4g} m down to {max_edge_m:.4g} m needs "
-            f"{len(F) * 4 ** levels} faces (limit {MAX_REFINED_FACES}); raise the spacing or "
-            "refine_edge_factor, or give a finer mesh")
-    for _ in range(levels):
-        V, F, mask = subdivide(V, F, mask)
+    for _ in range(60):
+        L = _edge_lengths(V, F)
+        if L.max() <= max_edge_m * (1 + 1e-9):
+            break
+        uniform = np.median(L) > max_edge_m * (1 + 1e-9)
+        V, F, mask = subdivide(V, F, mask) if uniform else split_long_edges(V, F, mask, max_edge_m * (1 + 1e-9))
+        if len(F) > MAX_REFINED_FACES:
+            raise InputError(
+                f"surface {name!r}: refining edges down to {max_edge_m:.4g} m needs more than "
+                f"{MAX_REFINED_FACES} faces; raise the spacing or refine_edge_factor, or give a coarser mesh")
     return V, F, np.flatnonzero(mask)
 
 
-def heat_distance(V: np.ndarray, F: np.ndarray, root: np.ndarray, t_coef: float = 1.0) -> np.ndarray:
-    """Geodesic distance φ from the root vertices by the heat method (Crane et al.), φ(root) = 0."""
-    solver = pp3d.MeshHeatMethodDistanceSolver(V, F, t_coef=t_coef)
+def heat_distance(V: np.ndarray, F: np.ndarray, root: np.ndarray, t_coef: float = 1.0,
+                  robust: bool = False) -> np.ndarray:
+    """Geodesic distance φ from the root vertices by the heat method (Crane et al.), φ(root) = 0.
+
+    ``robust`` is potpourri3d's intrinsic-Delaunay + mollification mode, for poor meshes.
+    It is off by default: on our refined test patches it was less accurate (a cylinder
+    patch: 4 % vs 0.7 % of φ_max).
+    """
+    solver = pp3d.MeshHeatMethodDistanceSolver(V, F, t_coef=t_coef, use_robust=robust)
     phi = np.asarray(solver.compute_distance_multisource(root.tolist()), dtype=np.float64)
     phi = phi - phi[root].min()
     phi[root] = 0.0
@@ -109,11 +162,11 @@ def heat_distance(V: np.ndarray, F: np.ndarray, root: np.ndarray, t_coef: float 
 
 
 def surface_field(name: str, V: np.ndarray, F: np.ndarray, root: np.ndarray, max_edge_m: float,
-                  t_coef: float = 1.0) -> SurfaceField:
+                  t_coef: float = 1.0, robust: bool = False) -> SurfaceField:
     """Check, refine and compute φ and vertex normals for one surface."""
     V, F, root = check_mesh(name, V, F, root)
     V, F, root = refine(V, F, root, max_edge_m, name)
-    return SurfaceField(V, F, vertex_normals(V, F), root, heat_distance(V, F, root, t_coef))
+    return SurfaceField(V, F, vertex_normals(V, F), root, heat_distance(V, F, root, t_coef, robust))
 
 
 @dataclass

@@ -29,6 +29,7 @@ class IsolineParams:
     refine_edge_factor: float = param(
         0.25, gt=0.0, le=1.0, help="refine the mesh until no edge is longer than this × min(h, h_iso)")
     heat_t_coef: float = param(1.0, gt=0.0, help="heat-method time step factor (potpourri3d t_coef)")
+    heat_robust: bool = param(False, help="potpourri3d robust heat method (intrinsic Delaunay), for poor meshes")
     min_separation_factor: float = param(
         0.5, ge=0.0, lt=1.0,
         help="drop a point closer than this × h to an earlier one on the same side (n_i·n_j > 0)")
@@ -44,7 +45,7 @@ def sample_surface_isolines(job: tuple[str, np.ndarray, np.ndarray, np.ndarray, 
     name, V, F, root, p = job
     h = p.spacing_m
     h_iso = p.isoline_spacing_m or h
-    field = geodesic.surface_field(name, V, F, root, p.refine_edge_factor * min(h, h_iso), p.heat_t_coef)
+    field = geodesic.surface_field(name, V, F, root, p.refine_edge_factor * min(h, h_iso), p.heat_t_coef, p.heat_robust)
     phi_max = float(field.phi.max())
     pts, nrm, phi, iso = [], [], [], []
     for j in range(0 if p.include_root else 1, int(np.floor(phi_max / h_iso + 1e-9)) + 1):

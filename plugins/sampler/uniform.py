@@ -31,6 +31,7 @@ class UniformParams:
         30.0, ge=4.0, help="random candidates per πr²/4 of area (more → closer to maximal packing)")
     refine_edge_factor: float = param(0.25, gt=0.0, le=1.0, help="φ mesh refinement: max edge = this × h")
     heat_t_coef: float = param(1.0, gt=0.0, help="heat-method time step factor (potpourri3d t_coef)")
+    heat_robust: bool = param(False, help="potpourri3d robust heat method (intrinsic Delaunay), for poor meshes")
     seed: int = param(0, ge=0, help="random seed of the candidate set and the dart order")
 
 
@@ -38,7 +39,7 @@ def sample_surface_uniform(job: tuple[int, str, np.ndarray, np.ndarray, np.ndarr
     """Poisson-disk samples of one surface (module-level so a process pool can run it)."""
     index, name, V, F, root, p = job
     h, r = p.spacing_m, p.radius_factor * p.spacing_m
-    field = geodesic.surface_field(name, V, F, root, p.refine_edge_factor * h, p.heat_t_coef)
+    field = geodesic.surface_field(name, V, F, root, p.refine_edge_factor * h, p.heat_t_coef, p.heat_robust)
     Vr, Fr = field.vertices, field.faces
     area = 0.5 * np.linalg.norm(np.cross(Vr[Fr[:, 1]] - Vr[Fr[:, 0]], Vr[Fr[:, 2]] - Vr[Fr[:, 0]]), axis=1)
     rng = np.random.default_rng([p.seed, index])
