@@ -1,7 +1,7 @@
 # Noon–Bean GTSP→ATSP transformation solved by LKH-3 through elkai (see plugins/gtsp/noon_bean.py)
 plugin: lkh_noon_bean
 runs: 1
-max_trials: 0          # 0 = LKH default (number of ATSP nodes)
+max_trials: 0          # 0 = max(number of ATSP nodes (LKH default), 100)
 seed: 1
 time_limit_s: null     # LKH TIME_LIMIT per run [CPU s]; null = none (keeps the result deterministic)
 max_candidates: 10

@@ -6,8 +6,8 @@ insertion and, for that set, the node *and* position of least insertion cost (th
 node per set" choice), optionally with noise; then re-optimise the node of every set for
 the new set order exactly (shortest cycle through the layered graph, ``best_nodes_for_order``)
 and, for promising trials, run a move-opt local search (take one set out, put it back at
-its best position with its best node). Simulated-annealing acceptance on the relative cost
-difference; heuristic weights adapt to how often each produced a new best / improvement /
+its best position with its best node). Simulated-annealing acceptance with the temperature in units of the tour's average
+edge cost, restarted per trial (cold trials from a random tour, warm ones from the best); heuristic weights adapt to how often each produced a new best / improvement /
 accepted trial. All randomness comes from one seeded ``numpy`` Generator, so a run with
 an iteration bound is deterministic; a time limit makes it timing-dependent.
 
@@ -37,21 +37,23 @@ class GLNSOptions:
 
     seed: int = 0
     max_iterations: int = 0  # 0 = auto: 400 · number of sets
-    stall_iterations: int = 0  # stop after this many iterations without a new best; 0 = auto: 100 · sets
-    time_limit_s: float | None = 30.0
+    stall_iterations: int = 0  # stop after this many iterations without a new best; 0 = auto: max(100 · sets, 6 trials)
+    time_limit_s: float | None = 60.0
     max_removal_fraction: float = 0.3
     max_removals: int = 50
-    temperature_start: float = 3e-3  # relative cost increase accepted with probability 1/e at the start
-    temperature_end: float = 1e-5
+    trial_iterations_per_set: int = 30  # a trial anneals over this many iterations per set (≥ 150)
+    temperature_start: float = 0.15  # cost increase accepted with probability 1/e at a trial's start,
+    temperature_end: float = 1e-4  # in units of the current tour's average edge cost
     local_search_gap: float = 0.05  # run move-opt on trials within this relative gap of the best
     segment_iterations: int = 100  # adaptive-weight update period
     reaction: float = 0.2
-    noise: float = 0.1  # insertion noise amplitude, as a fraction of the median edge cost
+    noise: float = 0.5  # insertion noise amplitude, as a fraction of the median edge cost
 
 
 @dataclass
 class GLNSStats:
     iterations: int = 0
+    trials: int = 0
     improvements: int = 0
     stopped_by: str = ""
     removal_weights: dict = field(default_factory=dict)
@@ -64,7 +66,7 @@ def _exact_small(cf: Closed) -> np.ndarray:
     best, best_c = None, math.inf
     for perm in itertools.permutations(range(1, m)):
         nodes, c = best_nodes_for_order(cf.W, np.array((0,) + perm), cf.members)
-        if c < best_c - 1e-12 * max(1.0, abs(best_c)):
+        if best is None or c < best_c - 1e-12 * max(1.0, abs(best_c)):
             best, best_c = nodes, c
     return best
 
@@ -236,7 +238,14 @@ class _Search:
                 return seq, cost
 
     # -- main loop ----------------------------------------------------------------
+    def _cold_start(self) -> np.ndarray:
+        order = self.rng.permutation(self.m)
+        first = self.members[order[0]]
+        seq0 = np.array([first[int(self.rng.integers(len(first)))]])
+        return self.insert(seq0, order[1:], "random", 1.0)
+
     def run(self, initial: np.ndarray | None = None) -> tuple[np.ndarray, float, GLNSStats]:
+        """Trials of simulated annealing; odd trials restart cold (random tour), even ones warm (best)."""
         o, rng, m = self.o, self.rng, self.m
         stats = GLNSStats()
         t_start = time.perf_counter()
@@ -245,54 +254,58 @@ class _Search:
             stats.stopped_by = "exact (≤ 4 sets)"
             return nodes, cycle_cost(self.W, nodes), stats
         if initial is None:
-            order = rng.permutation(m)
-            first = self.members[order[0]]
-            seq0 = np.array([first[int(rng.integers(len(first)))]])
-            initial = self.insert(seq0, order[1:], "cheapest", 0.0)
+            initial = self._cold_start()
         cur, cur_c = self.polish(np.asarray(initial, dtype=np.int64))
         best, best_c = cur.copy(), cur_c
         max_it = o.max_iterations or 400 * m
-        stall = o.stall_iterations or 100 * m
-        kmax = max(1, min(o.max_removals, int(o.max_removal_fraction * m), m - 1))
+        trial_len = max(150, o.trial_iterations_per_set * m)
+        stall = o.stall_iterations or max(100 * m, 6 * trial_len)
+        kmax = min(m - 1, max(4, min(o.max_removals, int(o.max_removal_fraction * m))))
         w_r, w_i = np.ones(len(REMOVALS)), np.ones(len(INSERTIONS))
         sc_r, sc_i = np.zeros(len(REMOVALS)), np.zeros(len(INSERTIONS))
         n_r, n_i = np.zeros(len(REMOVALS)), np.zeros(len(INSERTIONS))
         last_best = 0
+        trial, trial_start, trial_best_c, trial_last = 0, 0, cur_c, 0
         it = 0
         stats.stopped_by = "max_iterations"
         for it in range(1, max_it + 1):
-            elapsed = time.perf_counter() - t_start
-            if o.time_limit_s is not None and elapsed >= o.time_limit_s:
+            if o.time_limit_s is not None and time.perf_counter() - t_start >= o.time_limit_s:
                 stats.stopped_by = "time_limit"
                 break
             if it - last_best > stall:
                 stats.stopped_by = "stall"
                 break
-            frac = it / max_it
-            if o.time_limit_s:
-                frac = max(frac, elapsed / o.time_limit_s)
+            if it - trial_start >= trial_len and it - trial_last > trial_len // 3:
+                trial += 1
+                trial_start = trial_last = it
+                start = self._cold_start() if trial % 2 else best
+                cur, cur_c = self.polish(start)
+                trial_best_c = cur_c
+            frac = min(1.0, (it - trial_start) / trial_len)
             temp = o.temperature_start * (o.temperature_end / o.temperature_start) ** frac
             hr = int(rng.choice(len(REMOVALS), p=w_r / w_r.sum()))
             hi = int(rng.choice(len(INSERTIONS), p=w_i / w_i.sum()))
             k = int(rng.integers(1, kmax + 1))
             part, removed = self.remove(cur, k, REMOVALS[hr])
             mode, noise = INSERTIONS[hi]
-            trial = self.insert(part, removed, mode, noise)
-            trial, tc = self.reopt(trial)
+            cand = self.insert(part, removed, mode, noise)
+            cand, tc = self.reopt(cand)
             if tc < best_c * (1 + o.local_search_gap) + self.eps or tc < cur_c:
-                trial, tc = self.polish(trial, tc)
+                cand, tc = self.polish(cand, tc)
             score = 0.0
             if tc < best_c - self.eps:
-                best, best_c, last_best = trial.copy(), tc, it
+                best, best_c, last_best = cand.copy(), tc, it
                 stats.improvements += 1
                 score = 3.0
+            if tc < trial_best_c - self.eps:
+                trial_best_c, trial_last = tc, it
             if tc < cur_c - self.eps:
-                cur, cur_c = trial, tc
+                cur, cur_c = cand, tc
                 score = max(score, 2.0)
             else:
-                rel = (tc - cur_c) / max(abs(cur_c), self.eps)
+                rel = (tc - cur_c) / max(abs(cur_c) / m, self.eps)  # in average edge costs
                 if rng.random() < math.exp(-rel / max(temp, 1e-300)):
-                    cur, cur_c = trial, tc
+                    cur, cur_c = cand, tc
                     score = max(score, 1.0)
             sc_r[hr] += score
             sc_i[hi] += score
@@ -305,6 +318,7 @@ class _Search:
                     np.maximum(w, 0.05, out=w)
                     sc[:] = 0
                     nn[:] = 0
+        stats.trials = trial + 1
         best, best_c = self.polish(best)
         stats.iterations = it
         stats.removal_weights = {n: round(float(x), 3) for n, x in zip(REMOVALS, w_r)}

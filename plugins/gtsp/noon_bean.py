@@ -33,7 +33,7 @@ class LKHOptions:
     """LKH settings (names as in LKH's parameter file, lower case)."""
 
     runs: int = 1
-    max_trials: int = 0  # 0 = LKH's default (number of ATSP nodes)
+    max_trials: int = 0  # 0 = max(number of ATSP nodes (LKH's default), 100)
     seed: int = 1
     time_limit_s: float | None = None  # LKH TIME_LIMIT (per run, after the candidate-set ascent)
     max_candidates: int = 10  # 5 (LKH default) left some tiny Noon–Bean instances suboptimal
@@ -79,11 +79,10 @@ def _problem_text(A: np.ndarray) -> str:
             f"EDGE_WEIGHT_FORMAT : FULL_MATRIX\nEDGE_WEIGHT_SECTION\n{body}\nEOF\n")
 
 
-def _params_text(o: LKHOptions) -> str:
+def _params_text(o: LKHOptions, n_nodes: int) -> str:
     lines = ["PROBLEM_FILE = :stdin:", f"RUNS = {o.runs}", f"SEED = {o.seed}",
              f"MAX_CANDIDATES = {o.max_candidates}", f"PRECISION = {o.precision}", "TRACE_LEVEL = 0"]
-    if o.max_trials:
-        lines.append(f"MAX_TRIALS = {o.max_trials}")
+    lines.append(f"MAX_TRIALS = {o.max_trials or max(n_nodes, 100)}")
     if o.time_limit_s is not None:
         lines.append(f"TIME_LIMIT = {o.time_limit_s:.3f}"); lines.append(f"TOTAL_TIME_LIMIT = {o.time_limit_s:.3f}")
     if o.initial_period:
@@ -114,7 +113,8 @@ def solve_noon_bean(cf: Closed, opts: LKHOptions, upper_bound: np.ndarray) -> tu
     budget = lkh_budget(opts.precision)
     C = np.where(cf.forbidden, np.inf, cf.W)
     q = quantize(C, cf.set_of_node, budget, compress_tiers=opts.compress_tiers, tour=upper_bound)
-    ub_int = int(q.Q[upper_bound, np.roll(upper_bound, -1)].sum())
+    ub_edges = q.Q[upper_bound, np.roll(upper_bound, -1)]
+    ub_int = int(ub_edges[ub_edges < q.forbidden].sum())  # a bound tour through forbidden edges: its finite part
     A, _ = noon_bean_matrix(cf, q, ub_int)
     if int(A.max()) > budget:  # never hand LKH a weight that aborts the process
         raise AssertionError(f"Noon–Bean weight {int(A.max())} exceeds the LKH budget {budget}")
@@ -124,7 +124,7 @@ def solve_noon_bean(cf: Closed, opts: LKHOptions, upper_bound: np.ndarray) -> tu
         seq = upper_bound
     else:
         t0 = time.perf_counter()
-        tour = np.asarray(lkh.solve_problem(_params_text(opts), _problem_text(A)), dtype=np.int64) - 1
+        tour = np.asarray(lkh.solve_problem(_params_text(opts, A.shape[0]), _problem_text(A)), dtype=np.int64) - 1
         stats.lkh_seconds = time.perf_counter() - t0
         if sorted(tour.tolist()) != list(range(A.shape[0])):
             raise AssertionError("LKH returned a tour that is not a permutation of the ATSP nodes")

@@ -23,7 +23,7 @@ from propcover.plugins.gtsp.api import solve_with_stats
 @dataclass
 class LKHNoonBeanParams:
     runs: int = param(1, ge=1, help="LKH RUNS (independent restarts)")
-    max_trials: int = param(0, ge=0, help="LKH MAX_TRIALS per run; 0 = LKH default (number of ATSP nodes)")
+    max_trials: int = param(0, ge=0, help="LKH MAX_TRIALS per run; 0 = max(number of ATSP nodes (LKH default), 100)")
     seed: int = param(1, ge=0, help="LKH SEED (also seeds the upper-bound tour)")
     time_limit_s: float | None = param(None, help="LKH TIME_LIMIT per run [s of CPU]; reaching it makes "
                                                   "the result timing-dependent")
@@ -45,17 +45,20 @@ class GLNSParams:
     seed: int = param(0, ge=0, help="RNG seed")
     max_iterations: int = param(0, ge=0, help="iteration bound; 0 = 400 · number of sets")
     stall_iterations: int = param(0, ge=0, help="stop after this many iterations without a new best; "
-                                                "0 = 100 · number of sets")
+                                                "0 = max(100 · number of sets, 6 trials)")
     time_limit_s: float | None = param(60.0, help="wall-clock limit [s]; reaching it makes the result "
                                                   "timing-dependent; null = none")
     max_removal_fraction: float = param(0.3, gt=0.0, le=1.0, help="largest share of sets removed per iteration")
     max_removals: int = param(50, ge=1, help="largest number of sets removed per iteration")
-    temperature_start: float = param(3e-3, gt=0.0, help="annealing temperature at the start (relative cost)")
-    temperature_end: float = param(1e-5, gt=0.0, help="annealing temperature at the end (relative cost)")
+    trial_iterations_per_set: int = param(30, ge=1, help="a trial anneals over this many iterations per set "
+                                                         "(at least 150); then cold/warm restart")
+    temperature_start: float = param(0.15, gt=0.0, help="annealing temperature at a trial's start, in units "
+                                                        "of the tour's average edge cost")
+    temperature_end: float = param(1e-4, gt=0.0, help="annealing temperature at a trial's end (same units)")
     local_search_gap: float = param(0.05, ge=0.0, help="move-opt on trials within this relative gap of the best")
     segment_iterations: int = param(100, ge=1, help="iterations between adaptive-weight updates")
     reaction: float = param(0.2, gt=0.0, le=1.0, help="adaptive-weight reaction factor")
-    noise: float = param(0.1, ge=0.0, help="insertion noise amplitude / median edge cost")
+    noise: float = param(0.5, ge=0.0, help="insertion noise amplitude / median edge cost")
 
     def validate(self, where: str) -> None:
         from propcover.core.errors import ConfigError

@@ -1,0 +1,130 @@
+"""Integer scaling for LKH / files: tier order, within-tier resolution, costs spanning 1e-3 … 1e6."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from gtsp_cases import brute_force
+
+from propcover.plugins.gtsp import GTSPInstance, solve
+from propcover.plugins.gtsp.common import closed_form
+from propcover.plugins.gtsp.glns import construct
+from propcover.plugins.gtsp.noon_bean import noon_bean_matrix
+from propcover.plugins.gtsp.scaling import find_tier_breaks, lkh_budget, quantize
+
+BUDGET = lkh_budget(100)
+
+
+def tiered_instance(seed: int, m: int = 6) -> GTSPInstance:
+    """The paper's edge classes: A in [1e-3, 1e-2], B = B_1 + ℓ, C = B_2 + ℓ, D = 1e6 (ℓ in [1e-3, 1e-2])."""
+    rng = np.random.default_rng(seed)
+    sizes = rng.integers(2, 4, size=m)
+    son = np.repeat(np.arange(m), sizes)
+    n = len(son)
+    ell = lambda: rng.uniform(1e-3, 1e-2, size=(n, n))  # noqa: E731
+    A = ell()
+    B1 = m * A.max() + 1e-4
+    B = B1 + ell()
+    B2 = m * B.max() + 1e-4
+    Cc = B2 + ell()
+    cls = rng.choice(4, size=(n, n), p=[0.55, 0.25, 0.1, 0.1])
+    C = np.choose(cls, [A, B, Cc, np.full((n, n), 1e6)])
+    np.fill_diagonal(C, 0.0)
+    return GTSPInstance(set_of_node=son, cost=C, name=f"tiered{seed}")
+
+
+def _int_cost(Q, tour):
+    t = np.asarray(tour)
+    return int(Q[t, np.roll(t, -1)].sum())
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_tier_compression_keeps_the_optimum(seed):
+    inst = tiered_instance(seed)
+    assert inst.cost[inst.set_of_node[:, None] != inst.set_of_node].min() < 1e-2
+    assert inst.cost.max() == 1e6
+    best, tours = brute_force(inst)
+    cf = closed_form(inst)
+    ub = construct(cf, seed=seed)
+    q = quantize(inst.cost, inst.set_of_node, BUDGET, compress_tiers=True, tour=ub)
+    # the oversized gap below D = 1e6 is a break and shrinks; the paper-style B_1, B_2 are
+    # already as tight as the rule allows (no break there: their spans are not ≪ their gaps)
+    assert any(b["gap"] > 1e5 and b["compressed_gap"] < 100 for b in q.breaks)
+    assert q.resolution < 1e-6  # within-tier resolution [cost units]: 1e-3 edges kept to 0.1 %
+    icost = np.array([_int_cost(q.Q, t) for t, _ in tours])
+    fcost = np.array([c for _, c in tours])
+    # the integer optimum is a float optimum up to the stated rounding bound m·resolution
+    assert fcost[icost == icost.min()].max() <= best + inst.n_sets * q.resolution
+    # LKH on these integers (no float polish) finds it too
+    t = solve(inst, "lkh_noon_bean", polish=False, seed=seed)
+    assert t.cost <= best + inst.n_sets * q.resolution
+
+
+def test_linear_scaling_alone_loses_the_cheap_tier():
+    """Without compression, 1e6 in a 1e7 budget leaves a resolution coarser than the A tier: ties."""
+    lost = 0
+    for seed in range(4):
+        inst = tiered_instance(seed)
+        best, tours = brute_force(inst)
+        ub = construct(closed_form(inst), seed=seed)
+        q = quantize(inst.cost, inst.set_of_node, BUDGET, compress_tiers=False, tour=ub)
+        assert q.resolution > 1e-2
+        icost = np.array([_int_cost(q.Q, t) for t, _ in tours])
+        fcost = np.array([c for _, c in tours])
+        lost += fcost[icost == icost.min()].max() > best + 1e-9
+    assert lost >= 1
+
+
+def test_order_of_all_costs_is_kept():
+    rng = np.random.default_rng(5)
+    n = 40
+    son = np.arange(n) % 8
+    C = 10 ** rng.uniform(-3, 6, size=(n, n))  # log-uniform 1e-3 … 1e6, no tiers by construction
+    q = quantize(C, son, BUDGET, compress_tiers=True)
+    inter = son[:, None] != son[None, :]
+    c, qq = C[inter], q.Q[inter]
+    order = np.argsort(c, kind="stable")
+    assert (np.diff(qq[order]) >= 0).all()  # monotone: c1 < c2 ⇒ q1 ≤ q2
+    assert qq.max() * (8 + 1) < q.forbidden
+
+
+def test_tier_dominance_survives_in_integers():
+    inst = tiered_instance(7, m=8)
+    q = quantize(inst.cost, inst.set_of_node, BUDGET, compress_tiers=True)
+    inter = inst.set_of_node[:, None] != inst.set_of_node[None, :]
+    c, qq = inst.cost[inter], q.Q[inter]
+    m = inst.n_sets
+    for b in q.breaks:
+        lower = qq[c <= b["below"] + q.offset].max()
+        upper = qq[c >= b["above"] + q.offset].min()
+        assert upper > m * lower  # one upper-tier edge outweighs a whole tour of lower ones
+        assert b["compressed_gap"] <= b["gap"]
+
+
+def test_tier_breaks_rule():
+    # {0, 1, 2} | {100}: 98 > 3·(2 + 0) → one break; {0, 1} | {5, 7}: 4 > 3·(1 + 2)? no
+    assert find_tier_breaks(np.array([0.0, 1.0, 2.0, 100.0]), 3) == [(2, 98.0)]
+    assert find_tier_breaks(np.array([0.0, 1.0, 5.0, 7.0]), 3) == []
+
+
+def test_integer_costs_stay_exact():
+    rng = np.random.default_rng(9)
+    n = 30
+    son = np.arange(n) % 6
+    C = rng.integers(3, 500, size=(n, n)).astype(float)
+    q = quantize(C, son, BUDGET, compress_tiers=True)
+    inter = son[:, None] != son[None, :]
+    assert q.scale == int(q.scale) and q.scale >= 1
+    assert np.array_equal(q.Q[inter], ((C[inter] - q.offset) * q.scale).astype(np.int64))
+
+
+def test_noon_bean_weights_fit_lkh():
+    inst = tiered_instance(11, m=40)
+    cf = closed_form(inst)
+    ub = construct(cf, seed=0)
+    q = quantize(inst.cost, inst.set_of_node, BUDGET, tour=ub)
+    ub_int = _int_cost(q.Q, ub)
+    A, succ = noon_bean_matrix(cf, q, ub_int)
+    assert A.max() <= BUDGET
+    assert (A[np.arange(len(succ)), succ] == 0).all()
+    inter = cf.set_of_node[:, None] != cf.set_of_node[None, :]
+    assert A[inter].min() > ub_int  # every inter-set arc carries the shift M = UB + 1

@@ -1,0 +1,101 @@
+"""Stage contracts of gtsp/lkh_noon_bean and gtsp/glns, their configs, and the CLI."""
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from gtsp_cases import random_instance
+
+from propcover.core.params import build_params
+from propcover.core.registry import REGISTRY
+from propcover.core.testing import StageContract, run_stage
+from propcover.plugins.gtsp import check_tour, write_gtsp
+from propcover.plugins.gtsp.artifacts import GTSPTour
+from propcover.plugins.gtsp.cli import _standalone, add_parser, main
+from propcover.plugins.gtsp.stages import GLNS, LKHNoonBean
+
+CONFIGS = Path(__file__).resolve().parents[3] / "configs" / "gtsp"
+
+
+class TestLKHNoonBeanContract(StageContract):
+    stage_cls = LKHNoonBean
+    params = {"seed": 2, "runs": 1}
+
+    def make_inputs(self):
+        return {"instance": random_instance(1, 7)}
+
+
+class TestGLNSContract(StageContract):
+    stage_cls = GLNS
+    params = {"seed": 3, "time_limit_s": None}
+
+    def make_inputs(self):
+        return {"instance": random_instance(2, 7, open_path=True)}
+
+
+@pytest.mark.parametrize("name", ["lkh_noon_bean", "glns"])
+def test_registered_and_config_matches_params(name):
+    cls = REGISTRY.get("gtsp", name)
+    cfg = yaml.safe_load((CONFIGS / f"{name}.yaml").read_text())
+    assert cfg.pop("plugin") == name
+    p = build_params(cls.Params, cfg, f"gtsp/{name}")
+    assert p == cls.Params()  # the shipped config is the defaults, every key known
+
+
+def test_stage_output_is_a_valid_tour(tmp_path):
+    inst = random_instance(5, 9, max_size=4)
+    out = run_stage(GLNS, {"seed": 1}, {"instance": inst})
+    tour = out["tour"]
+    assert isinstance(tour, GTSPTour) and check_tour(inst, tour.nodes) == []
+    files = GLNS().export(out, tmp_path)
+    assert json.loads(files[0].read_text())["nodes"] == tour.nodes.tolist()
+
+
+@pytest.fixture()
+def gtsp_file(tmp_path):
+    return write_gtsp(random_instance(6, 8), tmp_path / "r.gtsp")
+
+
+def _parse(argv):
+    ap = argparse.ArgumentParser(prog="propcover")
+    add_parser(ap.add_subparsers(dest="command"))
+    return ap.parse_args(argv)
+
+
+def test_cli_json(gtsp_file, capsys):
+    args = _parse(["gtsp", "solve", str(gtsp_file), "--backend", "glns", "--seed", "4", "--time-limit", "5",
+                   "--json"])
+    assert main(args) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert set(out) == {"cost", "tour", "seconds"}
+    assert sorted(out["tour"]) == sorted(set(out["tour"])) and min(out["tour"]) >= 1  # 1-based ids
+    from propcover.plugins.gtsp import read_gtsp, tour_cost
+
+    inst = read_gtsp(gtsp_file)
+    nodes = np.array(out["tour"]) - 1
+    assert check_tour(inst, nodes) == []
+    assert out["cost"] == pytest.approx(tour_cost(inst, nodes))
+
+
+def test_cli_text_and_errors(gtsp_file, tmp_path, capsys):
+    assert _standalone(["solve", str(gtsp_file)]) == 0
+    text = capsys.readouterr().out
+    assert text.startswith("cost: ") and "\ntour: " in text and "\nseconds: " in text
+    bad = tmp_path / "bad.gtsp"
+    bad.write_text(gtsp_file.read_text().replace("EOF\n", ""))
+    assert _standalone(["solve", str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert "missing EOF" in err and "bad.gtsp:" in err
+
+
+def test_python_dash_m(gtsp_file):
+    r = subprocess.run([sys.executable, "-m", "propcover.plugins.gtsp.cli", "solve", str(gtsp_file), "--json",
+                        "--backend", "glns", "--time-limit", "3"], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout)["cost"] > 0
