@@ -118,10 +118,16 @@ class CollisionChecker:
         kin = self.kin
         finite = np.all(np.isfinite(X), axis=1)
         X = np.where(finite[:, None], X, np.asarray(self.robot.home, float)[None, :])
-        d = self.sphere_clearance(kin.sphere_centers(X)).min(axis=1)
+        both = getattr(kin, "sphere_centers_and_clearance", None)  # one FK pass, if the robot family offers it
+        if both is not None and self.robot.floating_base:
+            centers, clear = both(X)
+        else:
+            centers = kin.sphere_centers(X)
+            clear = kin.clearance(X) if self.robot.floating_base else None
+        d = self.sphere_clearance(centers).min(axis=1)
         ok = finite & kin.within_limits(X) & (d > 0)
-        if self.robot.floating_base:
-            ok &= kin.clearance(X) >= self.d_safe
+        if clear is not None:
+            ok &= clear >= self.d_safe
         return ok, d
 
     def valid(self, XI: np.ndarray) -> np.ndarray:

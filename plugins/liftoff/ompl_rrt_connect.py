@@ -35,7 +35,6 @@ class RRTConnectParams:
     seed: int = param(0, ge=0, help="base seed, combined with the seed of each plan() call")
     range: float = param(0.0, ge=0.0, help="RRT-Connect extension length in C-space (0 = OMPL default)")
     simplify: bool = param(True, help="shortcut and reduce the path with OMPL's PathSimplifier")
-    simplify_time_s: float = param(1.0, gt=0.0, help="time limit of the simplification [s]")
 
 
 def ompl_seed(base: int, call: int) -> int:
@@ -58,6 +57,35 @@ def state_reason(checker: Any, xi: np.ndarray, which: str) -> str:
         if c < checker.d_safe:
             return f"{which} configuration violates the clearance (2e): {c:.3f} m < d_safe {checker.d_safe} m"
     return f"{which} configuration in collision: d_O = {checker.d_O(xi):.4f} m"
+
+
+_SEGMENT_VALIDATOR: type | None = None
+
+
+def segment_validator_class() -> type:
+    """The ob.MotionValidator subclass (made once: OMPL is imported lazily)."""
+    global _SEGMENT_VALIDATOR
+    if _SEGMENT_VALIDATOR is None:
+        from ompl import base as ob
+
+        class SegmentValidator(ob.MotionValidator):
+            """Checks a whole segment in one batched call of CollisionChecker.motion_valid.
+
+            Holds no reference to the SpaceInformation (a C++/Python cycle nanobind
+            reports as a leak at exit).
+            """
+
+            def __init__(self, si: Any, checker: Any, stats: dict) -> None:
+                super().__init__(si)
+                self.checker, self.n, self.stats = checker, checker.n, stats
+
+            def checkMotion(self, s1: Any, s2: Any, *rest: Any) -> bool:  # noqa: N802 - OMPL's name
+                self.stats["motion_calls"] += 1
+                n = self.n
+                return bool(self.checker.motion_valid(np.array(s1[0:n]), np.array(s2[0:n])))
+
+        _SEGMENT_VALIDATOR = SegmentValidator
+    return _SEGMENT_VALIDATOR
 
 
 class RRTConnectPlanner:
@@ -98,16 +126,9 @@ class RRTConnectPlanner:
             stats["state_calls"] += 1
             return bool(ck.valid(np.array(state[0:n])))
 
-        class SegmentValidator(ob.MotionValidator):
-            """Checks a whole segment in one batched call of CollisionChecker.motion_valid."""
-
-            def checkMotion(self, s1, s2, *rest) -> bool:  # noqa: N802 - OMPL's name
-                stats["motion_calls"] += 1
-                return bool(ck.motion_valid(np.array(s1[0:n]), np.array(s2[0:n])))
-
         ss.setStateValidityChecker(is_valid)
         si = ss.getSpaceInformation()
-        mv = SegmentValidator(si)
+        mv = segment_validator_class()(si, ck, stats)
         si.setMotionValidator(mv)
         start, goal = space.allocState(), space.allocState()
         start[0:n] = [float(v) for v in a]
@@ -127,7 +148,7 @@ class RRTConnectPlanner:
         stats["raw_waypoints"] = int(path.getStateCount())
         if simplify:
             t1 = time.perf_counter()
-            og.PathSimplifier(si).simplifyMax(path)
+            og.PathSimplifier(si).simplifyMax(path)  # runs to convergence: no time dependence
             stats["simplify_s"] = time.perf_counter() - t1
         Q = np.array([path.getState(i)[0:n] for i in range(path.getStateCount())], dtype=float)
         del mv, ss  # keep the validator alive until OMPL is done with it

@@ -9,6 +9,7 @@ from propcover.plugins.scene.artifacts import ObstacleSet, RobotSpec
 RUDDER_CENTER = np.array([0.6, 0.0, 0.0])
 RUDDER_EXTENTS = np.array([0.15, 0.8, 1.0])
 NOGO_BOX = {"name": "behind", "type": "box", "min": [-1.0, -0.4, -0.4], "max": [-0.7, 0.4, 0.4]}
+GRID_PARAMS = {"spacing_m": 0.02, "padding_m": 0.3, "validation_points": 1000}  # the shared test grid
 NOGO_TOP = {"name": "above", "type": "halfspace", "normal": [0.0, 0.0, 1.0], "offset": 0.7}
 
 

@@ -8,13 +8,12 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-from collision_scenes import box_scene  # noqa: E402
+from collision_scenes import GRID_PARAMS, box_scene  # noqa: E402
 
 from propcover.plugins.collision.fcl_exact import FclCollision  # noqa: E402
 from propcover.plugins.collision.sdf_grid import SdfGridCollision  # noqa: E402
 from propcover.core.testing import run_stage  # noqa: E402
 
-GRID_PARAMS = {"spacing_m": 0.02, "padding_m": 0.3, "validation_points": 1000}
 
 
 @pytest.fixture(scope="session")

@@ -3,8 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from collision_scenes import NOGO_BOX, RUDDER_CENTER, RUDDER_EXTENTS, ball_robot, box_scene
-from conftest import GRID_PARAMS
+from collision_scenes import GRID_PARAMS, NOGO_BOX, RUDDER_CENTER, RUDDER_EXTENTS, ball_robot, box_scene
 
 from propcover.core.errors import ConfigError, InputError
 from propcover.plugins.collision.fcl_exact import FclCollision
@@ -130,3 +129,18 @@ class TestFclContract(StageContract):
 
     def make_inputs(self):
         return {"obstacles": box_scene(), "robot": ball_robot()}
+
+
+@pytest.mark.parametrize("which", ["grid_model", "fcl_model"])
+def test_rerun_log_writes_meshes_and_sdf_slice(which, request, tmp_path):
+    import rerun as rr
+
+    model = request.getfixturevalue(which)
+    rec = rr.RecordingStream("propcover-test", recording_id="collision-log")
+    out = tmp_path / "c.rrd"
+    rec.save(str(out))
+    stage = SdfGridCollision() if which == "grid_model" else FclCollision()
+    stage.log({"collision": model}, rec, "collision")
+    rec.flush()
+    del rec
+    assert out.stat().st_size > 10_000  # meshes + a 160×160 coloured slice
