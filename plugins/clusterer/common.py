@@ -139,14 +139,14 @@ def plot_clusters(c: Clusters, folder: Path, stem: str) -> list[Path]:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from propcover.plugins.sampler.viz import label_colors
+    from propcover.plugins.sampler.viz import face_on_view, label_colors
 
     if c.points is None or len(c.points) == 0:
         return []
     P = c.points
     ex = P[c.exemplars]
     fig = plt.figure(figsize=(11, 5.2))
-    for k, (elev, azim) in enumerate(((25, -60), (80, -90))):
+    for k, (elev, azim) in enumerate((face_on_view(P), (25.0, -60.0))):
         ax = fig.add_subplot(1, 2, k + 1, projection="3d")
         ax.scatter(P[:, 0], P[:, 1], P[:, 2], c=label_colors(c.labels) / 255.0, s=7, depthshade=False)
         for a, b in c.exemplar_edges:
@@ -160,7 +160,8 @@ def plot_clusters(c: Clusters, folder: Path, stem: str) -> list[Path]:
         ax.view_init(elev=elev, azim=azim)
         ax.set_xlabel("x [m]"), ax.set_ylabel("y [m]"), ax.set_zlabel("z [m]")
     fig.suptitle(f"{len(P)} points, {len(ex)} clusters (stars: exemplars, lines: E_C), "
-                 f"{c.n_components} component(s)")
+                 f"{c.n_components} component(s); left: along the least-spread axis")
+    fig.subplots_adjust(left=0.02, right=0.98, bottom=0.04, top=0.9, wspace=0.05)
     out = Path(folder) / "plots" / f"{stem}.png"
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=110)

@@ -64,7 +64,9 @@ def _edges(F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Unique undirected edges (U, 2) and, per face, the id of its edges (v0v1, v1v2, v2v0)."""
     e = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
     e.sort(axis=1)
-    uniq, inv = np.unique(e, axis=0, return_inverse=True)
+    n = np.int64(e.max(initial=0) + 1)
+    keys, inv = np.unique(e[:, 0] * n + e[:, 1], return_inverse=True)  # 1-D keys: much faster than axis=0
+    uniq = np.c_[keys // n, keys % n]
     return uniq, inv.reshape(3, -1).T
 
 
@@ -179,12 +181,27 @@ class Isoline:
     closed: bool
 
 
+class IsolineExtractor:
+    """Level sets {φ = level} of one SurfaceField by marching triangles (solver built once)."""
+
+    def __init__(self, field: SurfaceField) -> None:
+        self.field = field
+        self.solver = pp3d.MeshMarchingTrianglesSolver(field.vertices, field.faces)
+        self.edges = np.asarray(pp3d.edges(field.vertices, field.faces), dtype=np.int64)
+
+    def __call__(self, level: float) -> list[Isoline]:
+        return _pieces(self.field, self.edges, self.solver.marching_triangles(self.field.phi, float(level)))
+
+
 def isolines(field: SurfaceField, level: float) -> list[Isoline]:
     """The level set {φ = level} by marching triangles, each piece as a polyline."""
-    V, F = field.vertices, field.faces
-    E = np.asarray(pp3d.edges(V, F), dtype=np.int64)
+    return IsolineExtractor(field)(level)
+
+
+def _pieces(field: SurfaceField, E: np.ndarray, raw: list) -> list[Isoline]:
+    V = field.vertices
     out = []
-    for piece in pp3d.marching_triangles(V, F, field.phi, float(level)):
+    for piece in raw:
         if len(piece) == 0:
             continue
         eid = np.array([p[0] for p in piece], dtype=np.int64)

@@ -48,10 +48,11 @@ def sample_surface_isolines(job: tuple[str, np.ndarray, np.ndarray, np.ndarray, 
     field = geodesic.surface_field(name, V, F, root, p.refine_edge_factor * min(h, h_iso), p.heat_t_coef, p.heat_robust)
     phi_max = float(field.phi.max())
     pts, nrm, phi, iso = [], [], [], []
+    extract = geodesic.IsolineExtractor(field)
     for j in range(0 if p.include_root else 1, int(np.floor(phi_max / h_iso + 1e-9)) + 1):
         # φ = 0 holds on the root vertices themselves: march just above it
         level = j * h_iso if j > 0 else 1e-6 * h_iso
-        for line in geodesic.isolines(field, level):
+        for line in extract(level):
             P, N, ph = geodesic.resample(line, h)
             pts.append(P), nrm.append(N), phi.append(ph), iso.append(np.full(len(P), j, np.int64))
     if not pts:

@@ -70,10 +70,20 @@ def _axes_equal(ax: Any, P: np.ndarray) -> None:
     ax.set_box_aspect((1, 1, 1))
 
 
+def face_on_view(P: np.ndarray) -> tuple[float, float]:
+    """(elev, azim) in degrees looking along the points' least-spread direction (a blade
+    face-on, a propeller along its shaft)."""
+    if len(P) < 3:
+        return 25.0, -60.0
+    _, _, vt = np.linalg.svd(P - P.mean(0), full_matrices=False)
+    n = vt[-1] if vt[-1][np.argmax(np.abs(vt[-1]))] > 0 else -vt[-1]
+    return float(np.degrees(np.arcsin(np.clip(n[2], -1, 1)))), float(np.degrees(np.arctan2(n[1], n[0])))
+
+
 def surface_panels(s: Samples) -> list[tuple[str, np.ndarray]]:
     """(title, point mask) per panel: one per surface when there are at most four."""
     ids = np.unique(s.surface_id)
-    if 1 < len(ids) <= 4:
+    if len(ids) <= 4:
         return [(s.surface_names[i], s.surface_id == i) for i in ids]
     return [("all surfaces", np.ones(len(s), bool))]
 
@@ -88,7 +98,7 @@ def plot_samples(s: Samples, folder: Path, stem: str) -> list[Path]:
     if len(s) == 0:
         return []
     panels = surface_panels(s)
-    fig = plt.figure(figsize=(5 * len(panels) + 1, 5.2))
+    fig = plt.figure(figsize=(5 * len(panels) + 1.6, 5.6))
     strips = isoline_strips(s)
     sc = None
     for k, (title, mask) in enumerate(panels):
@@ -101,9 +111,11 @@ def plot_samples(s: Samples, folder: Path, stem: str) -> list[Path]:
         sc = ax.scatter(P[:, 0], P[:, 1], P[:, 2], c=s.phi[mask], cmap="viridis", s=9,
                         vmin=float(s.phi.min()), vmax=float(s.phi.max()), depthshade=False)
         _axes_equal(ax, P)
-        ax.set_title(f"{title}: {int(mask.sum())} points", fontsize=10)
+        ax.view_init(*face_on_view(P))
+        ax.set_title(f"{title}: {int(mask.sum())} points (face-on view)", fontsize=10)
         ax.set_xlabel("x [m]"), ax.set_ylabel("y [m]"), ax.set_zlabel("z [m]")
-    fig.colorbar(sc, ax=fig.axes, shrink=0.7, label="φ: geodesic distance from root [m]")
+    fig.subplots_adjust(left=0.02, right=0.88, bottom=0.04, top=0.88, wspace=0.05)
+    fig.colorbar(sc, cax=fig.add_axes((0.91, 0.15, 0.015, 0.65)), label="φ: geodesic distance from root [m]")
     fig.suptitle(f"{len(s)} samples, h = {s.spacing_m:.3g} m")
     out = Path(folder) / "plots" / f"{stem}.png"
     out.parent.mkdir(parents=True, exist_ok=True)
