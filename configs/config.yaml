@@ -8,6 +8,14 @@ defaults:
   - sampler: isoline
   - connectivity: ball_pivoting
   - clusterer: affinity_propagation
+  - ik: batched_dls
+  - hl_graph: hierarchical
+  - ll_graph: hierarchical
+  - gtsp: lkh_noon_bean
+  - liftoff: ompl_rrt_connect
+  - assembly: default
+  - timeparam: toppra
+  - verify: default
   - _self_
 
 cache:

@@ -128,11 +128,20 @@ class Runner:
                     flag = "hit " if rec.hit else "ran "
                     why = "" if rec.hit else f"  ({rec.reason})"
                     self.progress.print(f"{flag} {name:<14} {rec.plugin:<32} {rec.seconds:8.2f} s{why}")
-                for name in order:
-                    node = self.pipeline.nodes[name]
-                    node.stage_cls(node.params).check(values[name])
+                try:
+                    for name in order:
+                        node = self.pipeline.nodes[name]
+                        node.stage_cls(node.params).check(values[name])
+                except VerificationError:
+                    if self.run_dir is not None and self.record:
+                        # For inspection only: a recording under debug/, no exports.
+                        self._log_and_export(order, values, rrd=self.run_dir / "debug" / "failed_run.rrd",
+                                             export=False)
+                        self.progress.print(f"the failed run's stage outputs are in {self.run_dir / 'debug'} "
+                                            "(for debugging; not a result)")
+                    raise
                 if self.run_dir is not None:
-                    exports = self._log_and_export(order, values)
+                    exports = self._log_and_export(order, values, rrd=self.run_dir / "run.rrd")
         except PropcoverError as exc:
             status, error = "failed", str(exc)
             raise
@@ -204,26 +213,27 @@ class Runner:
                 raise RuntimeError(f"{node.plugin} (node {node.name!r}) port {port!r}: "
                                    f"{type(outputs[port]).__name__} is not {tp.__name__}")
 
-    def _log_and_export(self, order: list[str], values: dict) -> list[str]:
+    def _log_and_export(self, order: list[str], values: dict, rrd: Path, export: bool = True) -> list[str]:
         assert self.run_dir is not None
-        self.run_dir.mkdir(parents=True, exist_ok=True)
+        rrd.parent.mkdir(parents=True, exist_ok=True)
         written: list[str] = []
         rec = None
         if self.record:
             import rerun as rr
 
             rec = rr.RecordingStream(self.run_name, recording_id=f"{self.run_name}-{self.run_dir.name}")
-            rec.save(str(self.run_dir / "run.rrd"))
+            rec.save(str(rrd))
         for name in order:
             node = self.pipeline.nodes[name]
             stage = node.stage_cls(node.params)
             if rec is not None:
                 stage.log(values[name], rec, name)
-            for p in stage.export(values[name], self.run_dir) or []:
-                written.append(str(Path(p).relative_to(self.run_dir)) if Path(p).is_absolute() else str(p))
+            if export:
+                for p in stage.export(values[name], self.run_dir) or []:
+                    written.append(str(Path(p).relative_to(self.run_dir)) if Path(p).is_absolute() else str(p))
         if rec is not None:
             rec.flush()
-            written.append("run.rrd")
+            written.append(str(rrd.relative_to(self.run_dir)))
         return written
 
     def _write_run_json(self, result: RunResult, until: str | None) -> None:

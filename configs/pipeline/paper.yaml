@@ -1,8 +1,38 @@
-# The paper's pipeline (Fig. 3). Node -> family; inputs wire `port: <node>.<port>`.
+# The paper's pipeline (Fig. 3 and Sec. III). Node -> family; inputs wire `port: <node>.<port>`.
+# Each node takes its plugin and params from the config group of its family
+# (or of `config:`), e.g. `sampler=uniform`, `gtsp=glns`, `timeparam=casadi_nlp`.
 nodes:
   scene: {family: scene}
   robot: {family: robot}
   collision: {family: collision, inputs: {obstacles: scene.obstacles, robot: robot.robot}}
+  # III-A: sampling, connectivity, clustering
   samples: {family: sampler, inputs: {surfaces: scene.surfaces}}
   connectivity: {family: connectivity, inputs: {samples: samples.samples}}
   clusters: {family: clusterer, inputs: {samples: samples.samples, adjacency: connectivity.adjacency}}
+  # III-B: IK at exemplars, propagation to cluster points
+  ik:
+    family: ik
+    inputs: {samples: samples.samples, adjacency: connectivity.adjacency, clusters: clusters.clusters,
+             robot: robot.robot, collision: collision.collision}
+  # III-C: HL-GTSP over exemplar IK families -> guide path
+  hl_graph:
+    family: hl_graph
+    inputs: {ik: ik.ik, samples: samples.samples, adjacency: connectivity.adjacency, robot: robot.robot,
+             collision: collision.collision}
+  guide: {family: gtsp, inputs: {instance: hl_graph.instance}}
+  # III-D: LL-GTSP over all points with the guide's IK families -> coverage tour
+  ll_graph:
+    family: ll_graph
+    inputs: {hl_tour: guide.tour, hl: hl_graph.hl, ik: ik.ik, samples: samples.samples,
+             adjacency: connectivity.adjacency, robot: robot.robot, collision: collision.collision}
+  tour: {family: gtsp, inputs: {instance: ll_graph.instance}}
+  path:
+    family: assembly
+    inputs: {tour: tour.tour, ll: ll_graph.ll, ik: ik.ik, samples: samples.samples, robot: robot.robot,
+             collision: collision.collision}
+  # III-E: time parameterisation; then independent verification and the Table I metrics
+  trajectory: {family: timeparam, inputs: {path: path.path, robot: robot.robot}}
+  report:
+    family: verify
+    inputs: {trajectory: trajectory.trajectory, path: path.path, robot: robot.robot,
+             collision: collision.collision, surfaces: scene.surfaces}
