@@ -1,8 +1,8 @@
 """Collision throughput: d_O(ξ) for batches of 10,000 UVMS configurations, and fcl timings.
 
-Prints a Markdown table. Run single-threaded for the per-core figures
-(``OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1`` are set below before numpy loads); the
-Open3D grid build uses all cores. Scene: the default ``scene/bseries_rudder`` (falls back
+Prints a Markdown table. Per-core figures: BLAS threads are set to 1 below before numpy
+loads, and timings are CPU (process) time, best of several runs. The Open3D grid build
+uses all cores and is given as wall time. Scene: the default ``scene/bseries_rudder`` (falls back
 to a box-and-cylinder scene, said in the table, if that plugin cannot be built).
 """
 from __future__ import annotations
@@ -26,12 +26,13 @@ from propcover.plugins.collision.sdf_grid import SdfGridParams  # noqa: E402
 
 
 def best(fn, repeat: int = 5) -> float:
-    """Best wall time [s] of ``repeat`` calls."""
+    """Best CPU time [s] of ``repeat`` calls (process time: on a shared machine this is what one
+    core spends, not the wall time of waiting for it; the numpy parts run single-threaded)."""
     t_best = np.inf
     for _ in range(repeat):
-        t = time.perf_counter()
+        t = time.process_time()
         fn()
-        t_best = min(t_best, time.perf_counter() - t)
+        t_best = min(t_best, time.process_time() - t)
     return t_best
 
 
@@ -89,7 +90,10 @@ def main(B: int = 10_000) -> None:
     Xv = X[:100]
     t_fcl_cfg = best(lambda: ck.min_distance(Xv), repeat=2) / len(Xv)
 
-    err = np.abs(ck.d_O(X[:500]) - ck.min_distance(X[:500]))
+    top = model.grid_origin + model.spacing_m * (np.array(G.shape) - 1)
+    in_grid = np.all((C > model.grid_origin) & (C < top), axis=(1, 2))
+    Xin = X[in_grid][:500]  # outside the grid d_O is only a lower bound
+    err = np.abs(ck.d_O(Xin) - ck.min_distance(Xin))
     frac_valid = float(ck.valid(X).mean())
     rows += [
         ("scene", scene_name),
@@ -97,7 +101,9 @@ def main(B: int = 10_000) -> None:
         ("SDF grid", f"{tuple(G.shape)} nodes at {model.spacing_m} m = {G.nbytes / 1e6:.1f} MB float32; "
                      f"build {t_build:.1f} s (Open3D, all cores)"),
         ("grid error on validation points (max)", f"{model.grid_error_m * 1000:.2f} mm"),
-        ("|d_O(grid) − d_O(fcl exact)| on 500 configs", f"max {err.max() * 1000:.2f} mm, median {np.median(err) * 1000:.2f} mm"),
+        (f"|d_O(grid) − d_O(fcl exact)| on {len(Xin)} configs inside the grid",
+         f"max {err.max() * 1000:.2f} mm, median {np.median(err) * 1000:.2f} mm "
+         f"({1 - in_grid.mean():.0%} of the batch has a sphere outside the grid)"),
         (f"trilinear lookup, numpy two-gather 'quad' layout ({B * S:,} points)", f"{t_lookup * 1e3:.1f} ms = {B * S / t_lookup / 1e6:.2f} M points/s"),
         ("trilinear lookup, scipy.ndimage.map_coordinates", f"{t_mc * 1e3:.1f} ms = {B * S / t_mc / 1e6:.2f} M points/s"),
         ("d_O from given sphere centres (lookup − radii, min)", f"{t_sph * 1e3:.1f} ms = {B / t_sph:,.0f} configurations/s"),

@@ -199,19 +199,27 @@ class GridSDF:
         self.sx, self.sy = ny * nz, nz
         self.u_max = np.array([nx - 1, ny - 1, nz - 1], dtype=np.float32)
         self.i_max = np.array([nx - 2, ny - 2, nz - 2], dtype=np.float32)
+        self.strides = np.array([self.sx, self.sy, 1], dtype=np.float32)
+        self.float_index = nx * ny * nz < 2**24
 
     def __call__(self, points: np.ndarray) -> np.ndarray:
         """Signed distance [m] at ``points`` (K,3) → (K,) float32."""
         p = np.asarray(points).reshape(-1, 3)
         u = (p.astype(np.float32, copy=False) - self.origin) * self.inv_h
-        inside = bool(u.min() >= 0.0) and bool(np.all(u.max(axis=0) <= self.u_max)) if len(u) else True
+        # (column reductions of a (K,3) array are slow: compare elementwise instead)
+        inside = bool(u.min() >= 0.0) and bool((u <= self.u_max).all()) if len(u) else True
         uc = u if inside else np.clip(u, 0.0, self.u_max)
-        fl = np.minimum(np.floor(uc), self.i_max)  # cell index (float32), last cell at the top face
+        fl = np.floor(uc)
+        np.minimum(fl, self.i_max, out=fl)  # cell index (float32), last cell at the top face
         f = uc - fl
-        i = fl.astype(np.int32)
-        base = i[:, 0] * self.sx + i[:, 1] * self.sy + i[:, 2]
+        if self.float_index:  # flat index by one BLAS product, exact below 2**24 nodes
+            base = (fl @ self.strides).astype(np.int32)
+        else:
+            i = fl.astype(np.int64)
+            base = i[:, 0] * self.sx + i[:, 1] * self.sy + i[:, 2]
         a = self.quad.take(base).view(np.float32).reshape(-1, 4)  # x = i: (y,z) (0,0) (0,1) (1,0) (1,1)
-        b = self.quad.take(base + self.sx).view(np.float32).reshape(-1, 4)  # x = i + 1
+        base += self.sx
+        b = self.quad.take(base).view(np.float32).reshape(-1, 4)  # x = i + 1
         fz = f[:, 2:3]
         a2 = a[:, 0::2] + (a[:, 1::2] - a[:, 0::2]) * fz
         b2 = b[:, 0::2] + (b[:, 1::2] - b[:, 0::2]) * fz
