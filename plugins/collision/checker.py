@@ -203,6 +203,8 @@ class CollisionChecker:
     def path_valid(self, path: np.ndarray) -> bool:
         """Every segment of a waypoint path (K,n) is motion_valid."""
         P = np.asarray(path, float)
+        if P.ndim != 2 or len(P) == 0:
+            return False
         if len(P) == 1:
             return bool(self.valid(P[0]))
         return all(self.motion_valid(P[k], P[k + 1]) for k in range(len(P) - 1))

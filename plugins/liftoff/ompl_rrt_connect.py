@@ -104,14 +104,23 @@ class RRTConnectPlanner:
 
     # ------------------------------------------------------------------ OMPL plumbing
     def _solve(self, a: np.ndarray, b: np.ndarray, seed: int, simplify: bool) -> tuple[np.ndarray | None, dict]:
-        from ompl import base as ob
-        from ompl import geometric as og
+        """Seed OMPL's RNG (quietly) and solve; OMPL's log level is restored afterwards."""
         from ompl import util as ou
 
+        previous = ou.getLogLevel()
+        try:
+            ou.setLogLevel(ou.LogLevel.LOG_NONE)  # setSeed logs an error after the first RNG; harmless here
+            ou.RNG.setSeed(ompl_seed(self.params.seed, seed))
+            ou.setLogLevel(ou.LogLevel.LOG_WARN)
+            return self._solve_seeded(a, b, simplify)
+        finally:
+            ou.setLogLevel(previous)
+
+    def _solve_seeded(self, a: np.ndarray, b: np.ndarray, simplify: bool) -> tuple[np.ndarray | None, dict]:
+        from ompl import base as ob
+        from ompl import geometric as og
+
         ck, n, p = self.checker, self.checker.n, self.params
-        ou.setLogLevel(ou.LogLevel.LOG_NONE)  # setSeed logs an error after the first RNG; harmless here
-        ou.RNG.setSeed(ompl_seed(p.seed, seed))
-        ou.setLogLevel(ou.LogLevel.LOG_WARN)
         stats = {"state_calls": 0, "motion_calls": 0}
 
         space = ob.RealVectorStateSpace(n)
