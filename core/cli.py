@@ -19,7 +19,12 @@ import sys
 import time
 from pathlib import Path
 
-from propcover.core.errors import PropcoverError
+# Small batched matrix products dominate our hot loops; a multithreaded BLAS makes them
+# several times slower on a loaded machine (measured in bench_ik). Parallelism comes from
+# the executor's processes instead. Set before numpy is imported; the user may override.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+from propcover.core.errors import PropcoverError  # noqa: E402
 
 EPILOG = """examples:
   propcover run                                   the default pipeline on the embedded scene

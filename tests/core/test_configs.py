@@ -44,3 +44,37 @@ def test_plugins_of_a_family_share_ports():
         for cls in classes[1:]:
             assert set(cls.inputs) == set(ref.inputs), (family, cls.name, ref.name)
             assert {k: v for k, v in cls.outputs.items()} == dict(ref.outputs), (family, cls.name, ref.name)
+
+
+def _compose(overrides):
+    from hydra import compose, initialize_config_module
+    from omegaconf import OmegaConf
+
+    with initialize_config_module("propcover.configs", version_base=None):
+        cfg = compose("config", overrides=overrides)
+    return OmegaConf.to_container(cfg, resolve=True)
+
+
+@pytest.mark.parametrize("overrides", [[], ["scene=bseries_small"], ["sampler=uniform", "gtsp=glns"],
+                                       ["timeparam=casadi_nlp", "ik=casadi_ipopt"],
+                                       ["+experiment=test1a"], ["+experiment=test1b"], ["+experiment=test2"]],
+                         ids=lambda o: " ".join(o) or "default")
+def test_default_and_experiment_configs_validate(overrides):
+    from propcover.core.dag import build_pipeline
+
+    c = _compose(overrides)
+    pipe = build_pipeline(c["pipeline"], c)
+    assert not pipe.missing
+    assert pipe.order[-1] == "report"
+    assert pipe.upstream_closure("report") == pipe.order
+
+
+def test_experiments_sweep_ten_rudder_angles():
+    import yaml
+
+    for name in ("test1a", "test1b", "test2"):
+        doc = yaml.safe_load((CONFIGS / "experiment" / f"{name}.yaml").read_text())
+        angles = [float(a) for a in doc["hydra"]["sweeper"]["params"]["scene.rudder_angle_deg"].split(",")]
+        assert len(angles) == 10 and min(angles) == -30 and max(angles) == 30
+        steps = [b - a for a, b in zip(angles, angles[1:])]
+        assert max(steps) - min(steps) < 0.01  # equally spaced
