@@ -3,7 +3,8 @@ plugin: glns
 seed: 0
 max_iterations: 0      # 0 = 400 · number of sets
 stall_iterations: 0    # 0 = max(100 · number of sets, 6 trials)
-time_limit_s: 60.0     # wall-clock safety limit [s]; null = none
+time_limit_s: 60.0     # safety limit [s]; null = none
+clock: wall            # what time_limit_s measures: wall | cpu (process CPU time)
 max_removal_fraction: 0.3
 max_removals: 50
 trial_iterations_per_set: 30

@@ -39,6 +39,7 @@ class GLNSOptions:
     max_iterations: int = 0  # 0 = auto: 400 · number of sets
     stall_iterations: int = 0  # stop after this many iterations without a new best; 0 = auto: max(100 · sets, 6 trials)
     time_limit_s: float | None = 60.0
+    clock: str = "wall"  # what time_limit_s measures: "wall" (perf_counter) or "cpu" (process_time)
     max_removal_fraction: float = 0.3
     max_removals: int = 50
     trial_iterations_per_set: int = 30  # a trial anneals over this many iterations per set (≥ 150)
@@ -72,16 +73,31 @@ def _exact_small(cf: Closed) -> np.ndarray:
 
 
 class _Search:
+    """The search state. Works on nodes relabelled so that every set is a contiguous range:
+    then the node DP reads the cost blocks between consecutive sets as array *views*."""
+
     def __init__(self, cf: Closed, opts: GLNSOptions) -> None:
         self.cf, self.o = cf, opts
-        self.W = cf.W
-        self.son = cf.set_of_node
-        self.members = cf.members
+        self.perm = np.concatenate(cf.members)  # local id -> node of cf
+        self.inv = np.empty_like(self.perm)
+        self.inv[self.perm] = np.arange(len(self.perm))
+        self.W = np.ascontiguousarray(cf.W[np.ix_(self.perm, self.perm)])
+        self.WT = np.ascontiguousarray(self.W.T)
+        sizes = np.array([len(x) for x in cf.members])
+        self.bounds = np.concatenate([[0], np.cumsum(sizes)])
+        self.son = np.repeat(np.arange(len(sizes)), sizes)
+        self.members = [np.arange(self.bounds[i], self.bounds[i + 1]) for i in range(len(sizes))]
         self.m = cf.n_sets
         self.rng = np.random.default_rng(opts.seed)
         self.eps = 1e-12 * float(np.abs(cf.W).max() + 1.0)
-        self.all_nodes = np.concatenate(cf.members)
-        self.set_starts = np.concatenate([[0], np.cumsum([len(x) for x in cf.members])[:-1]])
+        self.all_nodes = np.arange(len(self.perm))
+        self.set_starts = self.bounds[:-1]
+
+    def to_local(self, nodes: np.ndarray) -> np.ndarray:
+        return self.inv[np.asarray(nodes, dtype=np.int64)]
+
+    def to_global(self, nodes: np.ndarray) -> np.ndarray:
+        return self.perm[nodes]
 
     # -- removal ------------------------------------------------------------------
     def remove(self, seq: np.ndarray, k: int, mode: str) -> tuple[np.ndarray, np.ndarray]:
@@ -112,21 +128,22 @@ class _Search:
         eb = np.empty(cap, dtype=np.int64)
         ea[:E], eb[:E] = seq, np.roll(seq, -1)
         D = np.empty((cap, len(R)))
-        D[:E] = W[np.ix_(seq, R)] + W[np.ix_(R, eb[:E])].T - W[ea[:E], eb[:E]][:, None]
+        D[:E] = W[seq][:, R] + self.WT[eb[:E]][:, R] - W[ea[:E], eb[:E]][:, None]
+        colarg = D[:E].argmin(axis=0)  # best edge per removed node, kept up to date incrementally
+        colmin = D[colarg, np.arange(len(R))]
         active = np.ones(K, dtype=bool)
         dist = None
         if mode in ("nearest", "farthest"):
-            dist = np.minimum(W[np.ix_(seq, R)].min(axis=0), W[np.ix_(R, seq)].min(axis=1))
+            dist = np.minimum(W[seq][:, R].min(axis=0), self.WT[seq][:, R].min(axis=0))
         perm = rng.permutation(K)
         amp = 0.0
         if noise > 0:
-            amp = noise * self.o.noise * float(np.median(np.abs(W[seq, np.roll(seq, -1)]))) + 0.0
+            amp = noise * self.o.noise * float(np.median(np.abs(W[seq, np.roll(seq, -1)])))
         for step in range(K):
-            Dv = D[:E]
             if mode == "random" or K - step == 1:
                 g = int(perm[step]) if mode == "random" else int(np.flatnonzero(active)[0])
             elif mode == "cheapest":
-                val = np.minimum.reduceat(Dv.min(axis=0), starts)
+                val = np.minimum.reduceat(colmin, starts)
                 val[~active] = np.inf
                 g = int(np.argmin(val))
             else:
@@ -138,10 +155,12 @@ class _Search:
                     val[~active] = -np.inf
                     g = int(np.argmax(val))
             c0, c1 = starts[g], starts[g] + sizes[g]
-            sub = Dv[:, c0:c1]
             if amp > 0:
-                sub = sub + amp * rng.random(sub.shape)
-            e, c = np.unravel_index(int(np.argmin(sub)), sub.shape)
+                sub = D[:E, c0:c1] + amp * rng.random((E, c1 - c0))
+                e, c = np.unravel_index(int(np.argmin(sub)), sub.shape)
+            else:
+                c = int(np.argmin(colmin[c0:c1]))
+                e = int(colarg[c0 + c])
             v, a, b = int(R[c0 + c]), int(ea[e]), int(eb[e])
             D[e] = W[a, R] + W[R, v] - W[a, v]
             D[E] = W[v, R] + W[R, b] - W[v, b]
@@ -149,6 +168,15 @@ class _Search:
             ea[E], eb[E] = v, b
             E += 1
             active[g] = False
+            stale = np.flatnonzero(colarg == e)  # their best edge was split: recompute those columns
+            if stale.size:
+                sub_arg = D[:E, stale].argmin(axis=0)
+                colarg[stale] = sub_arg
+                colmin[stale] = D[sub_arg, stale]
+            for row in (e, E - 1):
+                better = D[row] < colmin
+                colmin[better] = D[row, better]
+                colarg[better] = row
             if dist is not None:
                 dist = np.minimum(dist, np.minimum(W[v, R], W[R, v]))
         succ = {int(x): int(y) for x, y in zip(ea[:E], eb[:E])}
@@ -161,7 +189,32 @@ class _Search:
 
     # -- local improvement --------------------------------------------------------
     def reopt(self, seq: np.ndarray) -> tuple[np.ndarray, float]:
-        return best_nodes_for_order(self.W, self.son[seq], self.members)
+        """Exact node choice for the set order of ``seq`` (layered-graph DP on block views)."""
+        W, bd = self.W, self.bounds
+        order = self.son[seq]
+        m = len(order)
+        if m == 1:
+            return np.array([bd[order[0]]]), 0.0
+        r = int(np.argmin(bd[order + 1] - bd[order]))  # start at the smallest set
+        rot = np.concatenate([order[r:], order[:r]])
+        lo, hi = bd[rot], bd[rot + 1]
+        D = W[lo[0]:hi[0], lo[1]:hi[1]]  # (k0, k1)
+        back = []
+        for li in range(2, m):
+            T = D[:, :, None] + W[lo[li - 1]:hi[li - 1], lo[li]:hi[li]][None, :, :]
+            back.append(T.argmin(axis=1))
+            D = T.min(axis=1)
+        close = D + W[lo[m - 1]:hi[m - 1], lo[0]:hi[0]].T
+        j0, jl = np.unravel_index(int(np.argmin(close)), close.shape)
+        total = float(close[j0, jl])
+        nodes = np.empty(m, dtype=np.int64)
+        nodes[0] = lo[0] + j0
+        j = int(jl)
+        nodes[m - 1] = lo[m - 1] + j
+        for li in range(m - 2, 0, -1):
+            j = int(back[li - 1][j0, j])
+            nodes[li] = lo[li] + j
+        return (np.concatenate([nodes[m - r:], nodes[:m - r]]) if r else nodes), total
 
     def move_opt(self, seq: np.ndarray, max_rounds: int = 1000) -> np.ndarray:
         """Move-opt: take a set out and re-insert it at its cheapest (edge, node), while that helps.
@@ -182,7 +235,7 @@ class _Search:
             nxt = np.concatenate([seq[1:], seq[:1]])
             prv = np.concatenate([seq[-1:], seq[:-1]])
             gain = W[prv, seq] + W[seq, nxt] - W[prv, nxt]  # (m,) saving of removing position i
-            M = W[seq][:, cols] + W[cols][:, nxt].T - W[seq, nxt][:, None]  # (m edges, N) insertion cost
+            M = W[seq] + self.WT[nxt] - W[seq, nxt][:, None]  # (m edges, N) insertion cost
             pos = np.empty(self.m, dtype=np.int64)
             pos[son[seq]] = np.arange(m)
             p_col = pos[son[cols]]
@@ -196,14 +249,16 @@ class _Search:
             cand = np.flatnonzero(improve > self.eps)
             if cand.size == 0:
                 break
+            hit = np.flatnonzero(best_c == set_best[son[cols]])  # first best node of every set
+            _, first = np.unique(son[cols[hit]], return_index=True)
+            best_j = hit[first]
             succ = np.full(N, -1, dtype=np.int64)
             succ[seq] = nxt
             pred = np.full(N, -1, dtype=np.int64)
             pred[nxt] = seq
             used: set[int] = set()
             for s in cand[np.argsort(-improve[cand], kind="stable")]:
-                c0, c1 = starts[s], (starts[s + 1] if s + 1 < self.m else len(cols))
-                j = c0 + int(np.argmin(best_c[c0:c1]))
+                j = int(best_j[s])
                 u, e = int(cols[j]), int(best_e[j])
                 i = int(pos[s])
                 v, a, b = int(seq[i]), int(seq[e]), int(nxt[e])
@@ -223,13 +278,106 @@ class _Search:
             seq = out
         return seq
 
+    def or_opt(self, seq: np.ndarray, lengths: tuple[int, ...] = (1, 2, 3), max_rounds: int = 100) -> np.ndarray:
+        """Or-opt with the nodes fixed: move a run of 1–3 consecutive sets to another edge.
+
+        Works on the tour-local matrix Wt[i, j] = W[seq[i], seq[j]] (one gather per round,
+        then only rolls and slices): all (run start, edge) pairs of one length are scored in
+        one (m, m) array and a batch of improving moves touching disjoint nodes is applied.
+        """
+        m = len(seq)
+        for _ in range(max_rounds):
+            moved = False
+            for L in lengths:
+                if m < L + 3:
+                    continue
+                Wt = self.W[seq[:, None], seq[None, :]]
+                idx = np.arange(m)
+                last, p, n, nx = (idx + L - 1) % m, idx - 1, (idx + L) % m, (idx + 1) % m
+                gain = Wt[p, idx] + Wt[last, n] - Wt[p, n]  # (m,) removing run i..i+L-1
+                base = Wt[idx, nx]  # edge e -> e+1
+                # ins[i, e] = W[seq[e], run_i first] + W[run_i last, seq[e+1]] - W[seq[e], seq[e+1]]
+                ins = Wt.T + np.roll(np.roll(Wt, -(L - 1), axis=0), -1, axis=1) - base[None, :]
+                off = (idx[:, None] + np.arange(-1, L)[None, :]) % m  # edges touching the run
+                ins[idx[:, None], off] = np.inf
+                delta = ins - gain[:, None]
+                flat = np.flatnonzero(delta < -self.eps)
+                if flat.size == 0:
+                    continue
+                flat = flat[np.argsort(delta.ravel()[flat], kind="stable")][:64]
+                succ = np.empty(self.W.shape[0], dtype=np.int64)
+                succ[seq] = seq[nx]
+                used: set[int] = set()
+                for f in flat:
+                    i, e = divmod(int(f), m)
+                    run = [int(seq[(i + t) % m]) for t in range(L)]
+                    pa, nb = int(seq[p[i]]), int(seq[n[i]])
+                    ea, eb = int(seq[e]), int(seq[nx[e]])
+                    touched = {pa, nb, ea, eb, *run}
+                    if touched & used:
+                        continue
+                    used |= touched
+                    succ[pa] = nb
+                    succ[ea] = run[0]
+                    succ[run[-1]] = eb
+                out = np.empty(m, dtype=np.int64)
+                cur = start = int(seq[0])  # or-opt keeps every node in the tour
+                for k in range(m):
+                    out[k] = cur
+                    cur = int(succ[cur])
+                assert cur == start, "or-opt broke the tour"
+                seq = out
+                moved = True
+            if not moved:
+                break
+        return seq
+
+    def two_opt(self, seq: np.ndarray, max_rounds: int = 100) -> np.ndarray:
+        """Asymmetric 2-opt with the nodes fixed: reverse a segment (prefix sums give its new cost)."""
+        m = len(seq)
+        if m < 5:
+            return seq
+        for _ in range(max_rounds):
+            seq = np.roll(seq, -int(self.rng.integers(m)))  # segments across the end get their turn
+            Wt = self.W[seq[:, None], seq[None, :]]
+            k = np.arange(m - 1)
+            e, r = Wt[k, k + 1], Wt[k + 1, k]
+            F = np.concatenate([[0.0], np.cumsum(e)])
+            R = np.concatenate([[0.0], np.cumsum(r)])
+            ii = np.arange(1, m - 1)  # reverse seq[i..j], 1 ≤ i < j ≤ m-2
+            I, J = ii[:, None], ii[None, :]
+            delta = (Wt[0:m - 2, 1:m - 1] + Wt[1:m - 1, 2:m]  # W[a, s_j] + W[s_i, b]
+                     - e[ii - 1][:, None] - e[ii][None, :]  # W[a, s_i], W[s_j, b]
+                     + (R[J] - R[I]) - (F[J] - F[I]))
+            delta[J <= I] = np.inf
+            flat = np.flatnonzero(delta < -self.eps)
+            if flat.size == 0:
+                break
+            flat = flat[np.argsort(delta.ravel()[flat], kind="stable")][:32]
+            taken: list[tuple[int, int]] = []
+            for f in flat:
+                i, j = divmod(int(f), m - 2)
+                i, j = i + 1, j + 1
+                if any(not (j + 1 < lo - 1 or i - 1 > hi + 1) for lo, hi in taken):
+                    continue  # keep reversed ranges and their boundary edges disjoint
+                taken.append((i, j))
+            seq = seq.copy()
+            for i, j in taken:
+                seq[i:j + 1] = seq[i:j + 1][::-1]
+        return seq
+
+    @staticmethod
+    def _same_cycle(a: np.ndarray, b: np.ndarray) -> bool:
+        k = int(np.flatnonzero(b == a[0])[0]) if (b == a[0]).any() else -1
+        return k >= 0 and np.array_equal(np.roll(b, -k), a)
+
     def polish(self, seq: np.ndarray, cost: float | None = None) -> tuple[np.ndarray, float]:
         """Alternate exact node DP and move-opt until neither improves (``cost``: seq is DP-optimal)."""
         if cost is None:
             seq, cost = self.reopt(seq)
         while True:
-            moved = self.move_opt(seq)
-            if np.array_equal(moved, seq):
+            moved = self.two_opt(self.or_opt(self.move_opt(seq)))
+            if len(moved) == len(seq) and self._same_cycle(moved, seq):
                 return seq, cost
             s2, c2 = self.reopt(moved)
             if c2 < cost - self.eps:
@@ -248,14 +396,19 @@ class _Search:
         """Trials of simulated annealing; odd trials restart cold (random tour), even ones warm (best)."""
         o, rng, m = self.o, self.rng, self.m
         stats = GLNSStats()
-        t_start = time.perf_counter()
+        now = time.process_time if o.clock == "cpu" else time.perf_counter
+        t_start = now()
         if m <= 4:
             nodes = _exact_small(self.cf)
             stats.stopped_by = "exact (≤ 4 sets)"
-            return nodes, cycle_cost(self.W, nodes), stats
-        if initial is None:
-            initial = self._cold_start()
-        cur, cur_c = self.polish(np.asarray(initial, dtype=np.int64))
+            return nodes, cycle_cost(self.cf.W, nodes), stats
+        if initial is None:  # first trial: cheapest insertion in a random set order
+            order = rng.permutation(m)
+            first = self.members[order[0]]
+            initial = self.insert(np.array([first[int(rng.integers(len(first)))]]), order[1:], "cheapest", 0.0)
+        else:
+            initial = self.to_local(initial)
+        cur, cur_c = self.polish(initial)
         best, best_c = cur.copy(), cur_c
         max_it = o.max_iterations or 400 * m
         trial_len = max(150, o.trial_iterations_per_set * m)
@@ -269,7 +422,7 @@ class _Search:
         it = 0
         stats.stopped_by = "max_iterations"
         for it in range(1, max_it + 1):
-            if o.time_limit_s is not None and time.perf_counter() - t_start >= o.time_limit_s:
+            if o.time_limit_s is not None and now() - t_start >= o.time_limit_s:
                 stats.stopped_by = "time_limit"
                 break
             if it - last_best > stall:
@@ -320,6 +473,7 @@ class _Search:
                     nn[:] = 0
         stats.trials = trial + 1
         best, best_c = self.polish(best)
+        best = self.to_global(best)
         stats.iterations = it
         stats.removal_weights = {n: round(float(x), 3) for n, x in zip(REMOVALS, w_r)}
         stats.insertion_weights = {f"{a}{'+noise' if b else ''}": round(float(x), 3)
@@ -336,18 +490,16 @@ def solve_glns(cf: Closed, opts: GLNSOptions, initial: np.ndarray | None = None)
 def improve(cf: Closed, nodes: np.ndarray, seed: int = 0) -> np.ndarray:
     """Local polish only (exact node DP + move-opt until neither helps): used after other backends."""
     s = _Search(cf, GLNSOptions(seed=seed))
-    if cf.n_sets <= 2:
-        return s.reopt(np.asarray(nodes, dtype=np.int64))[0]
-    return s.polish(np.asarray(nodes, dtype=np.int64))[0]
+    loc = s.to_local(nodes)
+    return s.to_global(s.reopt(loc)[0] if cf.n_sets <= 2 else s.polish(loc)[0])
 
 
 def construct(cf: Closed, seed: int = 0) -> np.ndarray:
     """A quick feasible closed tour: random set order, cheapest insertion, then local polish."""
-    s = _Search(cf, GLNSOptions(seed=seed))
-    m = cf.n_sets
-    if m <= 4:
+    if cf.n_sets <= 4:
         return _exact_small(cf)
-    order = s.rng.permutation(m)
-    first = cf.members[order[0]]
+    s = _Search(cf, GLNSOptions(seed=seed))
+    order = s.rng.permutation(cf.n_sets)
+    first = s.members[order[0]]
     seq = s.insert(np.array([first[int(s.rng.integers(len(first)))]]), order[1:], "cheapest", 0.0)
-    return s.polish(seq)[0]
+    return s.to_global(s.polish(seq)[0])

@@ -84,7 +84,7 @@ def _params_text(o: LKHOptions, n_nodes: int) -> str:
              f"MAX_CANDIDATES = {o.max_candidates}", f"PRECISION = {o.precision}", "TRACE_LEVEL = 0"]
     lines.append(f"MAX_TRIALS = {o.max_trials or max(n_nodes, 100)}")
     if o.time_limit_s is not None:
-        lines.append(f"TIME_LIMIT = {o.time_limit_s:.3f}"); lines.append(f"TOTAL_TIME_LIMIT = {o.time_limit_s:.3f}")
+        lines.append(f"TIME_LIMIT = {o.time_limit_s:.3f}")
     if o.initial_period:
         lines.append(f"INITIAL_PERIOD = {o.initial_period}")
     return "\n".join(lines) + "\n"
@@ -126,10 +126,14 @@ def solve_noon_bean(cf: Closed, opts: LKHOptions, upper_bound: np.ndarray) -> tu
         t0 = time.perf_counter()
         tour = np.asarray(lkh.solve_problem(_params_text(opts, A.shape[0]), _problem_text(A)), dtype=np.int64) - 1
         stats.lkh_seconds = time.perf_counter() - t0
-        if sorted(tour.tolist()) != list(range(A.shape[0])):
-            raise AssertionError("LKH returned a tour that is not a permutation of the ATSP nodes")
-        seq, stats.contiguous = read_back(cf, tour)
-        stats.repaired = not stats.contiguous
+        if len(tour) != A.shape[0] or not np.array_equal(np.sort(tour), np.arange(A.shape[0])):
+            # not a tour of the ATSP at all: fall back to the upper-bound tour
+            stats.extra["lkh_invalid"] = f"LKH returned {len(tour)} ids for {A.shape[0]} nodes"
+            stats.contiguous, stats.repaired = False, True
+            seq = upper_bound
+        else:
+            seq, stats.contiguous = read_back(cf, tour)
+            stats.repaired = not stats.contiguous
     stats.lkh_cost = cycle_cost(cf.W, seq)
     seq, c = best_nodes_for_order(cf.W, cf.set_of_node[seq], cf.members)
     if opts.polish:

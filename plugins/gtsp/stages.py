@@ -48,6 +48,8 @@ class GLNSParams:
                                                 "0 = max(100 · number of sets, 6 trials)")
     time_limit_s: float | None = param(60.0, help="wall-clock limit [s]; reaching it makes the result "
                                                   "timing-dependent; null = none")
+    clock: str = param("wall", choices=("wall", "cpu"), help="what time_limit_s measures: wall-clock or "
+                                                             "this process's CPU time")
     max_removal_fraction: float = param(0.3, gt=0.0, le=1.0, help="largest share of sets removed per iteration")
     max_removals: int = param(50, ge=1, help="largest number of sets removed per iteration")
     trial_iterations_per_set: int = param(30, ge=1, help="a trial anneals over this many iterations per set "
