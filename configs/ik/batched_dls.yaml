@@ -8,6 +8,15 @@ tau_o: 0.2
 dup_tol: 0.05
 A_diag: []
 base_weight: 0.001
+# Yaw chart: exemplar solutions are represented with yaw in [c - pi, c + pi), c = yaw_center_rad,
+# so equivalent headings never sit on two branches 2*pi apart (a C-space line between them would
+# spin the vehicle). c = pi puts the cut at yaw = 0 (vehicle facing aft, +x, i.e. forward of the
+# propeller, inside the hull no-go region), where no solution lives; the propeller scenes' headings
+# cluster around yaw = pi (facing forward from aft/beside the propeller). Must lie in the robot's yaw limits.
+yaw_center_rad: 3.141592653589793
+# The tool-spin joint (UVMS: wrist roll axis_b) moves neither k_t nor sigma_t: seeding it at random
+# would make families differ by up to 6 rad for no reason; seed it at mid-range instead.
+fix_tool_spin: true
 iters: 60
 polish_iters: 15
 damping: 0.001

@@ -62,6 +62,59 @@ def drop_near_duplicates(kin: Kinematics, XI: np.ndarray, tol: float) -> np.ndar
     return np.array(keep, dtype=np.int64)
 
 
+YAW = 5  # index of the vehicle yaw in ξ of a floating-base robot (chain.py chart)
+
+
+def wrap_yaw(kin: Kinematics, XI: np.ndarray, center: float) -> np.ndarray:
+    """ξ with the vehicle yaw moved into the window [c − π, c + π) (same physical state).
+
+    Yaw and yaw ± 2π are the same heading, but a straight C-space line between them
+    spins the vehicle by a full turn; so every exemplar solution is represented in one
+    window, and neighbouring headings get neighbouring yaw values unless they straddle
+    the cut at c ± π. Fixed-base robots: unchanged.
+    """
+    XI = np.array(XI, dtype=float)
+    if kin.chain.floating_base:
+        lo = center - np.pi
+        XI[..., YAW] = lo + np.mod(XI[..., YAW] - lo, 2 * np.pi)
+    return XI
+
+
+def wrap_yaw_near(kin: Kinematics, XI: np.ndarray, REF: np.ndarray) -> np.ndarray:
+    """ξ with each yaw moved by a multiple of 2π to lie within π of the reference's yaw.
+
+    Used after propagation: family k at point j stays on the yaw branch of family k at
+    the exemplar (the solver moves continuously, so this only guards against a solver
+    that reports an equivalent heading on another branch).
+    """
+    XI = np.array(XI, dtype=float)
+    if kin.chain.floating_base:
+        ref = np.asarray(REF, dtype=float)[..., YAW]
+        XI[..., YAW] = ref + np.mod(XI[..., YAW] - ref + np.pi, 2 * np.pi) - np.pi
+    return XI
+
+
+def tool_spin_dofs(kin: Kinematics, samples: int = 8, seed: int = 0, tol: float = 1e-6) -> np.ndarray:
+    """DOFs (indices into ξ) that move neither k_t nor σ_t: the tool's spin about its own axis.
+
+    A DOF whose columns of J_p and J_n vanish at random configurations within the limits
+    only rotates the tool about σ_t through k_t (for the UVMS: the wrist roll axis_b, whose
+    axis is the forearm axis that carries the tool). For a rotating disk that rotation is
+    redundant: it changes no constraint of eq. (2) and no connection test of eq. (4)/(5).
+    ``tol`` is on the largest column norm (the URDF's 9-digit angles leave ~1e-9).
+    """
+    lo = np.where(np.isfinite(kin.lower), kin.lower, -np.pi)
+    hi = np.where(np.isfinite(kin.upper), kin.upper, np.pi)
+    if kin.chain.floating_base:
+        lo, hi = lo.copy(), hi.copy()
+        lo[:6] = np.maximum(lo[:6], -1.0)  # any base pose will do: keep the chart regular
+        hi[:6] = np.minimum(hi[:6], 1.0)
+    XI = np.random.default_rng(seed).uniform(lo, hi, size=(samples, kin.n))
+    Jp, Jn = kin.tool_jacobians(XI)
+    col = np.sqrt((Jp ** 2).sum(axis=1) + (Jn ** 2).sum(axis=1)).max(axis=0)  # (n,)
+    return np.flatnonzero(col <= tol)
+
+
 def _rpy_from_matrix(R: np.ndarray) -> np.ndarray:
     """URDF roll-pitch-yaw of rotation matrices (B,3,3) -> (B,3), inverse of rpy_matrix."""
     pitch = np.arcsin(np.clip(-R[:, 2, 0], -1.0, 1.0))
@@ -70,14 +123,16 @@ def _rpy_from_matrix(R: np.ndarray) -> np.ndarray:
     return np.stack([roll, pitch, yaw], axis=1)
 
 
-def vehicle_seed(kin: Kinematics, Q: np.ndarray, p_a: np.ndarray, n_a: np.ndarray) -> np.ndarray:
+def vehicle_seed(kin: Kinematics, Q: np.ndarray, p_a: np.ndarray, n_a: np.ndarray,
+                 yaw_center: float | None = None) -> np.ndarray:
     """Full seeds ξ (B,n) for arm seeds Q (B,m) at targets (p_a, n_a) (B,3).
 
     The base pose is the one that puts the tool of arm configuration q *exactly* on the
     target, k_t = p_a and σ_t = −n_a; the one free rotation about the tool axis is chosen
     to keep the vehicle as level as possible (its z-axis closest to world up). So a seed
     satisfies (2b)–(2c) by construction, and (2a) = 0 when it also satisfies the limits
-    and (2e). Fixed-base robots: ξ = q.
+    and (2e). With ``yaw_center`` the yaw is put into [c − π, c + π) (``wrap_yaw``),
+    otherwise it is atan2's (−π, π]. Fixed-base robots: ξ = q.
     """
     Q = np.atleast_2d(Q)
     B = len(Q)
@@ -107,7 +162,7 @@ def vehicle_seed(kin: Kinematics, Q: np.ndarray, p_a: np.ndarray, n_a: np.ndarra
     p_wb = np.atleast_2d(p_a) - np.einsum("bij,bj->bi", R_wb, p_bt)
     XI[:, :3] = p_wb
     XI[:, 3:6] = _rpy_from_matrix(R_wb)
-    return XI
+    return XI if yaw_center is None else wrap_yaw(kin, XI, yaw_center)
 
 
 @dataclass
@@ -176,5 +231,5 @@ def removal_reason(codes: np.ndarray) -> int:
     return int(max(codes.tolist(), key=lambda c: _RANK[int(c)]))
 
 
-__all__ = ["IKValidator", "Verdict", "vehicle_seed", "drop_near_duplicates", "state_distance", "tangent_basis",
+__all__ = ["IKValidator", "Verdict", "vehicle_seed", "wrap_yaw", "wrap_yaw_near", "tool_spin_dofs", "drop_near_duplicates", "state_distance", "tangent_basis",
            "removal_reason"]

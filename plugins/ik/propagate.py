@@ -35,7 +35,8 @@ from typing import Any
 import numpy as np
 
 from propcover.plugins.ik.artifacts import OK
-from propcover.plugins.ik.problem import IKValidator, drop_near_duplicates, removal_reason, vehicle_seed
+from propcover.plugins.ik.problem import (IKValidator, drop_near_duplicates, removal_reason, tool_spin_dofs,
+                                          vehicle_seed, wrap_yaw, wrap_yaw_near)
 from propcover.plugins.scene.artifacts import RobotSpec
 
 _CTX_CACHE: dict[str, Any] = {}
@@ -61,6 +62,8 @@ class IKSetup:
     dup_tol: float
     A_diag: list[float]
     base_weight: float
+    yaw_center_rad: float = float(np.pi)
+    fix_tool_spin: bool = True
 
 
 @dataclass
@@ -102,12 +105,21 @@ def _context(setup: IKSetup) -> tuple[Any, IKValidator, Any]:
     return hit
 
 
-def q_samples(robot: RobotSpec, m_sam: int, seed: int) -> np.ndarray:
-    """Q_sam: M_sam arm configurations uniform within the joint limits (seeded)."""
+def q_samples(robot: RobotSpec, m_sam: int, seed: int, fixed: tuple[int, ...] | np.ndarray = ()) -> np.ndarray:
+    """Q_sam: M_sam arm configurations uniform within the joint limits (seeded).
+
+    ``fixed``: arm joints (indices into q, not ξ) set to the middle of their range in
+    every sample instead (the tool-spin joint, see ``tool_spin_dofs``). The random draws
+    are the same either way, so the other joints' samples do not depend on ``fixed``.
+    """
     off = 6 if robot.floating_base else 0
     lo, hi = np.asarray(robot.pos_lower[off:], float), np.asarray(robot.pos_upper[off:], float)
     lo, hi = np.where(np.isfinite(lo), lo, -np.pi), np.where(np.isfinite(hi), hi, np.pi)
-    return np.random.default_rng(seed).uniform(lo, hi, size=(m_sam, len(lo)))
+    Q = np.random.default_rng(seed).uniform(lo, hi, size=(m_sam, len(lo)))
+    fixed = np.asarray(fixed, dtype=np.int64)
+    if fixed.size:
+        Q[:, fixed] = 0.5 * (lo[fixed] + hi[fixed])
+    return Q
 
 
 class _ClusterSolver:
@@ -115,9 +127,10 @@ class _ClusterSolver:
         self.s = setup
         self.kin, self.validator, self.solver = _context(setup)
         self.res = res
-        self.Q = q_samples(setup.robot, setup.m_sam, setup.seed)
         n = self.kin.n
         off = 6 if setup.robot.floating_base else 0
+        spin = tool_spin_dofs(self.kin) if setup.fix_tool_spin else np.zeros(0, np.int64)
+        self.Q = q_samples(setup.robot, setup.m_sam, setup.seed, fixed=spin[spin >= off] - off)
         self.w_sample = np.r_[np.full(off, setup.base_weight), np.ones(n - off)]
         self.A = np.asarray(setup.A_diag, float) if setup.A_diag else np.ones(n)
         self.sampled: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}  # point -> (sols, d_O, codes)
@@ -155,9 +168,9 @@ class _ClusterSolver:
             p, nrm = self.s.points[j], self.s.normals[j]
             M = len(self.Q)
             P, N = np.tile(p, (M, 1)), np.tile(nrm, (M, 1))
-            X0 = vehicle_seed(self.kin, self.Q, P, N)
+            X0 = vehicle_seed(self.kin, self.Q, P, N, yaw_center=self.s.yaw_center_rad)
             W = np.tile(self.w_sample, (M, 1))
-            X = self.solver.solve(P, N, X0, X0, W)
+            X = wrap_yaw(self.kin, self.solver.solve(P, N, X0, X0, W), self.s.yaw_center_rad)
             v = self.validator.check(X, P, N)
             self.res.solves += M
             ok = np.flatnonzero(v.code == OK)
@@ -177,7 +190,7 @@ class _ClusterSolver:
         N = np.repeat(self.s.normals[idx], M, axis=0)
         X0 = np.tile(sols, (T, 1))
         W = np.tile(self.A, (T * M, 1))
-        X = self.solver.solve(P, N, X0, X0, W)
+        X = wrap_yaw_near(self.kin, self.solver.solve(P, N, X0, X0, W), X0)
         v = self.validator.check(X, P, N)
         self.res.solves += T * M
         ok = v.code == OK

@@ -12,6 +12,7 @@ from __future__ import annotations
 import functools
 import hashlib
 import json
+import math
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -44,6 +45,8 @@ def _common_fields():
         dup_tol=param(0.05, ge=0.0, help="near-duplicate threshold: wrapped ∞-norm of Δξ [m | rad]"),
         A_diag=param([], help="diagonal of A in ‖ξ − ξ^k‖_A (empty: identity)"),
         base_weight=param(1e-3, gt=0.0, help="weight of the vehicle DOFs in J = ‖q − q_sam‖ (regularisation)"),
+        yaw_center_rad=param(math.pi, help="centre c of the yaw window [c − π, c + π) of the exemplar solutions [rad]"),
+        fix_tool_spin=param(True, help="seed the tool-spin joint (moves neither k_t nor σ_t) at mid-range"),
     )
 
 
@@ -57,6 +60,8 @@ class CasadiIKParams:
     dup_tol: float = _common_fields()["dup_tol"]
     A_diag: list[float] = _common_fields()["A_diag"]
     base_weight: float = _common_fields()["base_weight"]
+    yaw_center_rad: float = _common_fields()["yaw_center_rad"]
+    fix_tool_spin: bool = _common_fields()["fix_tool_spin"]
     max_iter: int = param(100, ge=1, help="IPOPT iteration limit per solve")
 
 
@@ -70,6 +75,8 @@ class DLSIKParams:
     dup_tol: float = _common_fields()["dup_tol"]
     A_diag: list[float] = _common_fields()["A_diag"]
     base_weight: float = _common_fields()["base_weight"]
+    yaw_center_rad: float = _common_fields()["yaw_center_rad"]
+    fix_tool_spin: bool = _common_fields()["fix_tool_spin"]
     iters: int = param(60, ge=1, help="Gauss-Newton iterations with the null-space objective")
     polish_iters: int = param(15, ge=0, help="final iterations on the task only")
     damping: float = param(1e-3, gt=0.0, help="λ of the damped pseudo-inverse")
@@ -79,7 +86,7 @@ class DLSIKParams:
 
 class _IKStage(Stage):
     family = "ik"
-    version = "1"
+    version = "2"
     inputs = {"samples": Samples, "adjacency": Adjacency, "clusters": Clusters, "robot": RobotSpec,
               "collision": CollisionModel}
     outputs = {"ik": IKFamilies}
@@ -105,6 +112,12 @@ class _IKStage(Stage):
         n = len(robot.dof_names)
         if p.A_diag and (len(p.A_diag) != n or min(p.A_diag) <= 0):
             raise ConfigError(f"ik/{self.name}.A_diag = {p.A_diag}: needs {n} positive weights (one per DOF of ξ)")
+        if robot.floating_base:
+            lo, hi = float(robot.pos_lower[5]), float(robot.pos_upper[5])
+            c = p.yaw_center_rad
+            if c - math.pi < lo - 1e-9 or c + math.pi > hi + 1e-9:
+                raise ConfigError(f"ik/{self.name}.yaw_center_rad = {c}: the yaw window [{c - math.pi:.4f}, "
+                                  f"{c + math.pi:.4f}) must lie within the robot's yaw limits [{lo:.4f}, {hi:.4f}]")
         key = hashlib.sha256(json.dumps({"robot": content_digest(robot), "collision": content_digest(inputs["collision"]),
                                          "params": semantic_params(p), "plugin": self.name}, sort_keys=True).encode()
                              ).hexdigest()
@@ -112,7 +125,8 @@ class _IKStage(Stage):
                         points=np.asarray(s.points, float), normals=np.asarray(s.normals, float),
                         edges=np.asarray(adj.edges, np.int64).reshape(-1, 2), solver=self.name,
                         solver_opts=self.solver_opts(), m_sam=p.m_sam, seed=p.seed, a=p.a, tau_p_m=p.tau_p_m,
-                        tau_o=p.tau_o, dup_tol=p.dup_tol, A_diag=list(p.A_diag), base_weight=p.base_weight)
+                        tau_o=p.tau_o, dup_tol=p.dup_tol, A_diag=list(p.A_diag), base_weight=p.base_weight,
+                        yaw_center_rad=float(p.yaw_center_rad), fix_tool_spin=bool(p.fix_tool_spin))
         labels = np.asarray(cl.labels, np.int64)
         jobs = [(c, np.flatnonzero(labels == c), int(cl.exemplars[c])) for c in range(len(cl.exemplars))]
         results = ctx.map(functools.partial(solve_cluster, setup), jobs, desc="IK per cluster")

@@ -208,3 +208,94 @@ def test_rerun_logging(tmp_path):
     rec.flush()
     assert len(ik.ghost_centers) == len(ik.ghost_cluster) > 0
     assert (tmp_path / "ik.rrd").stat().st_size > 1000
+
+
+# ---- continuity of the families (yaw chart, tool spin) ---------------------------------------------
+PLATE_YAW_CENTER = 0.0  # the plate scene's vehicle faces +x (yaw ≈ 0): centre the yaw window there
+
+
+@functools.lru_cache(maxsize=None)
+def open_scene():
+    """The plate scene without the block (which really cuts the straight line between the exemplars)."""
+    return ik_scene(pillar=False)
+
+
+@functools.lru_cache(maxsize=None)
+def continuous_result() -> IKFamilies:
+    return run_stage(BatchedDLSIK, {"m_sam": 12, "yaw_center_rad": PLATE_YAW_CENTER}, open_scene()[0])["ik"]
+
+
+def test_wrap_yaw_keeps_the_physical_state_and_lands_in_the_window():
+    from propcover.plugins.ik.problem import wrap_yaw, wrap_yaw_near
+
+    kin = Kinematics(scene()[0]["robot"])
+    rng = np.random.default_rng(3)
+    X = rng.uniform(np.maximum(kin.lower, -3), np.minimum(kin.upper, 3), (40, 10))
+    X[:, 5] = rng.uniform(-2 * np.pi, 2 * np.pi, 40)
+    for c in (0.0, np.pi, -1.0):
+        Y = wrap_yaw(kin, X, c)
+        assert np.all(Y[:, 5] >= c - np.pi) and np.all(Y[:, 5] < c + np.pi)
+        assert np.allclose(kin.sphere_centers(Y), kin.sphere_centers(X), atol=1e-9)
+        assert np.array_equal(np.delete(Y, 5, axis=1), np.delete(X, 5, axis=1))
+    Z = wrap_yaw_near(kin, X + [0, 0, 0, 0, 0, 2 * np.pi, 0, 0, 0, 0], X)
+    assert np.allclose(Z, X)
+
+
+def test_tool_spin_dof_is_the_wrist_roll_and_is_seeded_mid_range():
+    from propcover.plugins.ik.problem import tool_spin_dofs
+
+    robot = scene()[0]["robot"]
+    kin = Kinematics(robot)
+    spin = tool_spin_dofs(kin)
+    assert [robot.dof_names[i] for i in spin] == ["axis_b"]
+    Q = q_samples(robot, 20, 0, fixed=spin - 6)
+    mid = 0.5 * (robot.pos_lower[9] + robot.pos_upper[9])
+    assert np.all(Q[:, 3] == mid)
+    assert np.array_equal(Q[:, :3], q_samples(robot, 20, 0)[:, :3])  # the other joints' draws are unchanged
+    # the wrist roll moves neither k_t nor σ_t
+    X = np.tile(robot.home, (5, 1))
+    X[:, 9] = np.linspace(0.1, 6.0, 5)
+    p, n = kin.tool_pose(X)
+    assert np.ptp(p, axis=0).max() < 1e-9 and np.ptp(n, axis=0).max() < 1e-8
+
+
+def test_families_live_in_the_yaw_window_and_keep_the_wrist_roll():
+    inputs, _ = open_scene()
+    ik = continuous_result()
+    independent_check(inputs, ik)  # the chart change does not loosen any check
+    mid = 0.5 * (inputs["robot"].pos_lower[9] + inputs["robot"].pos_upper[9])
+    for c in range(len(ik.exemplars)):
+        F = ik.families_of(c)  # (M, L, n)
+        yaw_ex = F[:, 0, 5]
+        assert np.all(yaw_ex >= PLATE_YAW_CENTER - np.pi) and np.all(yaw_ex < PLATE_YAW_CENTER + np.pi)
+        assert np.all(np.abs(F[:, :, 5] - yaw_ex[:, None]) < 1.0)  # each family stays on its exemplar's branch
+        assert np.abs(F[:, :, 9] - mid).max() < 0.05  # the redundant wrist roll stays at its seed
+
+
+def test_neighbouring_exemplars_have_close_linearly_connected_families():
+    from propcover.plugins.connector.connect import Connector, ConnectorSettings
+
+    inputs, _ = open_scene()
+    ik = continuous_result()
+    robot, s = inputs["robot"], inputs["samples"]
+    kin = Kinematics(robot)
+    con = Connector(kin, CollisionChecker(inputs["collision"], robot, kinematics=kin), ConnectorSettings())
+    assert len(ik.exemplar_edges) >= 1
+    for i, j in ik.exemplar_edges:
+        Fi, Fj = ik.families_of(i)[:, 0], ik.families_of(j)[:, 0]
+        a, b = (g.ravel() for g in np.meshgrid(np.arange(len(Fi)), np.arange(len(Fj)), indexing="ij"))
+        d = np.linalg.norm(Fi[a] - Fj[b], axis=1)
+        gap = np.linalg.norm(s.points[ik.exemplars[i]] - s.points[ik.exemplars[j]])
+        # the same arm seed at both exemplars: the vehicle moves about as far as the tool, the arm barely
+        assert d.min() <= 2.0 * gap + 0.05, (i, j, d.min(), gap)
+        k = int(np.argmin(d))
+        B = lambda x: x[None]  # noqa: E731
+        assert con.f_lin(B(Fi[a[k]]), B(Fj[b[k]]), B(s.points[ik.exemplars[i]]), B(s.normals[ik.exemplars[i]]),
+                         B(s.points[ik.exemplars[j]]), B(s.normals[ik.exemplars[j]]))[0]
+
+
+def test_yaw_window_outside_the_robot_limits_is_a_config_error():
+    from propcover.core.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="yaw_center_rad"):
+        run_stage(BatchedDLSIK, {"m_sam": 2, "yaw_center_rad": 6.0}, scene()[0])
