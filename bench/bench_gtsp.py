@@ -73,9 +73,9 @@ def main(argv: list[str] | None = None) -> int:
     if a.quick:
         a.seeds, a.time_limit, a.planner_time = 2, 10.0, 3.0
     seeds = range(1, a.seeds + 1)
-    # LKH: default trials (= ATSP nodes), TIME_LIMIT as a cap on the search after the ascent
+    # LKH: default trials (= ATSP nodes), TIME_LIMIT (CPU s, after the ascent) as a cap on the search
     lib_opts = {
-        "lkh_noon_bean": lambda s: {"seed": s, "time_limit_s": max(1.0, a.time_limit - 5.0)},
+        "lkh_noon_bean": lambda s: {"seed": s, "time_limit_s": a.time_limit},
         "glns": lambda s: {"seed": s, "time_limit_s": a.time_limit, "clock": a.clock},
     }
     if not a.skip_lib:

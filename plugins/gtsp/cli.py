@@ -23,8 +23,8 @@ def _add_commands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("file", metavar="FILE", help=".gtsp file (GTSP-LIB / TSPLIB format)")
     p.add_argument("--backend", default="lkh_noon_bean", choices=sorted(BACKENDS), help="GTSP backend")
     p.add_argument("--time-limit", type=float, default=None, metavar="S",
-                   help="time limit [s] (glns: wall clock, default 30; lkh_noon_bean: LKH TIME_LIMIT "
-                        "per run in CPU seconds, default none)")
+                   help="time limit [s] (glns: wall clock, default 30; lkh_noon_bean: LKH TIME_LIMIT, "
+                        "CPU seconds per run after the candidate ascent, default none)")
     p.add_argument("--seed", type=int, default=None, metavar="N", help="random seed")
     p.add_argument("--json", action="store_true", help="print one JSON object {cost, tour, seconds}")
     p.set_defaults(gtsp_command="solve")

@@ -1,19 +1,25 @@
-"""GLNS-style adaptive large neighbourhood search for the GTSP (Smith & Imeson 2017, simplified).
+"""GLNS-style adaptive large neighbourhood search for the GTSP (after Smith & Imeson 2017).
 
 One iteration: remove k sets from the current tour (random / worst / segment removal),
 re-insert them one at a time choosing the set by cheapest / nearest / farthest / random
 insertion and, for that set, the node *and* position of least insertion cost (the "one
 node per set" choice), optionally with noise; then re-optimise the node of every set for
-the new set order exactly (shortest cycle through the layered graph, ``best_nodes_for_order``)
-and, for promising trials, run a move-opt local search (take one set out, put it back at
-its best position with its best node). Simulated-annealing acceptance with the temperature in units of the tour's average
-edge cost, restarted per trial (cold trials from a random tour, warm ones from the best); heuristic weights adapt to how often each produced a new best / improvement /
-accepted trial. All randomness comes from one seeded ``numpy`` Generator, so a run with
-an iteration bound is deterministic; a time limit makes it timing-dependent.
+the new set order exactly (shortest cycle through the layered graph, a DP over the set
+order) and, for promising candidates, polish: move-opt (one set out, back in at its best
+edge with its best node), or-opt (runs of 1–3 sets moved, nodes fixed) and asymmetric
+2-opt (segment reversal, costs from prefix sums), alternating with the node DP until
+nothing improves. Simulated-annealing acceptance with the temperature in units of the
+tour's average edge cost, restarted per trial (cold trials from a random tour, warm ones
+from the best); removal/insertion weights adapt to how often each produced a new best /
+an improvement / an accepted candidate. All randomness comes from one seeded numpy
+Generator: with an iteration bound the run is deterministic; a time limit makes it
+timing-dependent.
 
-Vectorised with numpy: insertion costs of all removed nodes at all tour edges are one
-(E, R) matrix updated by two rows per insertion. numba is not installed here, so there
-is no compiled path.
+Vectorised with numpy: nodes are relabelled so that each set is a contiguous range (the
+DP reads cost blocks as views); insertion costs of all removed nodes at all tour edges are
+one (E, R) array updated by two rows per insertion with incremental column minima; the
+local searches score all moves of a kind in one (m, m) or (m, N) array per round. numba
+is not installed here, so there is no compiled path.
 """
 from __future__ import annotations
 

@@ -136,7 +136,7 @@ def quantize(C: np.ndarray, set_of_node: np.ndarray, max_int: int, *, compress_t
         t = np.asarray(tour, dtype=np.int64)
         ub = float(x[t, np.roll(t, -1)].sum())
         denom = fmax + ub
-        avail = max_int - 3.0
+        avail = max_int - 3.0 - m_edges  # rounding: the tour's integer cost exceeds s·UB by ≤ m/2
     else:
         denom = fmax * (m_edges + 1)
         avail = max_int - 1.0

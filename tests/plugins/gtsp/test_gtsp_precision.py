@@ -128,3 +128,20 @@ def test_noon_bean_weights_fit_lkh():
     assert (A[np.arange(len(succ)), succ] == 0).all()
     inter = cf.set_of_node[:, None] != cf.set_of_node[None, :]
     assert A[inter].min() > ub_int  # every inter-set arc carries the shift M = UB + 1
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_noon_bean_weights_fit_lkh_with_many_rounded_edges(seed):
+    """The integer UB may exceed s·UB by up to m/2 (rounding): the budget keeps room for that."""
+    rng = np.random.default_rng(seed)
+    m = 400
+    son = np.arange(m)
+    C = rng.uniform(0, 1e6, size=(m, m))  # scale s < 1: fractional products, rounding both ways
+    np.fill_diagonal(C, 0.0)
+    inst = GTSPInstance(set_of_node=son, cost=C)
+    cf = closed_form(inst)
+    ub = np.arange(m)  # any feasible tour is a valid bound
+    q = quantize(inst.cost, son, BUDGET, tour=ub)
+    assert q.scale < 1
+    A, _ = noon_bean_matrix(cf, q, _int_cost(q.Q, ub))
+    assert A.max() <= BUDGET
