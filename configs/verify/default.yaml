@@ -4,6 +4,8 @@ rel_tol: 0.005
 pos_tol: 1.0e-06
 tau_p_m: 0.005
 tau_o: 0.2
+crease_angle_deg: 60.0
+edge_tol_m: 0.0002
 d_min_m: 0.0
 fcl_band_m: 0.02
 fcl_min_samples: 256

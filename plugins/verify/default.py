@@ -23,8 +23,11 @@ Checks (``checks.py`` for the sampling rules), all on what the trajectory states
                                      (analytic box / half-space distance)
   clearance                          eq. (2e) σ_v·(k_t − η_p) ≥ d_safe (floating base only)
   contact_position, contact_orientation
-                                     on contact intervals: ‖k_t − closest surface point‖ ≤ τ_p
-                                     and |σ_t·n + 1| ≤ τ_o with n the surface normal there
+                                     on contact intervals: ‖k_t − closest pressed-face point‖ ≤ τ_p
+                                     and |σ_t·n + 1| ≤ τ_o with n the surface normal there; the
+                                     closest point on the face the tool presses (face normal
+                                     opposing σ_t), not a point on the far face of a thin
+                                     blade edge (``surface.py``)
 """
 from __future__ import annotations
 
@@ -47,6 +50,7 @@ from propcover.plugins.verify.artifacts import VerifyReport
 from propcover.plugins.verify.checks import (consistency_check, fine_samples, hermite_extrema, limit_check,
                                              position_check)
 from propcover.plugins.verify.metrics import table_metrics
+from propcover.plugins.verify.surface import SurfaceDistance
 
 
 @dataclass
@@ -57,6 +61,11 @@ class VerifyParams:
     pos_tol: float = param(1e-6, ge=0.0, help="tolerance on position limits [m|rad]")
     tau_p_m: float = param(0.005, gt=0.0, help="τ_p: max tool distance from the surface on contact [m]")
     tau_o: float = param(0.2, gt=0.0, help="τ_o: max |σ_t·n + 1| on contact")
+    crease_angle_deg: float = param(60.0, gt=0.0, le=180.0,
+                                    help="surface normals are smoothed only over faces within this angle "
+                                         "(keeps the two faces of a thin blade edge apart; 180 = plain vertex normals)")
+    edge_tol_m: float = param(2e-4, ge=0.0, help="faces this close to the contact point span its normal cone "
+                                                 "(a sharp edge) for the orientation check [m]")
     d_min_m: float = param(0.0, help="required obstacle clearance: d_O > d_min_m [m] (paper: 0)")
     fcl_band_m: float = param(0.02, ge=0.0,
                               help="exact fcl distance for spheres whose SDF clearance is below this + grid error [m]")
@@ -67,50 +76,6 @@ class VerifyParams:
     sharp_turn_deg: float = param(30.0, gt=0.0, lt=180.0, help="sharp-turn threshold of Table I [deg]")
     min_turn_step_m: float = param(1e-3, ge=0.0, help="tool steps shorter than this are skipped for turns [m]")
     chunk: int = param(4096, ge=1, semantic=False, help="configurations per batched collision query")
-
-
-class SurfaceDistance:
-    """Closest points on the surface meshes M_s with interpolated vertex normals (Open3D)."""
-
-    def __init__(self, surfaces: SurfaceSet) -> None:
-        import open3d as o3d
-
-        self._scene = o3d.t.geometry.RaycastingScene()
-        self._normals: list[np.ndarray] = []
-        self._faces: list[np.ndarray] = []
-        for V, F in zip(surfaces.vertices, surfaces.faces):
-            V = np.asarray(V, dtype=np.float64)
-            F = np.asarray(F, dtype=np.int64)
-            fn = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])  # area-weighted face normals
-            vn = np.zeros_like(V)
-            for k in range(3):
-                np.add.at(vn, F[:, k], fn)
-            vn /= np.maximum(np.linalg.norm(vn, axis=1, keepdims=True), 1e-300)
-            self._normals.append(vn)
-            self._faces.append(F)
-            self._scene.add_triangles(o3d.core.Tensor(V.astype(np.float32)), o3d.core.Tensor(F.astype(np.uint32)))
-
-    def query(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(distance (K,), unit normal at the closest point (K, 3)) for ``points`` (K, 3)."""
-        import open3d as o3d
-
-        P = np.asarray(points, dtype=np.float64)
-        if len(P) == 0:
-            return np.zeros(0), np.zeros((0, 3))
-        r = self._scene.compute_closest_points(o3d.core.Tensor(P.astype(np.float32)))
-        cp = r["points"].numpy().astype(np.float64)
-        gid = r["geometry_ids"].numpy().astype(np.int64)
-        pid = r["primitive_ids"].numpy().astype(np.int64)
-        uv = r["primitive_uvs"].numpy().astype(np.float64)
-        n = np.zeros_like(P)
-        for g in np.unique(gid):
-            m = gid == g
-            tri = self._faces[g][pid[m]]
-            vn = self._normals[g]
-            w = np.stack([1.0 - uv[m, 0] - uv[m, 1], uv[m, 0], uv[m, 1]], axis=1)
-            n[m] = np.einsum("kj,kjd->kd", w, vn[tri])
-        n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
-        return np.linalg.norm(P - cp, axis=1), n
 
 
 def _check(name: str, passed: bool, value: float, limit: float | None, time_s: float | None, where: Any,
@@ -140,12 +105,12 @@ class DefaultVerify(Stage):
 
     family = "verify"
     name = "default"
-    version = "1"
+    version = "2"
     Params = VerifyParams
     inputs = {"trajectory": Trajectory, "path": CSpacePath, "robot": RobotSpec, "collision": CollisionModel,
               "surfaces": SurfaceSet}
     outputs = {"report": VerifyReport}
-    code_deps = ("propcover.plugins.verify.checks", "propcover.plugins.verify.metrics",
+    code_deps = ("propcover.plugins.verify.checks", "propcover.plugins.verify.metrics", "propcover.plugins.verify.surface",
                  "propcover.plugins.verify.artifacts")
     description = "never trusts the planner: fine resampling, limits, d_O (SDF + fcl), no-go, contact, Table I"
 
@@ -281,7 +246,7 @@ class DefaultVerify(Stage):
             checks.append(_check("clearance", clear[kc] >= robot.d_safe_m - p.pos_tol, float(clear[kc]),
                                  float(robot.d_safe_m), T[kc], source_name[src[kc]], "m", K,
                                  "eq. (2e): σ_v·(k_t − η_p) ≥ d_safe"))
-        surf = SurfaceDistance(inputs["surfaces"])
+        surf = SurfaceDistance(inputs["surfaces"], crease_angle_deg=p.crease_angle_deg)
         ci = np.flatnonzero(C)
         # the contact knots themselves (incl. single-configuration contact segments)
         kc_idx = np.flatnonzero(traj.contact.astype(bool))
@@ -290,13 +255,17 @@ class DefaultVerify(Stage):
         if len(Xc):
             pc, nc = (np.concatenate([tool_p[ci], kin.tool_pose(traj.xi[kc_idx])[0].reshape(-1, 3)]),
                       np.concatenate([tool_n[ci], kin.tool_pose(traj.xi[kc_idx])[1].reshape(-1, 3)]))
-            dist, normal = surf.query(pc)
-            orient = np.abs(np.sum(nc * normal, axis=1) + 1.0)
+            # distance to the face the tool presses; orientation against its normal (its normal
+            # cone on a sharp edge), never the far face of a thin blade (see surface.py)
+            dist, orient = surf.orientation_error(pc, nc, edge_tol_m=p.edge_tol_m)
             kd, ko = int(np.argmax(dist)), int(np.argmax(orient))
             checks.append(_check("contact_position", dist[kd] <= p.tau_p_m, float(dist[kd]), p.tau_p_m, Tc[kd],
-                                 "contact", "m", len(Xc), "‖k_t(ξ) − closest surface point‖ ≤ τ_p on contact"))
+                                 "contact", "m", len(Xc), "‖k_t(ξ) − closest point on the pressed face (face normal "
+                                 "opposing σ_t)‖ ≤ τ_p on contact"))
             checks.append(_check("contact_orientation", orient[ko] <= p.tau_o, float(orient[ko]), p.tau_o, Tc[ko],
-                                 "contact", "-", len(Xc), "|σ_t(ξ)·n + 1| ≤ τ_o on contact"))
+                                 "contact", "-", len(Xc), f"|σ_t(ξ)·n + 1| ≤ τ_o on contact, n the pressed face's normal "
+                                 f"(crease {p.crease_angle_deg:g}°; on an edge the nearest unit vector of the normal "
+                                 f"cone of faces within {p.edge_tol_m:g} m)"))
         else:
             for nm in ("contact_position", "contact_orientation"):
                 checks.append(_check(nm, True, 0.0, None, None, "no contact samples", "-", 0, "nothing to check"))
