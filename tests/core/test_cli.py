@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import cli
+from toy_cli import TOY_ARGS, cli
 
 
 def _no_traceback(p: subprocess.CompletedProcess) -> None:
@@ -98,7 +98,7 @@ def test_duplicate_registration(tmp_path):
 
 def test_concurrent_runs_share_one_cache(tmp_path):
     def one(i: int):
-        return cli("run", *__import__("conftest").TOY_ARGS, "toy_source.work_s=0.5",
+        return cli("run", *TOY_ARGS, "toy_source.work_s=0.5",
                    f"cache.root={tmp_path / 'cache'}", f"hydra.run.dir={tmp_path / f'r{i}'}", cwd=tmp_path)
 
     with ThreadPoolExecutor(4) as pool:
@@ -116,7 +116,7 @@ def test_concurrent_runs_share_one_cache(tmp_path):
 
 
 def test_multirun_shares_cache(tmp_path):
-    p = cli("run", "-m", *__import__("conftest").TOY_ARGS, "toy_square.round_to=3,4",
+    p = cli("run", "-m", *TOY_ARGS, "toy_square.round_to=3,4",
             "hydra/launcher=joblib", "hydra.launcher.n_jobs=2",
             f"cache.root={tmp_path / 'cache'}", f"hydra.sweep.dir={tmp_path / 'sweep'}", cwd=tmp_path)
     assert p.returncode == 0, p.stderr
@@ -166,7 +166,7 @@ def test_table_over_runs(tmp_path):
 
 
 def test_multirun_with_a_failing_job_fails(tmp_path):
-    p = cli("run", "-m", *__import__("conftest").TOY_ARGS, "toy_source.n=10,-1", "hydra/launcher=joblib",
+    p = cli("run", "-m", *TOY_ARGS, "toy_source.n=10,-1", "hydra/launcher=joblib",
             f"cache.root={tmp_path / 'cache'}", f"hydra.sweep.dir={tmp_path / 'sweep'}", cwd=tmp_path)
     assert p.returncode == 2
     _no_traceback(p)
