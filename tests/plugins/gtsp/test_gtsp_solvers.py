@@ -13,8 +13,6 @@ CASES = [(seed, m) for seed, m in zip(range(10), [5, 6, 7, 8, 6, 7, 5, 8, 7, 6])
 
 
 def _bf(inst):
-    if inst.n_sets == 8:  # 5040 orders × up to 3^8 choices: keep sets small
-        pass
     return brute_force(inst)[0]
 
 
@@ -22,7 +20,7 @@ def _bf(inst):
 def cases():
     out = []
     for seed, m in CASES:
-        inst = random_instance(seed, m, max_size=2 if m == 8 else 3)
+        inst = random_instance(seed, m, max_size=2 if m == 8 else 3)  # 8 sets: 5040 orders × 2^8
         out.append((inst, _bf(inst)))
     return out
 
@@ -102,8 +100,8 @@ def test_check_tour_catches_bad_tours():
 
 def test_glns_deterministic_for_a_seed():
     inst = random_instance(70, 12, max_size=4)
-    a = solve(inst, "glns", seed=5, time_limit_s=None)
-    b = solve(inst, "glns", seed=5, time_limit_s=None)
+    a = solve(inst, "glns", seed=5, time_limit_s=None, max_iterations=400)
+    b = solve(inst, "glns", seed=5, time_limit_s=None, max_iterations=400)
     assert np.array_equal(a.nodes, b.nodes)
 
 
