@@ -6,3 +6,7 @@ grid_subdivide: 1
 stop_angle_deg: 60.0
 metric_weights: []
 min_step: 1.0e-09
+densify_step: 0.02
+max_deviation: 0.001
+limit_tol: 0.001
+max_refine: 8

@@ -32,7 +32,8 @@ from propcover.plugins.assembly.artifacts import CSpacePath
 from propcover.plugins.scene.artifacts import RobotSpec
 from propcover.plugins.timeparam.artifacts import Trajectory
 from propcover.plugins.timeparam.common import (TimeParamError, TimeParamParams, export_trajectory,
-                                                log_trajectory, make_trajectory, prepare, velocity_profile)
+                                                log_trajectory, make_trajectory, prepare, solve_within_limits,
+                                                velocity_profile)
 from propcover.plugins.timeparam.spline import ArclengthPath, consistent_time_law
 from propcover.plugins.timeparam.topp_ra import solve_toppra
 
@@ -80,13 +81,19 @@ def solve_nlp(ap: ArclengthPath, grids: list[np.ndarray], v: np.ndarray, a: np.n
     trap = 0.5 * (lda + ldb) * dt - ca.DM(dl)  # (8d)
     euler = ldb - lda - ldda * dt  # (8e)
     g_parts = [vel, acc, trap, euler]
-    lbg = [np.repeat(-v, G), np.repeat(-a, G), np.zeros(E), np.zeros(E)]
-    ubg = [np.repeat(v, G), np.repeat(a, G), np.zeros(E), np.zeros(E)]
+    # limits per node (column-major like ca.vec): per piece when v, a are (P, n)
+    piece_of = np.repeat(np.arange(len(grids)), sizes)
+    Vn = np.broadcast_to(np.asarray(v, float), (len(grids), n))[piece_of].ravel(order="F")
+    An_all = np.broadcast_to(np.asarray(a, float), (len(grids), n))[piece_of]
+    An = An_all.ravel(order="F")
+    lbg = [-Vn, -An, np.zeros(E), np.zeros(E)]
+    ubg = [Vn, An, np.zeros(E), np.zeros(E)]
     if discretization == "interpolation":
         S1b, S2b = ca.DM(S1[b_idx]), ca.DM(S2[b_idx])
         g_parts.append(ca.vec((ldda @ ones) * S1b + ((ldb ** 2) @ ones) * S2b))
-        lbg.append(np.repeat(-a, E))
-        ubg.append(np.repeat(a, E))
+        Ae = An_all[a_idx].ravel(order="F")
+        lbg.append(-Ae)
+        ubg.append(Ae)
 
     x = ca.vertcat(dt, ld, ldd)
     nlp = {"x": x, "f": ca.sum1(dt), "g": ca.vertcat(*g_parts)}
@@ -125,7 +132,7 @@ class CasadiNlpTimeParam(Stage):
 
     family = "timeparam"
     name = "casadi_nlp"
-    version = "1"
+    version = "2"
     Params = CasadiNlpParams
     inputs = {"path": CSpacePath, "robot": RobotSpec}
     outputs = {"trajectory": Trajectory}
@@ -137,16 +144,25 @@ class CasadiNlpTimeParam(Stage):
         path, robot = inputs["path"], inputs["robot"]
         p = self.params
         ap, v, a, grids = prepare(path, robot, p)
-        if p.init == "toppra":
-            init = solve_toppra(ap, grids, v, a, p.discretization)
-        else:
-            init = velocity_profile(ap, grids, v, a)
-        res = solve_nlp(ap, grids, v, a, p.discretization, init, tol=p.tol, max_iter=p.max_iter,
-                        dt_min=p.dt_min_s)
-        law = consistent_time_law(grids, res.l_dot)
+        last: list[NlpResult] = []
+
+        def solve(gr: list[np.ndarray], vv: np.ndarray, aa: np.ndarray) -> list[np.ndarray]:
+            if p.init == "toppra":
+                init = solve_toppra(ap, gr, vv, aa, p.discretization)
+            else:
+                init = velocity_profile(ap, gr, vv, aa)
+            res = solve_nlp(ap, gr, vv, aa, p.discretization, init, tol=p.tol, max_iter=p.max_iter,
+                            dt_min=p.dt_min_s)
+            last[:] = [res]
+            return res.l_dot
+
+        law, info = solve_within_limits(ap, grids, v, a, p, solve)
+        res = last[0]
         traj = make_trajectory("casadi_nlp", path, robot, ap, law, p)
         ctx.note(f"eq. (8) NLP: {res.status} in {res.iterations} iterations, {len(traj.t)} nodes, "
-                 f"{len(ap.pieces)} pieces, duration {traj.duration_s:.2f} s")
+                 f"{len(ap.pieces)} pieces, duration {traj.duration_s:.2f} s; {info['refine_rounds']} grid "
+                 f"refinement(s), {info['scaled_pieces']} piece(s) with scaled limits, worst ratio between "
+                 f"nodes {info['worst_ratio']:.4f}")
         return {"trajectory": traj}
 
     def log(self, outputs: dict[str, Any], rec: Any, path: str) -> None:

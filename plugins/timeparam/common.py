@@ -12,7 +12,7 @@ from propcover.core.params import param
 from propcover.plugins.assembly.artifacts import CSpacePath
 from propcover.plugins.scene.artifacts import RobotSpec
 from propcover.plugins.timeparam.artifacts import Trajectory
-from propcover.plugins.timeparam.spline import (ArclengthPath, TimeLaw, build_arclength_path,
+from propcover.plugins.timeparam.spline import (ArclengthPath, TimeLaw, build_arclength_path, consistent_time_law,
                                                 evaluate, sample_nodes)
 
 
@@ -37,6 +37,17 @@ class TimeParamParams:
                                        "by more than this in C-space; 180 = only at segment joints")
     metric_weights: list[float] = param([], help="diagonal of the arclength metric A (empty = identity)")
     min_step: float = param(1e-9, gt=0.0, help="drop path steps shorter than this in the metric A")
+    densify_step: float = param(0.02, gt=0.0,
+                                help="split path steps longer than this (metric A) into straight sub-steps "
+                                     "before the spline fit, so the spline follows the checked polyline")
+    max_deviation: float = param(1e-3, gt=0.0,
+                                 help="max distance (metric A) of the spline from the path polyline; a piece "
+                                      "beyond it is split (the robot stops) at its corner nearest the excess")
+    limit_tol: float = param(1e-3, ge=0.0, lt=0.05,
+                             help="accept velocity/acceleration up to (1 + limit_tol) × the limits between grid "
+                                  "nodes (exact law and its cubic Hermite interpolant); refine the grid elsewhere")
+    max_refine: int = param(8, ge=0, help="grid refinement rounds where limits are exceeded between nodes, "
+                                          "then the limits of the offending pieces are scaled down")
 
     def validate(self, where: str) -> None:
         if any(w <= 0 for w in self.metric_weights):
@@ -61,8 +72,82 @@ def prepare(path: CSpacePath, robot: RobotSpec, p: TimeParamParams) -> tuple[Arc
     """Spline + the planner's limits + per-piece grids."""
     v, a = check_robot(path, robot)
     w = np.asarray(p.metric_weights, dtype=float) if p.metric_weights else None
-    ap = build_arclength_path(path, metric_weights=w, stop_angle_deg=p.stop_angle_deg, min_step=p.min_step)
+    ap = build_arclength_path(path, metric_weights=w, stop_angle_deg=p.stop_angle_deg, min_step=p.min_step,
+                              densify_step=p.densify_step, max_deviation=p.max_deviation,
+                              box=(np.asarray(robot.pos_lower, float), np.asarray(robot.pos_upper, float)))
     return ap, p.limit_scale * v, p.limit_scale * a, ap.grid(p.grid_subdivide)
+
+
+def interval_ratios(piece: Any, g: np.ndarray, ld: np.ndarray, ldd: np.ndarray, dt: np.ndarray, v: np.ndarray,
+                    a: np.ndarray, per_interval: int = 8) -> np.ndarray:
+    """Worst max_j(|ξ̇_j|/v_j, |ξ̈_j|/a_j) per grid interval of one piece, *between* the nodes.
+
+    TOPP-RA and eq. (8) constrain the grid nodes only. This samples the exact law
+    (l = l_i + l̇_i τ + ½ l̈_i τ², ξ̇ = S'l̇, ξ̈ = S'l̈ + S''l̇²) at ``per_interval`` instants per
+    interval and adds the exact velocity/acceleration extrema of the cubic Hermite
+    interpolant of the node states (t_i, ξ_i, ξ̇_i): what a position + velocity trajectory
+    controller executes from the exported waypoints.
+    """
+    m = len(dt)
+    tau = (np.arange(per_interval + 1) / per_interval)[None, :] * dt[:, None]  # (m, K+1)
+    lq = np.minimum(g[:-1, None] + ld[:-1, None] * tau + 0.5 * ldd[:, None] * tau ** 2, g[1:, None])
+    ldq = np.maximum(ld[:-1, None] + ldd[:, None] * tau, 0.0)
+    s1 = piece.eval(lq.ravel(), 1).reshape(m, per_interval + 1, -1)
+    s2 = piece.eval(lq.ravel(), 2).reshape(m, per_interval + 1, -1)
+    vel = np.abs(s1 * ldq[..., None]) / v
+    acc = np.abs(s1 * ldd[:, None, None] + s2 * (ldq ** 2)[..., None]) / a
+    worst = np.maximum(vel.max(axis=(1, 2)), acc.max(axis=(1, 2)))
+    # cubic Hermite of the node states
+    x = piece.eval(g, 0)
+    xd = piece.eval(g, 1) * ld[:, None]
+    h = dt[:, None]
+    p0, p1, v0, v1 = x[:-1], x[1:], xd[:-1], xd[1:]
+    a0 = (6 * (p1 - p0) / h - 4 * v0 - 2 * v1) / h
+    a1 = (-6 * (p1 - p0) / h + 2 * v0 + 4 * v1) / h
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s_star = np.where(np.abs(a0 - a1) > 1e-300, a0 / (a0 - a1), -1.0)
+    inside = (s_star > 0) & (s_star < 1)
+    s_c = np.where(inside, s_star, 0.0)
+    v_star = np.where(inside, np.abs(v0 + a0 * s_c * h + 0.5 * (a1 - a0) * s_c ** 2 * h), 0.0)
+    h_vel = np.maximum(np.maximum(np.abs(v0), np.abs(v1)), v_star) / v
+    h_acc = np.maximum(np.abs(a0), np.abs(a1)) / a
+    return np.maximum(worst, np.maximum(h_vel.max(axis=1), h_acc.max(axis=1)))
+
+
+def solve_within_limits(ap: ArclengthPath, grids: list[np.ndarray], v: np.ndarray, a: np.ndarray,
+                        p: TimeParamParams, solve: Any) -> tuple[TimeLaw, dict]:
+    """Solve, then make the limits hold *between* grid nodes too (see ``interval_ratios``).
+
+    ``solve(grids, v_pieces (P, n), a_pieces (P, n)) -> l̇ per piece``. Intervals whose
+    worst ratio exceeds 1 + ``limit_tol`` are halved and the problem is solved again, for
+    up to ``max_refine`` rounds; pieces still over the limits then get their limits scaled
+    down by their worst ratio until they comply (a few rounds; this never loosens a limit).
+    """
+    P = len(ap.pieces)
+    scale = np.ones(P)
+    info = {"refine_rounds": 0, "scaled_pieces": 0, "worst_ratio": None}
+    for it in range(p.max_refine + 6):
+        ld = solve(grids, scale[:, None] * v[None, :], scale[:, None] * a[None, :])
+        law = consistent_time_law(grids, ld)
+        ratios = [interval_ratios(pc, g, l1, l2, dt, v, a)
+                  for pc, g, l1, l2, dt in zip(ap.pieces, law.grids, law.l_dot, law.l_ddot, law.dt)]
+        worst = np.array([r.max() for r in ratios])
+        info["worst_ratio"] = float(worst.max())
+        bad = worst > 1.0 + p.limit_tol
+        if not bad.any():
+            return law, info
+        if it < p.max_refine:
+            info["refine_rounds"] = it + 1
+            new = []
+            for g, r in zip(grids, ratios):
+                over = np.flatnonzero(r > 1.0 + p.limit_tol)
+                new.append(np.sort(np.concatenate([g, 0.5 * (g[over] + g[over + 1])])) if over.size else g)
+            grids = new
+        else:
+            scale[bad] *= (1.0 - 0.5 * p.limit_tol) / worst[bad]
+            info["scaled_pieces"] = int(np.count_nonzero(scale < 1.0))
+    raise TimeParamError(f"the time law still exceeds the limits between grid nodes by {info['worst_ratio']:.4f}× "
+                         f"after {p.max_refine} grid refinements and limit scaling")
 
 
 def velocity_profile(ap: ArclengthPath, grids: list[np.ndarray], v: np.ndarray, a: np.ndarray,
@@ -73,8 +158,10 @@ def velocity_profile(ap: ArclengthPath, grids: list[np.ndarray], v: np.ndarray, 
     the curvature term |S''| l̇², then limits the path acceleration to the other share of
     the acceleration limits with one forward and one backward pass (rest to rest).
     """
+    V = np.broadcast_to(np.asarray(v, float), (len(ap.pieces), ap.n))
+    Acc = np.broadcast_to(np.asarray(a, float), (len(ap.pieces), ap.n))
     out = []
-    for p, g in zip(ap.pieces, grids):
+    for p, g, v, a in zip(ap.pieces, grids, V, Acc):
         s1 = np.abs(p.eval(g, 1)) + 1e-12
         s2 = np.abs(p.eval(g, 2)) + 1e-12
         x_max = np.minimum(np.min((v / s1) ** 2, axis=1), np.min(share * a / s2, axis=1))

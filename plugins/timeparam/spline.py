@@ -16,6 +16,18 @@ Decisions (documented in the Trajectory type and the stage docs):
   ends of every piece, eq. (8) separates into one independent problem per piece.
 * Each piece's spline uses scipy's not-a-knot end conditions (the same as TOPP-RA's
   SplineInterpolator); a piece of two knots is a straight line.
+* Densification (``densify_step``): a path step longer than this (metric A) is split into
+  equal straight sub-steps before the fit. RRT-Connect lift-offs have few waypoints and
+  long straight legs; a cubic spline through such sparse knots bulges far from the
+  polyline the planner checked (by 0.16 in C-space on the real scene, into an obstacle).
+  Cubic splines reproduce straight lines, so on densified legs S *is* the checked
+  segment, and at a corner it deviates only within a few sub-steps of it.
+* Deviation bound (``max_deviation``): after the fit, every piece is sampled between its
+  knots and compared with the polyline (‖S(l) − lerp(ξ_k, ξ_k+1)(l)‖_A). A piece that
+  leaves the polyline by more than this is split at its original corner nearest to the
+  worst deviation (the robot stops there and both halves become straight-line splines),
+  until every piece stays within ``max_deviation`` of the path it was given and inside
+  the position limits (a blend of a path that runs along a joint limit would overshoot).
 * Optional grid refinement: ``grid_subdivide`` = k adds k − 1 equally spaced grid nodes
   inside every knot interval, for a finer constraint grid than the path points.
 
@@ -88,9 +100,65 @@ class ArclengthPath:
         return out
 
 
+def densify(xi: np.ndarray, rows: np.ndarray, seg: np.ndarray, contact: np.ndarray, w: np.ndarray,
+            step: float, seg_is_contact: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
+                                                              np.ndarray]:
+    """Split every step longer than ``step`` (metric A) into equal straight sub-steps.
+
+    Inserted knots get row −1, the segment of the step's end knot (the step belongs to
+    that segment), contact = that segment is a contact segment, and ``corner`` False;
+    returns (xi, rows, seg, contact, corner) with ``corner`` True at the original knots.
+    """
+    d = np.diff(xi, axis=0)
+    dl = np.sqrt(np.sum(w * d * d, axis=1))
+    m = np.maximum(np.ceil(dl / step - 1e-9).astype(np.int64), 1)  # sub-steps per step
+    k = np.repeat(np.arange(len(d)), m)
+    start = np.concatenate([[0], np.cumsum(m)[:-1]])
+    j = np.arange(int(m.sum())) - np.repeat(start, m)  # 0 … m−1 within a step
+    f = (j / np.repeat(m, m))[:, None]
+    out = np.vstack([xi[k] + f * d[k], xi[-1:]])
+    orig = np.append(j == 0, True)
+    kk = np.append(k, len(xi) - 1)
+    nxt = np.where(orig, kk, kk + 1)  # inserted knots take their step's end knot
+    new_rows = np.where(orig, rows[kk], -1)
+    # original knots keep their own labels; inserted ones those of the step's end knot
+    new_seg = seg[nxt]
+    return out, new_rows, new_seg, np.where(orig, contact[kk], seg_is_contact[new_seg]), orig
+
+
+def polyline_deviation(piece: "Piece", l: np.ndarray, xi: np.ndarray, w: np.ndarray, per_interval: int = 8,
+                       box: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[float, float, float]:
+    """(max ‖S(l) − polyline(l)‖_A, worst excess of S beyond ``box`` = (lower, upper) (≤ 0 inside),
+    the arclength of the worse of the two) over one piece's knot intervals."""
+    lk = l[piece.k0:piece.k1 + 1]
+    X = xi[piece.k0:piece.k1 + 1]
+    f = (np.arange(1, per_interval) / per_interval)[None, :]
+    lq = (lk[:-1, None] + np.diff(lk)[:, None] * f).ravel()
+    lin = (X[:-1, None] + (X[1:] - X[:-1])[:, None] * f[..., None]).reshape(-1, X.shape[1])
+    S = piece.eval(lq, 0)
+    dev = S - lin
+    e = np.sqrt(np.sum(w * dev * dev, axis=1))
+    k = int(np.argmax(e))
+    excess, at = -np.inf, float(lq[k])
+    if box is not None:
+        ex = np.max(np.maximum(box[0] - S, S - box[1]), axis=1)
+        kb = int(np.argmax(ex))
+        excess = float(ex[kb])
+        if excess > 0:
+            at = float(lq[kb])
+    return float(e[k]), excess, at
+
+
 def build_arclength_path(path: CSpacePath, metric_weights: np.ndarray | None = None,
-                         stop_angle_deg: float = 180.0, min_step: float = 1e-9) -> ArclengthPath:
-    """Drop zero-length steps, compute l in the metric A and fit one spline per piece."""
+                         stop_angle_deg: float = 180.0, min_step: float = 1e-9, densify_step: float | None = None,
+                         max_deviation: float | None = None,
+                         box: tuple[np.ndarray, np.ndarray] | None = None) -> ArclengthPath:
+    """Drop zero-length steps, densify, compute l in the metric A and fit one spline per piece.
+
+    ``box`` = (pos_lower, pos_upper): pieces whose spline leaves the position limits (a
+    corner blend of a path that runs along a limit) are split like those beyond
+    ``max_deviation``; the knots themselves must be inside.
+    """
     path.check()
     xi_all = np.asarray(path.xi, dtype=np.float64)
     n = xi_all.shape[1]
@@ -114,6 +182,11 @@ def build_arclength_path(path: CSpacePath, metric_weights: np.ndarray | None = N
         raise InputError("cspace_path: all configurations coincide; there is nothing to time-parameterise")
     xi = xi_all[rows]
     seg = seg_all[rows]
+    contact = np.asarray(contact)
+    corner = np.ones(len(xi), dtype=bool)
+    if densify_step is not None:
+        seg_is_contact = np.array([k == "contact" for k in path.segment_kind], dtype=bool)
+        xi, rows, seg, contact, corner = densify(xi, rows, seg, contact, w, densify_step, seg_is_contact)
     steps = np.diff(xi, axis=0)
     dl = np.sqrt(np.sum(w * steps * steps, axis=1))
     l = np.concatenate([[0.0], np.cumsum(dl)])
@@ -132,14 +205,27 @@ def build_arclength_path(path: CSpacePath, metric_weights: np.ndarray | None = N
     breaks.discard(len(xi) - 1)
     ends = [0, *sorted(breaks), len(xi) - 1]
 
-    pieces = []
-    for k0, k1 in zip(ends[:-1], ends[1:]):
+    def fit(k0: int, k1: int) -> Piece:
         lk = l[k0:k1 + 1] - l[k0]
         bc = "not-a-knot" if k1 - k0 >= 3 else "natural"  # 2–3 knots: line / natural parabola
         spline = CubicSpline(lk, xi[k0:k1 + 1], axis=0, bc_type=bc)
         # The piece's motion is the segment of its *second* knot: the first knot of a
         # piece after a segment joint is the shared joint configuration.
-        pieces.append(Piece(k0=k0, k1=k1, segment=int(seg[k0 + 1]), l0=float(l[k0]), spline=spline))
+        return Piece(k0=k0, k1=k1, segment=int(seg[k0 + 1]), l0=float(l[k0]), spline=spline)
+
+    pieces = []
+    todo = [fit(k0, k1) for k0, k1 in zip(ends[:-1], ends[1:])]
+    while todo:  # split pieces that leave the polyline by more than max_deviation
+        pc = todo.pop(0)
+        if max_deviation is not None or box is not None:
+            dev, excess, l_at = polyline_deviation(pc, l, xi, w, box=box)
+            inner = np.flatnonzero(corner[pc.k0 + 1:pc.k1]) + pc.k0 + 1  # original corners inside
+            over = (max_deviation is not None and dev > max_deviation) or excess > 0.0
+            if over and inner.size:
+                k = int(inner[np.argmin(np.abs(l[inner] - l_at))])
+                todo[:0] = [fit(pc.k0, k), fit(k, pc.k1)]
+                continue
+        pieces.append(pc)
     return ArclengthPath(xi=xi, rows=rows, segment=seg, contact=np.asarray(contact), l=l, pieces=pieces, metric_weights=w)
 
 

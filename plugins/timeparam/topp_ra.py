@@ -22,7 +22,7 @@ from propcover.plugins.assembly.artifacts import CSpacePath
 from propcover.plugins.scene.artifacts import RobotSpec
 from propcover.plugins.timeparam.artifacts import Trajectory
 from propcover.plugins.timeparam.common import (TimeParamError, TimeParamParams, export_trajectory,
-                                                log_trajectory, make_trajectory, prepare)
+                                                log_trajectory, make_trajectory, prepare, solve_within_limits)
 from propcover.plugins.timeparam.spline import ArclengthPath, Piece, consistent_time_law
 
 ta.setup_logging("WARNING")
@@ -49,13 +49,18 @@ class PiecePath(AbstractGeometricPath):
 
 def solve_toppra(ap: ArclengthPath, grids: list[np.ndarray], v: np.ndarray, a: np.ndarray,
                  discretization: str) -> list[np.ndarray]:
-    """l̇ at every grid node of every piece, rest to rest, by TOPP-RA."""
+    """l̇ at every grid node of every piece, rest to rest, by TOPP-RA.
+
+    ``v``, ``a``: the limits (n,), or per piece (P, n).
+    """
     scheme = (constraint.DiscretizationType.Interpolation if discretization == "interpolation"
               else constraint.DiscretizationType.Collocation)
-    pc_vel = constraint.JointVelocityConstraint(np.c_[-v, v])
-    pc_acc = constraint.JointAccelerationConstraint(np.c_[-a, a], discretization_scheme=scheme)
+    V = np.broadcast_to(np.asarray(v, float), (len(ap.pieces), ap.n))
+    Acc = np.broadcast_to(np.asarray(a, float), (len(ap.pieces), ap.n))
     out = []
     for k, (piece, g) in enumerate(zip(ap.pieces, grids)):
+        pc_vel = constraint.JointVelocityConstraint(np.c_[-V[k], V[k]])
+        pc_acc = constraint.JointAccelerationConstraint(np.c_[-Acc[k], Acc[k]], discretization_scheme=scheme)
         local = g - piece.l0
         local[-1] = max(local[-1], local[-2])
         instance = algo.TOPPRA([pc_vel, pc_acc], PiecePath(piece, local[-1]), gridpoints=local,
@@ -76,7 +81,7 @@ class ToppraTimeParam(Stage):
 
     family = "timeparam"
     name = "toppra"
-    version = "1"
+    version = "2"
     Params = TimeParamParams
     inputs = {"path": CSpacePath, "robot": RobotSpec}
     outputs = {"trajectory": Trajectory}
@@ -86,10 +91,12 @@ class ToppraTimeParam(Stage):
     def run(self, inputs: dict[str, Any], ctx: Any) -> dict[str, Any]:
         path, robot = inputs["path"], inputs["robot"]
         ap, v, a, grids = prepare(path, robot, self.params)
-        ld = solve_toppra(ap, grids, v, a, self.params.discretization)
-        law = consistent_time_law(grids, ld)
+        law, info = solve_within_limits(ap, grids, v, a, self.params,
+                                        lambda gr, vv, aa: solve_toppra(ap, gr, vv, aa, self.params.discretization))
         traj = make_trajectory("toppra", path, robot, ap, law, self.params)
-        ctx.note(f"TOPP-RA: {len(traj.t)} nodes in {len(ap.pieces)} pieces, duration {traj.duration_s:.2f} s")
+        ctx.note(f"TOPP-RA: {len(traj.t)} nodes in {len(ap.pieces)} pieces, duration {traj.duration_s:.2f} s; "
+                 f"{info['refine_rounds']} grid refinement(s), {info['scaled_pieces']} piece(s) with scaled limits, "
+                 f"worst ratio between nodes {info['worst_ratio']:.4f}")
         return {"trajectory": traj}
 
     def log(self, outputs: dict[str, Any], rec: Any, path: str) -> None:

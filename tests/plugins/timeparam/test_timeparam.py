@@ -156,3 +156,61 @@ class TestCasadiNlpContract(StageContract):
 
     def make_inputs(self):
         return {"path": synthetic_path(80, n_sweeps=2), "robot": synthetic_robot()}
+
+
+def sparse_liftoff_path() -> CSpacePath:
+    """contact sweep · an RRT-like lift-off of 3 long straight legs · contact sweep.
+
+    The lift-off has only its 4 waypoints, like a simplified RRT-Connect path; one leg runs
+    along the pitch limit, so a corner blend that overshoots leaves the position limits.
+    """
+    robot = synthetic_robot()
+    home = robot.home.copy()
+    home[4] = robot.pos_upper[4] - 0.3
+    rows, seg, pid = [], [], []
+    for k in range(6):
+        rows.append(home + np.r_[0.05 * k, np.zeros(9)]); seg.append(0); pid.append(k)
+    a = rows[-1]
+    b = a + np.r_[0.0, 0.0, 0.6, 0, 0.3, 0, 0.8, 0, 0, 0]  # reaches pitch = upper limit
+    c = b + np.r_[0.3, 0.0, 0.6, 0, 0.0, 0, 0.6, 0, 0, 0]  # along the limit, a 26° corner at b
+    d = c + np.r_[0.6, 0.0, -1.2, 0, -0.3, 0, -1.4, 0, 0, 0]
+    for q in (a, b, c, d):
+        rows.append(q); seg.append(1); pid.append(-1)
+    for k in range(6):
+        rows.append(d + np.r_[0.05 * k, np.zeros(9)]); seg.append(2); pid.append(10 + k)
+    return CSpacePath(xi=np.asarray(rows), segment=np.asarray(seg, np.int64),
+                      segment_kind=["contact", "liftoff", "contact"], point_ids=np.asarray(pid, np.int64),
+                      dof_names=list(robot.dof_names))
+
+
+def distance_to_polyline(Q: np.ndarray, X: np.ndarray) -> np.ndarray:
+    """Euclidean distance of each row of Q to the polyline through the rows of X."""
+    best = np.full(len(Q), np.inf)
+    for a, b in zip(X[:-1], X[1:]):
+        d = b - a
+        t = np.clip((Q - a) @ d / max(d @ d, 1e-300), 0, 1)
+        best = np.minimum(best, np.linalg.norm(Q - (a + t[:, None] * d), axis=1))
+    return best
+
+
+@pytest.mark.parametrize("cls", [ToppraTimeParam, CasadiNlpTimeParam])
+def test_sparse_liftoff_trajectory_stays_on_the_checked_polyline(cls):
+    """Regression: a spline through sparse RRT waypoints bulged 0.16 into an obstacle on the real scene."""
+    path, robot = sparse_liftoff_path(), synthetic_robot()
+    lift = path.xi[path.segment == 1]
+    # the old behaviour (no densification, no deviation bound) leaves the polyline by decimetres
+    ap = build_arclength_path(path, stop_angle_deg=60.0)
+    old = max(float(np.max(distance_to_polyline(p.eval(np.linspace(p.l0, p.l0 + p.spline.x[-1], 400)), lift)))
+              for p in ap.pieces if p.segment == 1)
+    assert old > 0.03  # 48 mm
+    tr = run_stage(cls, {"rate_hz": 100.0}, {"path": path, "robot": robot})["trajectory"]
+    on_lift = np.isin(np.searchsorted(tr.t, tr.t_u, side="right") - 1, np.flatnonzero(tr.segment == 1))
+    dev = distance_to_polyline(tr.xi_u[on_lift], lift)
+    assert dev.max() <= 1e-3 + 1e-9  # max_deviation
+    assert np.all(tr.xi_u <= robot.pos_upper + 1e-9) and np.all(tr.xi_u >= robot.pos_lower - 1e-9)
+    # the limits hold between the nodes too: exact law (uniform copy) and the Hermite interpolant
+    assert np.max(np.abs(tr.xi_dot_u) / robot.vel_max) <= 1.001 + 1e-9
+    assert np.max(np.abs(tr.xi_ddot_u) / robot.acc_max) <= 1.001 + 1e-9
+    v_ext, _, a_ext, _ = hermite_extrema(tr)
+    assert np.max(v_ext / robot.vel_max) <= 1.001 + 1e-9
+    assert np.max(a_ext / robot.acc_max) <= 1.001 + 1e-9
