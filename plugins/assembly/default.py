@@ -7,7 +7,11 @@ Each tour edge u → v becomes a piece:
     G  the stored RRT-Connect path                            lift-off
     H  a new lift-off planner call (only edges the tour uses) lift-off
 Consecutive pieces of one kind merge into one segment; a contact segment and the next
-lift-off share their joint configuration (stored in both, as CSpacePath requires).
+lift-off share their joint configuration (stored in both, as CSpacePath requires). A
+sample reached only by lift-offs (an isolated LL node: between two lift-offs, or at an
+end of the open tour, where the optimal open tour puts such nodes) becomes a contact
+segment of that one configuration, so the path never starts or ends with a lift-off
+and the robot stops at every covered point with the tool on the surface.
 
 Planner failures on H edges are retried with other seeds (``retries``). If an edge still
 fails, the tour is cut there and the path is the longest connected run of the tour (most
@@ -119,6 +123,27 @@ def tour_pieces(ll: LLGraph, nodes: np.ndarray, ctx, p: AssemblyParams, robot, m
     return pieces, stats
 
 
+def mark_visits(pieces: list[Piece]) -> list[Piece]:
+    """Insert a one-configuration contact piece where a sample is reached only by lift-offs.
+
+    A LL node with no E/F/G edge (an isolated point) is entered and left by lift-offs, and
+    an open tour puts such nodes at its ends. Without a contact piece its configuration
+    would be an interior lift-off row (or the path would start / end with a lift-off):
+    the tool would pass the point without a stop and it would not count as covered. With
+    it, the robot stops there with the tool on the surface (the verifier checks that).
+    """
+    out: list[Piece] = []
+    for k, q in enumerate(pieces):
+        kind, Q, P = q
+        if kind == "liftoff" and (k == 0 or pieces[k - 1][0] == "liftoff"):
+            out.append(("contact", Q[:1].copy(), P[:1].copy()))
+        out.append(q)
+    if out and out[-1][0] == "liftoff":
+        _, Q, P = out[-1]
+        out.append(("contact", Q[-1:].copy(), P[-1:].copy()))
+    return out
+
+
 def concatenate(pieces: list[Piece]) -> tuple[np.ndarray, np.ndarray, list[str], np.ndarray]:
     """(xi, segment, segment_kind, point_ids) of consecutive pieces (see module doc)."""
     rows, segs, kinds, ids = [], [], [], []
@@ -170,7 +195,7 @@ def assemble(ll: LLGraph, tour: GTSPTour, ctx, p: AssemblyParams, robot, model) 
     all_points = {int(i) for i in ll.node_point}
     kept_points = {int(i) for _, _, P in runs[best] for i in P if i >= 0}
     stats["uncovered_points"] = sorted(all_points - kept_points)
-    xi, seg, kinds, ids = concatenate(runs[best])
+    xi, seg, kinds, ids = concatenate(mark_visits(runs[best]))
     cp = CSpacePath(xi=xi, segment=seg, segment_kind=kinds, point_ids=ids, dof_names=list(robot.dof_names))
     cp.check()
     stats["n_liftoffs"] = sum(1 for k in kinds if k == "liftoff")
@@ -184,7 +209,7 @@ class DefaultAssembly(Stage):
 
     family = "assembly"
     name = "default"
-    version = "1"
+    version = "2"
     Params = AssemblyParams
     inputs = {"tour": GTSPTour, "ll": LLGraph, "ik": IKFamilies, "samples": Samples, "robot": RobotSpec,
               "collision": CollisionModel}
@@ -198,6 +223,7 @@ class DefaultAssembly(Stage):
 
         robot = inputs["robot"]
         cp, stats = assemble(inputs["ll"], inputs["tour"], ctx, self.params, robot, inputs["collision"])
+        cp.total_points = int(len(inputs["samples"].points))  # for Table I's "covered / total"
         if stats["h_failed"]:
             ctx.note(f"assembly: {stats['h_failed']} H lift-off(s) could not be planned "
                      f"({stats['planner_failure_reasons']}); kept the longest connected part, "

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from propcover.core.testing import StageContract
-from propcover.plugins.assembly.default import AssemblyError, DefaultAssembly, concatenate
+from propcover.plugins.assembly.default import AssemblyError, DefaultAssembly, concatenate, mark_visits
 from propcover.plugins.collision.checker import CollisionChecker
 from propcover.plugins.robot.kinematics import Kinematics
 
@@ -83,6 +83,23 @@ def test_concatenate_shares_joints_between_segments():
     assert ids.tolist() == [0, 1, 2, 2, -1, 3, 3, 4]
     assert np.array_equal(xi[2], xi[3]) and np.array_equal(xi[5], xi[6])
     del a, b
+
+
+def test_points_reached_only_by_liftoffs_become_contact_stops():
+    """An isolated LL node (only H edges) at the tour's start and between two lift-offs: the path
+    must not start with a lift-off nor pass the point inside one (it was neither covered nor a stop)."""
+    pieces = [("liftoff", np.array([[0, 0, 0.0], [9, 9, 9], [1, 1, 1]]), np.array([0, -1, 1])),
+              ("liftoff", np.array([[1, 1, 1.0], [8, 8, 8], [2, 2, 2]]), np.array([1, -1, 2])),
+              ("contact", np.array([[2, 2, 2.0], [3, 3, 3]]), np.array([2, 3])),
+              ("liftoff", np.array([[3, 3, 3.0], [7, 7, 7], [4, 4, 4]]), np.array([3, -1, 4]))]
+    xi, seg, kinds, ids = concatenate(mark_visits(pieces))
+    assert kinds == ["contact", "liftoff", "contact", "liftoff", "contact", "liftoff", "contact"]
+    from propcover.plugins.assembly.artifacts import CSpacePath
+    cp = CSpacePath(xi=xi, segment=seg, segment_kind=kinds, point_ids=ids, dof_names=["a", "b", "c"])
+    cp.check()
+    on = cp.contact_mask()
+    assert sorted(set(ids[on & (ids >= 0)].tolist())) == [0, 1, 2, 3, 4]  # every point on a contact segment
+    assert np.array_equal(xi[seg == 0], [[0, 0, 0]]) and np.array_equal(xi[seg == 6], [[4, 4, 4]])
 
 
 def test_assembly_refuses_a_tour_of_another_graph(ll_solved, scene):
