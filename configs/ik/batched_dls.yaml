@@ -17,6 +17,11 @@ yaw_center_rad: 3.141592653589793
 # The tool-spin joint (UVMS: wrist roll axis_b) moves neither k_t nor sigma_t: seeding it at random
 # would make families differ by up to 6 rad for no reason; seed it at mid-range instead.
 fix_tool_spin: true
+# Extra exemplar seeds (beyond the paper's Q_sam): each cluster is also seeded with its E_C
+# neighbours' exemplar solutions and keeps those that reach all its points, so neighbouring
+# clusters share continuous families. 0 = the paper's Q_sam seeding only (default: on the small scene
+# it raised connected exemplar pairs but not the lift-off count, and it doubles the IK time).
+neighbour_rounds: 0
 iters: 60
 polish_iters: 15
 damping: 0.001

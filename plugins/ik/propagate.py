@@ -25,6 +25,32 @@ cluster per item, so results cannot depend on the worker count). Within it:
    parent, so this terminates.
 5. Only the families that reached all points are kept, in exemplar-solution order, so
    family k at the exemplar is family k at every point.
+6. **Neighbour seeding** (optional, ``neighbour_rounds`` > 0, off by default = the paper):
+   ``neighbour_families`` seeds each updated cluster with its E_C neighbours' exemplar
+   solutions, f_IK(‖ξ − ξ_j^ℓ‖_A, x_exemplar), propagates them as in 2 and keeps those
+   that reach every point and are not near-duplicates (clusters are not changed).
+
+Decisions for continuous families (so that neighbouring exemplars' families can be
+joined by the straight / piecewise-straight connections of eq. (4), (5)):
+
+* **One yaw chart.** Every exemplar solution has its yaw in [c − π, c + π) with
+  c = ``yaw_center_rad`` (default π), and propagated solutions stay within π of their
+  exemplar's yaw. atan2's cut at ±π lay exactly where the propeller scenes' headings
+  are (vehicle aft of / beside the propeller facing forward, yaw ≈ ±π), so equivalent
+  headings were on branches 2π apart. With c = π the cut is at yaw = 0 (facing aft from
+  forward of the propeller: the hull no-go region). A scene whose robot faces +x (the
+  test plate) wants c = 0. The window must lie within the robot's yaw limits.
+* **Tool spin seeded mid-range.** DOFs that move neither k_t nor σ_t (``tool_spin_dofs``:
+  the UVMS wrist roll axis_b) are seeded at the middle of their range instead of at a
+  uniform random value; J then keeps them there, so families do not differ by up to 6 rad
+  in a joint that changes nothing of eq. (2), (4), (5).
+* **Why families are few** (small scene, M_sam = 100, a = 0.5): of the 100 exemplar solves
+  77–87 % end with the vehicle in a no-go region and 6–15 % in collision (J = ‖q − q_sam‖
+  keeps the arm at its random seed, so the seed decides where the vehicle lands), while
+  near-duplicates are < 1 %. Propagation losses are collisions. The removal rule removes
+  only points that no kept family reaches, and the removed points all have no valid
+  solution at all, so neither removal nor de-duplication loses good families; M_sam, a,
+  τ_p, τ_o are kept at the paper's values.
 """
 from __future__ import annotations
 
@@ -262,6 +288,53 @@ class _ClusterSolver:
                     c = self.s.points[piece].mean(axis=0)
                     dd = np.linalg.norm(self.s.points[piece] - c, axis=1)
                     queue.append((piece, piece[int(np.lexsort((np.asarray(piece), dd))[0])]))
+
+
+def neighbour_families(setup: IKSetup, job: tuple[np.ndarray, np.ndarray, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """Step 6 for one updated cluster: families seeded by its E_C neighbours' exemplar solutions.
+
+    ``job = (members (L,) exemplar first, own exemplar solutions (M, n), seeds (K, n))``.
+    Each seed ξ_j^ℓ (an exemplar solution of a neighbouring cluster j) gives an exemplar
+    sample f_IK(‖ξ − ξ_j^ℓ‖_A, x_exemplar), which is then propagated as in step 2 and kept
+    only if it reaches every point of the cluster (the points are not changed) and is not a
+    near-duplicate of an existing family. Returns (families (K', L, n), d_O (K', L)).
+    """
+    members, own, seeds = job
+    kin, validator, solver = _context(setup)
+    n, L = kin.n, len(members)
+    empty = (np.zeros((0, L, n)), np.zeros((0, L)))
+    if len(seeds) == 0:
+        return empty
+    A = np.asarray(setup.A_diag, float) if setup.A_diag else np.ones(n)
+    ex = int(members[0])
+    K = len(seeds)
+    P, N = np.tile(setup.points[ex], (K, 1)), np.tile(setup.normals[ex], (K, 1))
+    X = wrap_yaw_near(kin, solver.solve(P, N, seeds, seeds, np.tile(A, (K, 1))), seeds)
+    v = validator.check(X, P, N)
+    ok = np.flatnonzero(v.code == OK)
+    if len(ok) == 0:
+        return empty
+    both = np.concatenate([own, X[ok]])
+    keep = drop_near_duplicates(kin, both, setup.dup_tol)
+    sel = ok[keep[keep >= len(own)] - len(own)]
+    if len(sel) == 0:
+        return empty
+    sols, dO = X[sel], v.d_O[sel]
+    F, D = np.empty((len(sel), L, n)), np.empty((len(sel), L))
+    F[:, 0], D[:, 0] = sols, dO
+    if L > 1:
+        others = np.asarray(members[1:], np.int64)
+        T, M = len(others), len(sols)
+        Pj, Nj = np.repeat(setup.points[others], M, axis=0), np.repeat(setup.normals[others], M, axis=0)
+        X0 = np.tile(sols, (T, 1))
+        Xj = wrap_yaw_near(kin, solver.solve(Pj, Nj, X0, X0, np.tile(A, (T * M, 1))), X0)
+        vj = validator.check(Xj, Pj, Nj)
+        okj = (vj.code == OK).reshape(T, M)
+        F[:, 1:] = Xj.reshape(T, M, n).transpose(1, 0, 2)
+        D[:, 1:] = vj.d_O.reshape(T, M).T
+        full = okj.all(axis=0)
+        F, D = F[full], D[full]
+    return F, D
 
 
 def solve_cluster(setup: IKSetup, job: tuple[int, np.ndarray, int]) -> ClusterResult:

@@ -30,7 +30,7 @@ from propcover.plugins.clusterer.artifacts import Clusters
 from propcover.plugins.collision.artifacts import CollisionModel
 from propcover.plugins.connectivity.artifacts import Adjacency
 from propcover.plugins.ik.artifacts import REASONS, IKFamilies
-from propcover.plugins.ik.propagate import IKSetup, solve_cluster
+from propcover.plugins.ik.propagate import IKSetup, neighbour_families, solve_cluster
 from propcover.plugins.sampler.artifacts import Samples
 from propcover.plugins.scene.artifacts import RobotSpec
 
@@ -47,6 +47,8 @@ def _common_fields():
         base_weight=param(1e-3, gt=0.0, help="weight of the vehicle DOFs in J = ‖q − q_sam‖ (regularisation)"),
         yaw_center_rad=param(math.pi, help="centre c of the yaw window [c − π, c + π) of the exemplar solutions [rad]"),
         fix_tool_spin=param(True, help="seed the tool-spin joint (moves neither k_t nor σ_t) at mid-range"),
+        neighbour_rounds=param(0, ge=0, help="rounds of seeding each cluster with its E_C neighbours' exemplar "
+                                              "solutions (0 = Q_sam seeds only, as the paper)"),
     )
 
 
@@ -62,6 +64,7 @@ class CasadiIKParams:
     base_weight: float = _common_fields()["base_weight"]
     yaw_center_rad: float = _common_fields()["yaw_center_rad"]
     fix_tool_spin: bool = _common_fields()["fix_tool_spin"]
+    neighbour_rounds: int = _common_fields()["neighbour_rounds"]
     max_iter: int = param(100, ge=1, help="IPOPT iteration limit per solve")
 
 
@@ -77,6 +80,7 @@ class DLSIKParams:
     base_weight: float = _common_fields()["base_weight"]
     yaw_center_rad: float = _common_fields()["yaw_center_rad"]
     fix_tool_spin: bool = _common_fields()["fix_tool_spin"]
+    neighbour_rounds: int = _common_fields()["neighbour_rounds"]
     iters: int = param(60, ge=1, help="Gauss-Newton iterations with the null-space objective")
     polish_iters: int = param(15, ge=0, help="final iterations on the task only")
     damping: float = param(1e-3, gt=0.0, help="λ of the damped pseudo-inverse")
@@ -131,6 +135,10 @@ class _IKStage(Stage):
         jobs = [(c, np.flatnonzero(labels == c), int(cl.exemplars[c])) for c in range(len(cl.exemplars))]
         results = ctx.map(functools.partial(solve_cluster, setup), jobs, desc="IK per cluster")
         out = assemble(results, N, setup.edges, n, p.tau_p_m, p.tau_o)
+        if p.neighbour_rounds > 0 and len(out.exemplar_edges):
+            added = seed_from_neighbours(results, out.exemplar_edges, setup, p.neighbour_rounds, ctx)
+            out = assemble(results, N, setup.edges, n, p.tau_p_m, p.tau_o)
+            out.stats["neighbour_families"] = added
         add_geometry(out, robot, setup.points)
         counts = {REASONS[c]: int((out.removed_reason == c).sum()) for c in range(1, len(REASONS))}
         ctx.note(f"{len(out.exemplars)} clusters ({len(cl.exemplars)} in), {int(out.n_families.sum())} families, "
@@ -156,6 +164,46 @@ class _IKStage(Stage):
         }
         out.write_text(json.dumps(summary, indent=1))
         return [out]
+
+
+def seed_from_neighbours(results: list, ex_edges: np.ndarray, setup: IKSetup, rounds: int, ctx: Any) -> int:
+    """Add families seeded by E_C neighbours' exemplar solutions (``neighbour_families``), in place.
+
+    Why: the Q_sam families of two neighbouring clusters overlap only where the same arm seed
+    happens to be valid at both exemplars *and* to propagate to both clusters, so a family that
+    covers one cluster often has no close counterpart next door and the HL/LL-GTSP must lift
+    the tool. Seeding cluster i with the exemplar solutions ξ_j^ℓ of each neighbour j gives the
+    minimal-change continuation of ξ_j^ℓ at i, which f_lin / f_S (eq. 4, 5) can connect. Round r
+    seeds only with the families added in round r − 1, so families spread r clusters away.
+    Clusters and points are not changed; every added family satisfies the same checks and
+    reaches all points of its cluster. Returns the number of families added.
+    """
+    slots = [(r, q) for r, res in enumerate(results) for q in range(len(res.families))]
+    C = len(slots)
+    nbrs: list[list[int]] = [[] for _ in range(C)]
+    for a, b in np.asarray(ex_edges, np.int64):
+        nbrs[int(a)].append(int(b))
+        nbrs[int(b)].append(int(a))
+    n = len(setup.robot.dof_names)
+    fresh = [results[r].families[q][:, 0] for r, q in slots]  # seeds of the next round, per cluster
+    total = 0
+    for _ in range(rounds):
+        jobs = []
+        for c, (r, q) in enumerate(slots):
+            seeds = [fresh[j] for j in sorted(nbrs[c]) if len(fresh[j])]
+            jobs.append((results[r].members[q], results[r].families[q][:, 0],
+                         np.concatenate(seeds) if seeds else np.zeros((0, n))))
+        new = ctx.map(functools.partial(neighbour_families, setup), jobs, desc="IK neighbour seeds")
+        for c, ((r, q), (F, D)) in enumerate(zip(slots, new)):
+            res = results[r]
+            res.families[q] = np.concatenate([res.families[q], F])
+            res.d_O[q] = np.concatenate([res.d_O[q], D])
+            res.solves += len(jobs[c][2]) + len(F) * max(len(res.members[q]) - 1, 0)
+            fresh[c] = F[:, 0]
+            total += len(F)
+        if not any(len(f) for f in fresh):
+            break
+    return total
 
 
 def assemble(results: list, N: int, edges: np.ndarray, n: int, tau_p: float, tau_o: float) -> IKFamilies:

@@ -299,3 +299,16 @@ def test_yaw_window_outside_the_robot_limits_is_a_config_error():
 
     with pytest.raises(ConfigError, match="yaw_center_rad"):
         run_stage(BatchedDLSIK, {"m_sam": 2, "yaw_center_rad": 6.0}, scene()[0])
+
+
+def test_neighbour_seeding_adds_valid_complete_families():
+    inputs, _ = open_scene()
+    base = continuous_result()
+    ik = run_stage(BatchedDLSIK, {"m_sam": 12, "yaw_center_rad": PLATE_YAW_CENTER, "neighbour_rounds": 1},
+                   inputs)["ik"]
+    assert np.array_equal(ik.labels, base.labels)  # clusters and points are unchanged
+    assert ik.stats["neighbour_families"] == int(ik.n_families.sum() - base.n_families.sum())
+    assert np.all(ik.n_families >= base.n_families)
+    independent_check(inputs, ik)
+    for c in range(len(ik.exemplars)):  # the Q_sam families come first, unchanged
+        assert np.array_equal(ik.families_of(c)[:base.n_families[c]], base.families_of(c))
