@@ -303,9 +303,10 @@ def test_yaw_window_outside_the_robot_limits_is_a_config_error():
 
 def test_neighbour_seeding_adds_valid_complete_families():
     inputs, _ = open_scene()
-    base = continuous_result()
-    ik = run_stage(BatchedDLSIK, {"m_sam": 12, "yaw_center_rad": PLATE_YAW_CENTER, "neighbour_rounds": 1},
-                   inputs)["ik"]
+    params = {"m_sam": 6, "yaw_center_rad": PLATE_YAW_CENTER, "dup_tol": 0.0}  # no de-duplication: imports kept
+    base = run_stage(BatchedDLSIK, params, inputs)["ik"]
+    ik = run_stage(BatchedDLSIK, {**params, "neighbour_rounds": 1}, inputs)["ik"]
+    assert ik.stats["neighbour_families"] > 0
     assert np.array_equal(ik.labels, base.labels)  # clusters and points are unchanged
     assert ik.stats["neighbour_families"] == int(ik.n_families.sum() - base.n_families.sum())
     assert np.all(ik.n_families >= base.n_families)
