@@ -9,6 +9,10 @@ would round every contact edge to 0. The scheme, in order:
 
 1. **Shift**: subtract the smallest finite inter-set cost. Exact: every closed tour has
    exactly m edges (open paths: the dummy adds two), so all tours shift by the same amount.
+   **Clamp** (when an upper-bound tour is given, i.e. for LKH): an edge whose shifted cost
+   exceeds the bound tour's cost UB cannot be in an optimal tour (all edges are ≥ 0), so it
+   is treated as forbidden. Exact; it takes e.g. the paper's case-(D) constant B_3 out of the
+   range that has to be resolved.
 2. **Tier compression** (``compress_tiers``): sort the distinct shifted values and find
    *tier breaks*, gaps that put the costs in the "lexicographic regime" the B constants are
    built for: a gap g_k between the top t of the tiers below and the bottom of the tier
@@ -53,9 +57,12 @@ class Quantized:
     forbidden: int
     resolution: float  # original cost units per integer step within a tier (= 1/scale)
     breaks: list[dict] = field(default_factory=list)  # tier breaks found: below, above, gap, compressed gap
+    clamped: int = 0  # edges dearer than the upper-bound tour, given the forbidden value
 
     def describe(self) -> str:
         s = f"offset {self.offset:.6g}, scale {self.scale:.6g}/unit, resolution {self.resolution:.3g}"
+        if self.clamped:
+            s += f"; {self.clamped} edges dearer than the bound tour treated as forbidden"
         if self.breaks:
             s += "; tier gaps " + ", ".join(f"{b['gap']:.3g}→{b['compressed_gap']:.3g}" for b in self.breaks)
         return s
@@ -127,6 +134,20 @@ def quantize(C: np.ndarray, set_of_node: np.ndarray, max_int: int, *, compress_t
     x = np.zeros_like(C, dtype=np.float64)
     x[finite] = C[finite] - offset
     breaks: list[dict] = []
+    clamped = 0
+    if tour is not None and vals.size:
+        # An optimal tour costs ≤ UB and every shifted edge ≥ 0, so no edge dearer than UB
+        # can be in it: such edges become "forbidden" without changing the optimum (this
+        # removes e.g. the paper's case-(D) constant B_3 from the range to be resolved).
+        t = np.asarray(tour, dtype=np.int64)
+        tn = np.roll(t, -1)
+        if finite[t, tn].all():
+            ub0 = float(x[t, tn].sum())
+            above = finite & (x > ub0)
+            clamped = int(above.sum())
+            forbidden_mask = forbidden_mask | above
+            finite = finite & ~above
+            x[above] = 0.0
     if compress_tiers and vals.size:
         u = np.unique(x[finite])
         fx, breaks = _compress(x[finite], u, m_edges)
@@ -149,4 +170,5 @@ def quantize(C: np.ndarray, set_of_node: np.ndarray, max_int: int, *, compress_t
     Q = np.zeros(C.shape, dtype=np.int64)
     Q[finite] = np.rint(x[finite] * s).astype(np.int64)
     Q[forbidden_mask] = max_int
-    return Quantized(Q=Q, scale=s, offset=offset, forbidden=int(max_int), resolution=1.0 / s, breaks=breaks)
+    return Quantized(Q=Q, scale=s, offset=offset, forbidden=int(max_int), resolution=1.0 / s, breaks=breaks,
+                     clamped=clamped)

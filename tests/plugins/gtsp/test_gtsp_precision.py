@@ -46,10 +46,17 @@ def test_tier_compression_keeps_the_optimum(seed):
     cf = closed_form(inst)
     ub = construct(cf, seed=seed)
     q = quantize(inst.cost, inst.set_of_node, BUDGET, compress_tiers=True, tour=ub)
-    # the oversized gap below D = 1e6 is a break and shrinks; the paper-style B_1, B_2 are
-    # already as tight as the rule allows (no break there: their spans are not ≪ their gaps)
-    assert any(b["gap"] > 1e5 and b["compressed_gap"] < 100 for b in q.breaks)
+    # D = 1e6 is either clamped (dearer than the bound tour) or its oversized gap is a tier
+    # break that shrinks; the paper-style B_1, B_2 are already as tight as the rule allows
+    assert q.clamped or any(b["gap"] > 1e5 and b["compressed_gap"] < 100 for b in q.breaks)
+    q2 = quantize(inst.cost, inst.set_of_node, BUDGET, compress_tiers=True)  # no bound: compression alone
+    assert any(b["gap"] > 1e5 and b["compressed_gap"] < 100 for b in q2.breaks)
+    assert q2.resolution < 1e-5  # file budget: (m+1)·max < forbidden
     assert q.resolution < 1e-6  # within-tier resolution [cost units]: 1e-3 edges kept to 0.1 %
+    ub_cost = float(inst.cost[ub, np.roll(ub, -1)].sum())
+    if ub_cost < 1e6:  # the 1e6 edges cannot be in an optimal tour: clamped to "forbidden"
+        inter = inst.set_of_node[:, None] != inst.set_of_node[None, :]
+        assert q.clamped > 0 and (q.Q[inter & (inst.cost == 1e6)] == q.forbidden).all()
     icost = np.array([_int_cost(q.Q, t) for t, _ in tours])
     fcost = np.array([c for _, c in tours])
     # the integer optimum is a float optimum up to the stated rounding bound m·resolution
@@ -60,13 +67,12 @@ def test_tier_compression_keeps_the_optimum(seed):
 
 
 def test_linear_scaling_alone_loses_the_cheap_tier():
-    """Without compression, 1e6 in a 1e7 budget leaves a resolution coarser than the A tier: ties."""
+    """Without compression or clamping, 1e6 in a 1e7 budget leaves a resolution coarser than the A tier."""
     lost = 0
     for seed in range(4):
         inst = tiered_instance(seed)
         best, tours = brute_force(inst)
-        ub = construct(closed_form(inst), seed=seed)
-        q = quantize(inst.cost, inst.set_of_node, BUDGET, compress_tiers=False, tour=ub)
+        q = quantize(inst.cost, inst.set_of_node, BUDGET, compress_tiers=False)
         assert q.resolution > 1e-2
         icost = np.array([_int_cost(q.Q, t) for t, _ in tours])
         fcost = np.array([c for _, c in tours])
