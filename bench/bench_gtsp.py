@@ -30,7 +30,7 @@ from propcover.plugins.gtsp import GTSPInstance, check_tour, read_gtsp, solve_wi
 
 BENCH = Path(__file__).resolve().parents[2] / "shared" / "benchmarks" / "gtsplib"
 if not BENCH.is_dir():
-    BENCH = Path("/work/shared/benchmarks/gtsplib")
+    BENCH = Path(__file__).resolve().parents[1].parent / "shared" / "benchmarks" / "gtsplib"
 
 
 def planner_instance(seed: int = 0, tiered: bool = False) -> GTSPInstance:

@@ -12,7 +12,8 @@ from gtsp_cases import random_instance
 from propcover.core.errors import InputError
 from propcover.plugins.gtsp import GTSPInstance, parse_gtsp, read_gtsp, write_gtsp
 
-BENCH = Path("/work/shared/benchmarks/gtsplib")
+# ../shared beside the repository (as CI lays it out)
+BENCH = Path(__file__).resolve().parents[3].parent / "shared" / "benchmarks" / "gtsplib"
 needs_bench = pytest.mark.skipif(not BENCH.is_dir(), reason="GTSP-LIB benchmark folder not present")
 
 
