@@ -11,3 +11,6 @@ heat_t_coef: 1.0           # potpourri3d heat-method time step factor
 heat_robust: false        # potpourri3d robust mode (intrinsic Delaunay) for poor meshes
 min_separation_factor: 0.5 # no two same-side points closer than 0.5·h
 include_root: true         # sample the root isoline φ = 0 as the paper does
+crease_angle_deg: 60.0     # normals from the face a point lies on, smoothed only within 60° (as verify does)
+rim_tol_m: 0.0002          # a point within 0.2 mm of a face across a crease is on a sharp rim ...
+rim_inset_m: 0.001         # ... and is moved 1 mm onto one face (geodesic.face_normals)

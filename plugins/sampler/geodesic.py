@@ -280,3 +280,92 @@ def thin(points: np.ndarray, normals: np.ndarray, min_dist: float) -> np.ndarray
         if keep[i]:
             keep[j] = False
     return keep
+
+
+@dataclass
+class OnFace:
+    """Sample points put on one face of the original mesh, with that face's normal."""
+
+    points: np.ndarray  # (K, 3) [m] (moved only for rim samples)
+    normals: np.ndarray  # (K, 3) unit normals from the face the point lies on
+    face: np.ndarray  # (K,) int64 triangle of the original mesh the point lies on
+    on_rim: np.ndarray  # (K,) bool: the point was on a sharp edge and was moved onto ``face``
+
+
+def face_normals(V: np.ndarray, F: np.ndarray, P: np.ndarray, crease_angle_deg: float = 60.0,
+                 rim_tol_m: float = 2e-4, rim_inset_m: float = 1e-3) -> OnFace:
+    """Normals of points P (K, 3) lying on the mesh (V, F), taken from the face each lies on.
+
+    Plain area-weighted vertex normals average every face around a vertex; on the rim of a
+    thin blade that mixes the pressure and the suction face, so a point near the rim gets a
+    normal tilted far from the face it lies on (the tool aligned with it does not touch the
+    face squarely). Here the normal at P is the barycentric interpolation, on the triangle P
+    lies on (its closest triangle of the *original* mesh, which the verifier measures
+    against; subdivision only splits those triangles), of that triangle's corner normals
+    smoothed over the faces within ``crease_angle_deg`` (``verify.surface.corner_normals``,
+    the verifier's own rule, so planner and verifier agree on the normal).
+
+    Rim rule (a sharp edge has a normal cone, no normal, so a contact there is ill-posed):
+    a point that lies within ``rim_tol_m`` of a triangle whose face normal differs from its
+    own triangle's by more than the crease angle is *moved onto one face*: the face, among
+    the triangles within ``rim_tol_m``, whose normal best agrees with the averaged vertex
+    normal at P (the side the point leans to; ties to the lower index), and there by
+    ``rim_inset_m`` (at most half the way) toward that triangle's centroid, so it lies inside
+    that face and off the edge. Its normal is then that face's, as above.
+    """
+    from scipy.spatial import cKDTree
+
+    from propcover.plugins.verify.surface import closest_on_triangles, corner_normals
+
+    V = np.asarray(V, dtype=np.float64)
+    F = np.asarray(F, dtype=np.int64)
+    P = np.asarray(P, dtype=np.float64).reshape(-1, 3)
+    K = len(P)
+    fn = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
+    unit = fn / np.maximum(np.linalg.norm(fn, axis=1, keepdims=True), 1e-300)
+    cn = corner_normals(F, fn, len(V), crease_angle_deg)  # (F, 3, 3)
+    tri = V[F]
+    centroid = tri.mean(axis=1)
+    r_max = float(np.max(np.linalg.norm(tri - centroid[:, None], axis=2)))
+    tree = cKDTree(centroid)
+    d_c, _ = tree.query(P)
+    # every triangle with a point within d_c + r_max of P has its centroid within d_c + 2 r_max
+    lists = tree.query_ball_point(P, d_c + 2.0 * r_max + rim_tol_m + 1e-12)
+    cnt = np.fromiter((len(x) for x in lists), dtype=np.int64, count=K)
+    pi = np.repeat(np.arange(K), cnt)
+    ti = np.fromiter((t for x in lists for t in x), dtype=np.int64, count=int(cnt.sum()))
+    X, w = closest_on_triangles(P[pi], tri[ti, 0], tri[ti, 1], tri[ti, 2])
+    d = np.linalg.norm(P[pi] - X, axis=1)
+    best = np.full(K, np.inf)
+    np.minimum.at(best, pi, d)
+    win = np.flatnonzero(d <= best[pi])
+    _, first = np.unique(pi[win], return_index=True)
+    face = ti[win[first]].copy()
+    bary = w[win[first]].copy()
+    # triangles touching P (within rim_tol of the closest) across a crease: P is on a sharp edge
+    near = d <= best[pi] + rim_tol_m
+    cos_c = np.cos(np.radians(crease_angle_deg))
+    crease = near & (np.einsum("kd,kd->k", unit[ti], unit[face[pi]]) < cos_c)
+    on_rim = np.zeros(K, dtype=bool)
+    np.logical_or.at(on_rim, pi[crease], True)
+    Q = P.copy()
+    if on_rim.any():
+        vn = vertex_normals(V, F)
+        # the averaged vertex normal at P on its closest triangle (the side P leans to)
+        lean = np.einsum("kj,kjd->kd", bary, vn[F[face]])
+        sel = near & on_rim[pi]
+        score = np.where(sel, np.einsum("kd,kd->k", unit[ti], lean[pi]), -np.inf)
+        order = np.lexsort((ti, -score))  # best score first, ties to the lower triangle index
+        _, first = np.unique(pi[order], return_index=True)
+        pick = ti[order[first]]
+        k = np.unique(pi[order])
+        keep = on_rim[k]
+        k, pick = k[keep], pick[keep]
+        to_c = centroid[pick] - P[k]
+        L = np.linalg.norm(to_c, axis=1, keepdims=True)
+        Q[k] = P[k] + to_c * np.minimum(rim_inset_m, 0.5 * L) / np.maximum(L, 1e-300)
+        face[k] = pick
+        _, bary[k] = closest_on_triangles(Q[k], tri[pick, 0], tri[pick, 1], tri[pick, 2])
+    n = np.einsum("kj,kjd->kd", bary, cn[face])
+    n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
+    return OnFace(Q, n, face, on_rim)

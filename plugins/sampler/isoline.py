@@ -2,7 +2,8 @@
 
 Per surface M_i: φ_i = heat-method geodesic distance from the root curve on a mesh refined
 so no edge exceeds ``refine_edge_factor``·h; isolines {φ_i = j·h_iso}, j = 0 … ⌊φ_max/h_iso⌋;
-points at spacing h along each isoline, with interpolated vertex normals and φ.
+points at spacing h along each isoline, with φ and the normal of the face each point lies on
+(``geodesic.face_normals``: crease-angle smoothing; a point on a sharp rim is moved onto one face).
 """
 from __future__ import annotations
 
@@ -34,6 +35,12 @@ class IsolineParams:
         0.5, ge=0.0, lt=1.0,
         help="drop a point closer than this × h to an earlier one on the same side (n_i·n_j > 0)")
     include_root: bool = param(True, help="sample the root isoline j = 0 (φ = 0) too, as the paper does")
+    crease_angle_deg: float = param(
+        60.0, gt=0.0, le=180.0,
+        help="normals from the face a point lies on, smoothed only over faces within this angle (the verifier's rule)")
+    rim_tol_m: float = param(2e-4, ge=0.0, help="a point this close to a face across a crease is on a sharp rim [m]")
+    rim_inset_m: float = param(1e-3, gt=0.0,
+                               help="a rim point is moved this far onto one face (geodesic.face_normals) [m]")
 
     def validate(self, where: str) -> None:
         if self.isoline_spacing_m is not None and not self.isoline_spacing_m > 0:
@@ -60,9 +67,14 @@ def sample_surface_isolines(job: tuple[str, np.ndarray, np.ndarray, np.ndarray, 
         return {"points": z, "normals": z, "phi": np.zeros(0), "isoline_id": np.zeros(0, np.int64),
                 "phi_max": phi_max, "n_faces": len(field.faces)}
     P, N, ph, j = np.concatenate(pts), np.concatenate(nrm), np.concatenate(phi), np.concatenate(iso)
+    # normals from the face each point lies on (not vertex normals mixing both faces of a thin rim)
+    on = geodesic.face_normals(*geodesic.check_mesh(name, V, F, root)[:2], P, p.crease_angle_deg, p.rim_tol_m,
+                               p.rim_inset_m)
+    P, N = on.points, on.normals
     keep = geodesic.thin(P, N, p.min_separation_factor * h) if p.min_separation_factor > 0 else np.ones(len(P), bool)
     return {"points": P[keep], "normals": N[keep], "phi": ph[keep], "isoline_id": j[keep],
-            "phi_max": phi_max, "n_faces": len(field.faces), "n_dropped": int((~keep).sum())}
+            "phi_max": phi_max, "n_faces": len(field.faces), "n_dropped": int((~keep).sum()),
+            "n_rim": int(on.on_rim[keep].sum())}
 
 
 def assemble(surfaces: SurfaceSet, parts: list[dict[str, Any]], spacing_m: float) -> Samples:
@@ -83,12 +95,12 @@ def assemble(surfaces: SurfaceSet, parts: list[dict[str, Any]], spacing_m: float
 class IsolineSampler(Stage):
     family = "sampler"
     name = "isoline"
-    version = "1"
+    version = "2"
     description = "points at spacing h along heat-method geodesic isolines φ = j·h from each root curve"
     Params = IsolineParams
     inputs = {"surfaces": SurfaceSet}
     outputs = {"samples": Samples}
-    code_deps = ("propcover.plugins.sampler.geodesic",)
+    code_deps = ("propcover.plugins.sampler.geodesic", "propcover.plugins.verify.surface")
 
     def run(self, inputs, ctx):
         s: SurfaceSet = inputs["surfaces"]
@@ -96,7 +108,8 @@ class IsolineSampler(Stage):
         parts = ctx.map(sample_surface_isolines, jobs, desc="isolines")
         for n, r in zip(s.names, parts):
             ctx.note(f"{n}: {len(r['points'])} points on {len(np.unique(r['isoline_id']))} isolines, "
-                     f"φ_max = {r['phi_max']:.3f} m ({r['n_faces']} faces after refinement)")
+                     f"φ_max = {r['phi_max']:.3f} m ({r['n_faces']} faces after refinement); "
+                     f"{r.get('n_rim', 0)} rim points moved onto one face")
             if len(r["points"]) == 0:
                 ctx.note(f"{n}: no points (φ_max {r['phi_max']:.3g} m); check its root curve")
         return {"samples": assemble(s, parts, self.params.spacing_m)}

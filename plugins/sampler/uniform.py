@@ -4,7 +4,8 @@ Dart throwing over a dense random candidate set: candidates in random order are 
 unless an accepted point on the same side of the surface (n_i·n_j > 0) lies within
 r = ``radius_factor``·h. A maximal Poisson-disk set of radius r has ≈ 0.70/r² points per
 unit area, so the default r = 0.83·h gives ≈ 1/h², the density of the isoline grid.
-φ is still computed (heat method) for metrics and the isoline cost term.
+φ is still computed (heat method) for metrics and the isoline cost term. Normals are those of
+the face each point lies on (``geodesic.face_normals``; a point on a sharp rim is moved onto one face).
 """
 from __future__ import annotations
 
@@ -33,6 +34,12 @@ class UniformParams:
     heat_t_coef: float = param(1.0, gt=0.0, help="heat-method time step factor (potpourri3d t_coef)")
     heat_robust: bool = param(False, help="potpourri3d robust heat method (intrinsic Delaunay), for poor meshes")
     seed: int = param(0, ge=0, help="random seed of the candidate set and the dart order")
+    crease_angle_deg: float = param(
+        60.0, gt=0.0, le=180.0,
+        help="normals from the face a point lies on, smoothed only over faces within this angle (the verifier's rule)")
+    rim_tol_m: float = param(2e-4, ge=0.0, help="a point this close to a face across a crease is on a sharp rim [m]")
+    rim_inset_m: float = param(1e-3, gt=0.0,
+                               help="a rim point is moved this far onto one face (geodesic.face_normals) [m]")
 
 
 def sample_surface_uniform(job: tuple[int, str, np.ndarray, np.ndarray, np.ndarray, UniformParams]) -> dict:
@@ -64,7 +71,12 @@ def sample_surface_uniform(job: tuple[int, str, np.ndarray, np.ndarray, np.ndarr
         nb = np.asarray(nbrs[i], dtype=np.int64)
         blocked[nb[(N[nb] @ N[i]) > 0.0]] = True
     a = np.asarray(accepted, dtype=np.int64)
-    return {"points": P[a], "normals": N[a], "phi": phi[a], "isoline_id": np.full(len(a), -1, np.int64),
+    # normals from the face each accepted point lies on (vertex normals mix both faces of a thin rim;
+    # they only decided the side above, where their sign is all that counts)
+    on = geodesic.face_normals(*geodesic.check_mesh(name, V, F, root)[:2], P[a], p.crease_angle_deg, p.rim_tol_m,
+                               p.rim_inset_m)
+    return {"points": on.points, "normals": on.normals, "phi": phi[a], "n_rim": int(on.on_rim.sum()),
+            "isoline_id": np.full(len(a), -1, np.int64),
             "phi_max": float(field.phi.max()), "area": float(area.sum()), "n_candidates": n_cand}
 
 
@@ -72,12 +84,13 @@ def sample_surface_uniform(job: tuple[int, str, np.ndarray, np.ndarray, np.ndarr
 class UniformSampler(Stage):
     family = "sampler"
     name = "uniform"
-    version = "1"
+    version = "2"
     description = "blue-noise (Poisson-disk) points at density ≈ 1/h² over each surface, φ computed"
     Params = UniformParams
     inputs = {"surfaces": SurfaceSet}
     outputs = {"samples": Samples}
-    code_deps = ("propcover.plugins.sampler.geodesic", "propcover.plugins.sampler.isoline")
+    code_deps = ("propcover.plugins.sampler.geodesic", "propcover.plugins.sampler.isoline",
+                 "propcover.plugins.verify.surface")
 
     def run(self, inputs, ctx):
         s: SurfaceSet = inputs["surfaces"]
