@@ -6,7 +6,7 @@ arm2_mount_xyz_m: [0.3555, -0.1, -0.06]
 arm2_folded_size_m: [0.124, 0.06, 0.1]
 l4_m: 0.2
 tool_radius_m: 0.05
-tool_face_gap_m: 0.005
+tool_face_gap_m: 0.01         # = τ_p + 5 mm: the tool body stays ≥ 5 mm off the blade in contact
 d_safe_m: 0.5
 workspace_lower_m: [-2.5, -2.5, -2.5]
 workspace_upper_m: [2.5, 2.5, 2.5]

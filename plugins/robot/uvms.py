@@ -29,8 +29,11 @@ Collision spheres P_R(ξ)
 Covering spheres of the URDF collision primitives (hull box, folded second arm, every arm
 link), plus the tool body: its motor housing and a ring of spheres on the back half of
 the disk. The contact face is left out by design (it touches the blade): no tool sphere
-comes closer than ``tool_face_gap_m`` (5 mm, the paper's reported minimum distance) to
-the plane of the cleaning surface. The URDF's tool collision geometry stops at the same
+comes closer than ``tool_face_gap_m`` to the plane of the cleaning surface. Its default,
+10 mm = τ_p (5 mm) + 5 mm, is chosen so that a contact configuration that meets the
+position tolerance τ_p (the tool up to 5 mm into the surface) still keeps the tool body
+≥ 5 mm off the blade, the paper's reported minimum distance (Table I: 0.5 ± 0.1 cm); a
+5 mm gap left the body touching the blade wherever the tool pressed within τ_p. The URDF's tool collision geometry stops at the same
 gap, so exact (fcl) and sphere checks see the same body.
 """
 from __future__ import annotations
@@ -66,7 +69,7 @@ class UVMSParams:
                                             help="box of the folded second arm ahead of its base [m]")
     l4_m: float = param(0.20, gt=0.14, help="elbow joint to cleaning surface along the forearm, incl. tool [m]")
     tool_radius_m: float = param(0.05, gt=0.0, help="r_t: radius of the cleaning disk [m]")
-    tool_face_gap_m: float = param(0.005, ge=0.0, lt=0.02,
+    tool_face_gap_m: float = param(0.01, ge=0.0, lt=0.02,
                                    help="tool collision body stops this far behind the contact face [m]")
     d_safe_m: float = param(0.5, gt=0.0, help="vehicle-arm clearance of eq. (2e) [m]")
     workspace_lower_m: list[float] = param([-2.5, -2.5, -2.5], help="vehicle position lower bound η_p [m]")
