@@ -20,7 +20,7 @@ import numpy as np
 from propcover.core.errors import ConfigError, InputError
 from propcover.core.params import param
 from propcover.core.registry import register
-from propcover.core.stage import Stage
+from propcover.plugins.robot.common import RobotStage
 from propcover.plugins.robot.chain import build_chain
 from propcover.plugins.robot.spheres import spheres_from_urdf
 from propcover.plugins.scene.artifacts import RobotSpec
@@ -144,15 +144,12 @@ def build_urdf_spec(p: URDFParams) -> RobotSpec:
 
 
 @register
-class URDFRobot(Stage):
+class URDFRobot(RobotStage):
     """A robot from the user's URDF file (fixed or floating base)."""
 
-    family = "robot"
     name = "urdf"
     version = "1"
     Params = URDFParams
-    inputs: dict = {}
-    outputs = {"robot": RobotSpec}
     code_deps = ("propcover.plugins.robot.chain", "propcover.plugins.robot.spheres")
     description = "robot from a user URDF: tool/vehicle frames, limits, collision spheres"
 
@@ -164,13 +161,3 @@ class URDFRobot(Stage):
     def run(self, inputs, ctx):
         return {"robot": build_urdf_spec(self.params)}
 
-    def log(self, outputs, rec, path):
-        from propcover.plugins.robot.viz import log_robot
-
-        log_robot(outputs["robot"], rec, path)
-
-    def export(self, outputs, folder):
-        folder.mkdir(parents=True, exist_ok=True)
-        out = folder / "robot.urdf"
-        out.write_text(outputs["robot"].urdf)
-        return [out]

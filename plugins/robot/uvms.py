@@ -46,7 +46,7 @@ import numpy as np
 from propcover.core.errors import ConfigError
 from propcover.core.params import param
 from propcover.core.registry import register
-from propcover.core.stage import Stage
+from propcover.plugins.robot.common import RobotStage
 from propcover.plugins.robot.chain import build_chain
 from propcover.plugins.robot.spheres import spheres_from_urdf
 from propcover.plugins.scene.artifacts import RobotSpec
@@ -235,15 +235,12 @@ def build_uvms_spec(p: UVMSParams) -> RobotSpec:
 
 
 @register
-class UVMSRobot(Stage):
+class UVMSRobot(RobotStage):
     """The paper's UVMS (VideoRay Defender + Reach Alpha 5 + cleaning disk) as a RobotSpec."""
 
-    family = "robot"
     name = "uvms"
     version = "1"
     Params = UVMSParams
-    inputs: dict = {}
-    outputs = {"robot": RobotSpec}
     code_deps = ("propcover.plugins.robot.chain", "propcover.plugins.robot.spheres")
     description = "generated URDF of the VideoRay Defender + Reach Alpha 5 UVMS with the cleaning tool"
 
@@ -257,13 +254,3 @@ class UVMSRobot(Stage):
                  f"home clearance {c:.3f} m (d_safe = {spec.d_safe_m} m)")
         return {"robot": spec}
 
-    def log(self, outputs, rec, path):
-        from propcover.plugins.robot.viz import log_robot
-
-        log_robot(outputs["robot"], rec, path)
-
-    def export(self, outputs, folder):
-        folder.mkdir(parents=True, exist_ok=True)
-        out = folder / "robot.urdf"
-        out.write_text(outputs["robot"].urdf)
-        return [out]
