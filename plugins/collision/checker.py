@@ -4,12 +4,28 @@ Shared API (other families rely on these names)::
 
     ck = CollisionChecker(model, robot)
     ck.sdf(points)            # (K,3) → (K,)  f_SDF of obstacles ∪ no-go (grid: trilinear)
-    ck.d_O(XI)                # (B,n) → (B,)  min over spheres of f_SDF(centre) − radius
+    ck.d_O(XI)                # (B,n) → (B,)  min over spheres of f_SDF(centre) − radius (banded exact)
     ck.valid(XI)              # (B,n) → bool (B,): limits ∧ clearance (2e) ≥ d_safe ∧ d_O > 0
     ck.motion_valid(a, b)     # bool: the straight C-space segment a → b is valid
     ck.min_distance(XI)       # (B,) exact d_O with python-fcl (for verification)
 
 A single configuration (n,) gives unbatched results.
+
+Exact where it matters (the band). The trilinear grid value g of a 1-Lipschitz signed
+distance f is off by at most ``e = √3/2·h`` (the weighted distance of a point to its
+cell's corners), so a sphere whose grid clearance ``g − r`` exceeds the band
+``exact_band_m = max(model.grid_error_m, √3/2·h) + EXACT_BAND_SLACK_M`` is certainly clear
+(exact > slack), and its grid value is kept. Every other sphere (within the band, or in
+collision, or outside the grid box where the grid is only a lower bound) is answered
+exactly: Open3D ``compute_distance`` to all triangles, sign from the occupancy of each
+watertight mesh (the sign logic of the grid build and of the verifier's exact SDF), the
+analytic no-go distance, minus the radius. This matches :meth:`min_distance` (python-fcl)
+to float32 rounding (~1e-6 m), so the planner accepts no configuration whose exact d_O is
+≤ 0, even with tool-body spheres a few millimetres from the blade (a plain margin of the
+grid error could not keep those valid). ``sphere_clearance`` answers per sphere this way;
+``d_O``/``valid``/``evaluate`` also skip the exact query for configurations that are
+certainly in collision (a sphere with ``g − r < −band`` inside the grid box): their d_O is
+that grid value (negative, within e of the exact).
 
 P_R(ξ) are the robot's collision spheres (``RobotSpec.sphere_*``) placed by
 ``propcover.plugins.robot.kinematics.Kinematics.sphere_centers``. The tool's contact face
@@ -20,7 +36,9 @@ Motion checks (resolution tied to the SDF). Let L_i bound how fast any sphere ce
 moves per unit of ξ_i (estimated once per robot, see :meth:`lipschitz`). On a segment,
 the sphere displacement between two samples t_k, t_{k+1} is at most
 δ = Σ_i L_i |Δξ_i| (t_{k+1} − t_k). Since f_SDF is 1-Lipschitz, every sphere stays clear on
-the whole sub-segment if d_O(t_k) + d_O(t_{k+1}) > δ. The segment is first sampled with
+the whole sub-segment if ℓ(t_k) + ℓ(t_{k+1}) > δ, where ℓ ≤ d_O is the certified lower
+bound of :meth:`evaluate_bounds` (exact values in the band, grid values minus their
+worst-case error above it). The segment is first sampled with
 δ ≤ ``model.motion_step_m`` (all samples must be valid); sub-segments that fail the sum
 test are bisected until δ ≤ ``model.motion_min_step_m``, where the plain sample check at
 that resolution is accepted. So the certificate is continuous where clearance allows and
@@ -34,17 +52,32 @@ import numpy as np
 
 from propcover.core.errors import InputError
 from propcover.plugins.collision.artifacts import CollisionModel
-from propcover.plugins.collision.geometry import ExactSDF, GridSDF
+from propcover.plugins.collision.geometry import ExactSDF, GridSDF, MeshSDF, exact_signed_distance
 from propcover.plugins.scene.artifacts import RobotSpec
 
 LIPSCHITZ_SAMPLES = 256  # random configurations used to estimate L_i
 LIPSCHITZ_SAFETY = 1.25  # factor on the sampled maximum
+EXACT_BAND_SLACK_M = 1e-3  # added to the grid's worst-case error to give the exact band [m]
+OCCUPANCY_RAYS = 3  # rays per inside test of the exact query (as ExactSDF, the verifier's)
+
+
+def grid_error_bound(model: CollisionModel) -> float:
+    """Worst-case |grid − exact| [m] of the model's f_SDF: max(measured, √3/2·h); 0 for fcl.
+
+    √3/2·h bounds trilinear interpolation of any 1-Lipschitz function from exact node
+    values (the interpolant is a convex combination of values at corners within that
+    distance, weighted so that the mean distance is at most √3/2·h).
+    """
+    if model.method != "sdf_grid":
+        return 0.0
+    return max(float(model.grid_error_m), 0.5 * np.sqrt(3.0) * float(model.spacing_m))
 
 
 class CollisionChecker:
     """Collision queries of ``robot`` against the obstacles of ``model`` (see module doc)."""
 
-    def __init__(self, model: CollisionModel, robot: RobotSpec, kinematics: Any = None) -> None:
+    def __init__(self, model: CollisionModel, robot: RobotSpec, kinematics: Any = None,
+                 exact_band_m: float | None = None) -> None:
         if not isinstance(model, CollisionModel):
             raise InputError(f"CollisionChecker needs a CollisionModel, got {type(model).__name__}")
         self.model = model
@@ -54,7 +87,20 @@ class CollisionChecker:
         self.d_safe = float(robot.d_safe_m)
         self._kin = kinematics
         self._grid = GridSDF(model.grid_origin, model.spacing_m, model.grid) if model.method == "sdf_grid" else None
+        #: worst-case |grid − exact| [m] (0 without a grid): grid values are within this of the truth
+        self.grid_error_bound_m = grid_error_bound(model)
+        floor = self.grid_error_bound_m + EXACT_BAND_SLACK_M
+        if exact_band_m is not None and not exact_band_m >= floor:
+            raise InputError(f"exact_band_m = {exact_band_m} m is below the grid's worst-case error + slack "
+                             f"{floor:.4g} m: grid values there could hide a collision")
+        #: spheres with grid clearance ≤ this [m] are answered exactly (inf without a grid: all exact)
+        self.exact_band_m = (float(exact_band_m) if exact_band_m is not None else floor) if self._grid else np.inf
+        if self._grid is not None:
+            self._box_lo = np.asarray(model.grid_origin, float)
+            self._box_hi = self._box_lo + model.spacing_m * (np.array(model.grid.shape) - 1)
         self._exact: ExactSDF | None = None
+        self._mesh: MeshSDF | None = None
+        self.exact_queries = 0  # sphere centres answered exactly by the banded query (for benchmarks)
         self._lip: np.ndarray | None = None
         self.states_checked = 0  # configurations evaluated by valid()/motion_valid() (for benchmarks)
 
@@ -74,6 +120,19 @@ class CollisionChecker:
             self._exact = ExactSDF(m.vertices, m.faces, m.watertight, m.no_go)
         return self._exact
 
+    def _near_sdf(self, points: np.ndarray) -> np.ndarray:
+        """Exact f_SDF [m] (float64) with Open3D: batched, for the band (same values as exact_sdf)."""
+        if self._mesh is None:
+            m = self.model
+            self._mesh = MeshSDF(m.vertices, m.faces, m.watertight, occupancy_rays=OCCUPANCY_RAYS)
+        p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+        self.exact_queries += len(p)
+        return exact_signed_distance(p, self._mesh, self.model.no_go)
+
+    def _in_box(self, points: np.ndarray) -> np.ndarray:
+        """True where points (K,3) lie inside the grid box (where grid values are two-sided)."""
+        return np.all((points >= self._box_lo) & (points <= self._box_hi), axis=1)
+
     @staticmethod
     def _batch(XI: np.ndarray) -> tuple[np.ndarray, bool]:
         X = np.asarray(XI, dtype=np.float64)
@@ -90,20 +149,88 @@ class CollisionChecker:
         """Exact f_SDF [m] (float64): fcl point-mesh distance, Open3D occupancy sign, no-go analytic."""
         return self._exact_sdf()(points)
 
-    def sphere_clearance(self, centers: np.ndarray, radii: np.ndarray | None = None, exact: bool = False) -> np.ndarray:
-        """f_SDF(centre) − radius for world spheres: centres (..., S, 3) → (..., S)."""
+    def sphere_clearance(self, centers: np.ndarray, radii: np.ndarray | None = None, exact: bool = False,
+                         grid_only: bool = False) -> np.ndarray:
+        """f_SDF(centre) − radius for world spheres: centres (..., S, 3) → (..., S) [m].
+
+        Default: banded (grid value where it exceeds ``exact_band_m``, exact elsewhere, see
+        the module doc), float64. ``exact=True``: python-fcl for every sphere (the
+        verifier's reference). ``grid_only=True``: the plain trilinear grid (float32).
+        """
         c = np.asarray(centers)
         r = self.radii if radii is None else np.asarray(radii, dtype=np.float32)
         flat = c.reshape(-1, 3)
-        vals = self.exact_sdf(flat) if exact else self.sdf(flat)
-        return vals.reshape(c.shape[:-1]) - (r.astype(vals.dtype) if exact else r)
+        if exact:
+            vals = self.exact_sdf(flat)
+            return vals.reshape(c.shape[:-1]) - r.astype(vals.dtype)
+        if grid_only:
+            return self.sdf(flat).reshape(c.shape[:-1]) - r
+        rr = np.broadcast_to(r.astype(np.float64), c.shape[:-1]).reshape(-1)
+        if self._grid is None:
+            return (self._near_sdf(flat) - rr).reshape(c.shape[:-1])
+        g = self._grid(flat).astype(np.float64) - rr
+        need = self._needs_exact(flat, g)
+        if need.any():
+            g[need] = self._near_sdf(flat[need]) - rr[need]
+        return g.reshape(c.shape[:-1])
+
+    def _needs_exact(self, flat: np.ndarray, g: np.ndarray) -> np.ndarray:
+        """Spheres (flat) whose grid clearance ``g`` cannot be trusted: ≤ band, except deep
+        inside obstacles within the grid box (g < −band there means certainly colliding)."""
+        band = self.exact_band_m
+        need = g <= band
+        deep = np.flatnonzero(g < -band)
+        if len(deep):
+            need[deep[self._in_box(flat[deep])]] = False
+        return need
 
     # ------------------------------------------------------------------ configuration queries
     def d_O(self, XI: np.ndarray) -> np.ndarray:
-        """d_O(ξ) = min over P_R(ξ) of f_SDF − radius [m]: (B,n) → (B,), (n,) → float."""
+        """d_O(ξ) = min over P_R(ξ) of f_SDF − radius [m], banded exact: (B,n) → (B,), (n,) → float."""
         X, single = self._batch(XI)
-        d = self.sphere_clearance(self.kin.sphere_centers(X)).min(axis=1)
+        d, _ = self._d_O_from_centers(self.kin.sphere_centers(X))
         return float(d[0]) if single else d
+
+    def _d_O_from_centers(self, centers: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(d_O (B,), certified lower bound (B,)) from sphere centres (B,S,3), float64.
+
+        Spheres above the band keep their grid value (within ``grid_error_bound_m`` of the
+        truth; the lower bound subtracts it); the rest are exact, unless the configuration
+        is certainly in collision anyway (a sphere with g − r < −band inside the grid box).
+        """
+        B, S = centers.shape[:2]
+        flat = centers.reshape(-1, 3)
+        if self._grid is None:
+            d = (self._near_sdf(flat).reshape(B, S) - self.radii).min(axis=1)
+            return d, d
+        band, err = self.exact_band_m, self.grid_error_bound_m
+        g = self._grid(flat).reshape(B, S) - self.radii  # float32
+        near = g <= band
+        rows = np.flatnonzero(near.any(axis=1))
+        if not len(rows):  # every sphere certainly clear: the grid answers
+            d = g.min(axis=1).astype(np.float64)
+            return d, d - err
+        d = np.where(near, np.inf, g).min(axis=1).astype(np.float64)  # far spheres only
+        lower = d - err
+        gr = g[rows]
+        deep = gr < -band
+        drows = np.flatnonzero(deep.any(axis=1))
+        if len(drows):  # a sphere deep inside an obstacle within the grid: certainly in collision
+            dr, ds = np.nonzero(deep[drows])
+            sure = self._in_box(centers[rows[drows[dr]], ds])
+            hit = np.zeros(len(rows), dtype=bool)
+            hit[drows[dr[sure]]] = True
+            hit_rows = rows[hit]
+            d[hit_rows] = g[hit_rows].min(axis=1)
+            lower[hit_rows] = d[hit_rows] - err
+            rows = rows[~hit]
+        if len(rows):
+            rs, ss = np.nonzero(near[rows])
+            k = rows[rs]
+            ex = self._near_sdf(centers[k, ss]) - self.radii[ss].astype(np.float64)
+            np.minimum.at(d, k, ex)
+            np.minimum.at(lower, k, ex)
+        return d, lower
 
     def min_distance(self, XI: np.ndarray) -> np.ndarray:
         """Exact d_O(ξ) [m] with python-fcl (any model kind): (B,n) → (B,) float64."""
@@ -113,6 +240,12 @@ class CollisionChecker:
 
     def evaluate(self, XI: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(valid (B,), d_O (B,)) in one batched kinematics pass."""
+        ok, d, _ = self.evaluate_bounds(XI)
+        return ok, d
+
+    def evaluate_bounds(self, XI: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(valid (B,), d_O (B,), lower (B,)): ``lower`` ≤ the exact d_O (grid values minus
+        their worst-case error; exact values as they are), for motion certificates."""
         X, _ = self._batch(XI)
         self.states_checked += len(X)
         kin = self.kin
@@ -124,11 +257,11 @@ class CollisionChecker:
         else:
             centers = kin.sphere_centers(X)
             clear = kin.clearance(X) if self.robot.floating_base else None
-        d = self.sphere_clearance(centers).min(axis=1)
+        d, lower = self._d_O_from_centers(centers)
         ok = finite & kin.within_limits(X) & (d > 0)
         if clear is not None:
             ok &= clear >= self.d_safe
-        return ok, d
+        return ok, d, lower
 
     def valid(self, XI: np.ndarray) -> np.ndarray:
         """Within limits ∧ clearance (2e) ≥ d_safe ∧ d_O > 0: (B,n) → bool (B,), (n,) → bool."""
@@ -180,7 +313,7 @@ class CollisionChecker:
         travel = self.sphere_travel(a, b)
         N = max(1, int(np.ceil(travel / self.model.motion_step_m)))
         t = np.linspace(0.0, 1.0, N + 1)
-        ok, d = self.evaluate(a + t[:, None] * (b - a))
+        ok, _, d = self.evaluate_bounds(a + t[:, None] * (b - a))
         if not ok.all():
             return False
         delta = travel / N
@@ -190,7 +323,7 @@ class CollisionChecker:
             if delta <= self.model.motion_min_step_m * (1 + 1e-9):
                 return True  # discrete check at the finest resolution passed
             tm = 0.5 * (ta + tb)
-            okm, dm = self.evaluate(a + tm[:, None] * (b - a))
+            okm, _, dm = self.evaluate_bounds(a + tm[:, None] * (b - a))
             if not okm.all():
                 return False
             delta *= 0.5
