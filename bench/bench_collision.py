@@ -1,5 +1,10 @@
 """Collision throughput: d_O(ξ) for batches of 10,000 UVMS configurations, and fcl timings.
 
+d_O is banded exact (grid above the band, Open3D exact inside it, see checker.py); the
+plain-grid d_O of before is timed too ("grid only"), for random configurations around the
+propeller and for contact-like ones (the tool exactly at random blade points, arm random,
+vehicle placed by ``plugins.ik.problem.vehicle_seed``).
+
 Prints a Markdown table. Per-core figures: BLAS threads are set to 1 below before numpy
 loads, and timings are CPU (process) time, best of several runs. The Open3D grid build
 uses all cores and is given as wall time. Scene: the default ``scene/bseries_rudder`` (falls back
@@ -81,19 +86,53 @@ def main(B: int = 10_000) -> None:
     t_lookup = best(lambda: grid(P))
     t_mc = best(lambda: map_coordinates(G, U, order=1, mode="nearest", prefilter=False))
     t_dO = best(lambda: ck.d_O(X))
+    t_dO_grid = best(lambda: ck.sphere_clearance(kin.sphere_centers(X), grid_only=True).min(axis=1))
+    ck.exact_queries = 0
+    ck.d_O(X)
+    exact_per_cfg = ck.exact_queries / B
+
+    # contact-like configurations: tool on random blade points, σ_t = −n (outward normal)
+    import trimesh
+
+    from propcover.plugins.ik.problem import vehicle_seed
+    from propcover.plugins.ik.propagate import q_samples
+
+    surf = run_stage(REGISTRY.get("scene", "bseries_rudder"), {}, {})["surfaces"] if "default" in scene_name else None
+    if surf is not None:
+        allm = trimesh.util.concatenate([trimesh.Trimesh(v, f) for v, f in zip(surf.vertices, surf.faces)])
+        pts, fi = trimesh.sample.sample_surface(allm, B, seed=1)
+        nrm = np.array(allm.face_normals[fi])
+        nrm[ck.exact_sdf(pts + 0.01 * nrm) <= 0] *= -1  # outward
+        Xc = vehicle_seed(kin, q_samples(robot, B, 3), pts, nrm)
+        t_c = best(lambda: ck.d_O(Xc))
+        t_c_grid = best(lambda: ck.sphere_clearance(kin.sphere_centers(Xc), grid_only=True).min(axis=1))
+        ck.exact_queries = 0
+        ok_c = ck.valid(Xc)
+        exact_c = ck.exact_queries / B
+        Xcv = Xc[ok_c][:300]
+        agree_c = float(np.max(np.abs(ck.d_O(Xcv) - ck.min_distance(Xcv)))) if len(Xcv) else float("nan")
+        g_c = ck.sphere_clearance(kin.sphere_centers(Xc[ok_c][:2000]), grid_only=True).min(axis=1)
+        hidden = int(np.sum((g_c > 0) & (ck.min_distance(Xc[ok_c][:2000]) < 0)))
+        g_all = ck.sphere_clearance(kin.sphere_centers(Xc[:2000]), grid_only=True).min(axis=1)
+        ex_all = ck.min_distance(Xc[:2000])
+        grid_fooled = int(np.sum((g_all > 0) & (ex_all < 0)))
     t_valid = best(lambda: ck.valid(X))
-    t_sph = best(lambda: ck.sphere_clearance(C).min(axis=1))
+    t_sph = best(lambda: ck.sphere_clearance(C, grid_only=True).min(axis=1))
 
     fcl_d = FclDistance(model.vertices, model.faces)
     Pq = P[:2000]
     t_fcl_pt = best(lambda: fcl_d.point_distance(Pq), repeat=2) / len(Pq)
+    t_o3d_pt = best(lambda: ck._near_sdf(Pq), repeat=3) / len(Pq)
     Xv = X[:100]
     t_fcl_cfg = best(lambda: ck.min_distance(Xv), repeat=2) / len(Xv)
 
     top = model.grid_origin + model.spacing_m * (np.array(G.shape) - 1)
     in_grid = np.all((C > model.grid_origin) & (C < top), axis=(1, 2))
     Xin = X[in_grid][:500]  # outside the grid d_O is only a lower bound
-    err = np.abs(ck.d_O(Xin) - ck.min_distance(Xin))
+    err_grid = np.abs(ck.sphere_clearance(kin.sphere_centers(Xin), grid_only=True).min(axis=1) - ck.min_distance(Xin))
+    d_in, ex_in = ck.d_O(Xin), ck.min_distance(Xin)
+    err = np.abs(d_in - ex_in)
+    in_band = (d_in <= ck.exact_band_m) & (d_in > -ck.exact_band_m)  # not certainly colliding (those keep the grid)
     frac_valid = float(ck.valid(X).mean())
     rows += [
         ("scene", scene_name),
@@ -101,19 +140,34 @@ def main(B: int = 10_000) -> None:
         ("SDF grid", f"{tuple(G.shape)} nodes at {model.spacing_m} m = {G.nbytes / 1e6:.1f} MB float32; "
                      f"build {t_build:.1f} s (Open3D, all cores)"),
         ("grid error on validation points (max)", f"{model.grid_error_m * 1000:.2f} mm"),
-        (f"|d_O(grid) − d_O(fcl exact)| on {len(Xin)} configs inside the grid",
-         f"max {err.max() * 1000:.2f} mm, median {np.median(err) * 1000:.2f} mm "
+        ("exact band (grid clearance ≤ this is answered exactly)", f"{ck.exact_band_m * 1000:.2f} mm "
+         f"(worst-case grid error {ck.grid_error_bound_m * 1000:.2f} mm + slack)"),
+        (f"|grid-only d_O − d_O(fcl exact)| on {len(Xin)} configs inside the grid",
+         f"max {err_grid.max() * 1000:.2f} mm, median {np.median(err_grid) * 1000:.2f} mm "
          f"({1 - in_grid.mean():.0%} of the batch has a sphere outside the grid)"),
+        (f"|banded d_O − d_O(fcl exact)|, same configs: {int(in_band.sum())} with |d_O| ≤ band / rest (far, or certainly colliding: grid values)",
+         f"max {err[in_band].max() if in_band.any() else 0:.2e} m / {err[~in_band].max() * 1000:.2f} mm"),
         (f"trilinear lookup, numpy two-gather 'quad' layout ({B * S:,} points)", f"{t_lookup * 1e3:.1f} ms = {B * S / t_lookup / 1e6:.2f} M points/s"),
         ("trilinear lookup, scipy.ndimage.map_coordinates", f"{t_mc * 1e3:.1f} ms = {B * S / t_mc / 1e6:.2f} M points/s"),
-        ("d_O from given sphere centres (lookup − radii, min)", f"{t_sph * 1e3:.1f} ms = {B / t_sph:,.0f} configurations/s"),
+        ("grid-only d_O from given sphere centres (lookup − radii, min)", f"{t_sph * 1e3:.1f} ms = {B / t_sph:,.0f} configurations/s"),
         ("Kinematics.sphere_centers (robot family FK)", f"{t_fk * 1e3:.1f} ms = {B / t_fk:,.0f} configurations/s"),
-        (f"**d_O(ξ) end to end, batch {B:,}**", f"**{t_dO * 1e3:.1f} ms = {B / t_dO:,.0f} configurations/s** (target ≥ 200,000)"),
+        (f"d_O(ξ) grid only (before the band), batch {B:,}", f"{t_dO_grid * 1e3:.1f} ms = {B / t_dO_grid:,.0f} configurations/s"),
+        (f"**d_O(ξ) banded exact, end to end, batch {B:,}**", f"**{t_dO * 1e3:.1f} ms = {B / t_dO:,.0f} configurations/s** "
+                                                             f"(target ≥ 200,000); {exact_per_cfg:.3f} exact sphere queries per configuration"),
         ("valid(ξ) (limits + clearance + d_O)", f"{t_valid * 1e3:.1f} ms = {B / t_valid:,.0f} configurations/s "
                                                 f"({frac_valid:.0%} of the batch valid)"),
         ("fcl exact point-to-meshes distance", f"{t_fcl_pt * 1e6:.1f} µs per point"),
+        ("Open3D exact point distance + occupancy + no-go (the band's query)", f"{t_o3d_pt * 1e6:.1f} µs per point"),
         ("fcl exact min_distance(ξ) (all spheres, with sign)", f"{t_fcl_cfg * 1e3:.2f} ms per configuration"),
     ]
+    if surf is not None:
+        rows += [
+            (f"contact-like configurations (tool at the blade), batch {B:,}: grid only / banded",
+             f"{B / t_c_grid:,.0f} / **{B / t_c:,.0f} configurations/s**; {exact_c:.2f} exact sphere queries per "
+             f"configuration; {ok_c.mean():.0%} valid"),
+            ("contact-like: grid d_O > 0 but exact < 0 (of the first 2,000) / among banded-valid",
+             f"{grid_fooled} / {hidden}; max |banded d_O − fcl| on {len(Xcv)} valid ones {agree_c:.1e} m"),
+        ]
     print("| quantity | value |\n|---|---|")
     for k, v in rows:
         print(f"| {k} | {v} |")
