@@ -5,6 +5,11 @@ tau_p_m: 0.005            # τ_p [m] (paper 0.5 cm)
 tau_o: 0.2                # τ_o (paper)
 a_weights: []             # diag(A); [] = identity (paper A = I)
 motion_check: true        # also certify each linear segment at the collision resolution
+contact_check: true       # (4a)/(4b) densely along each segment (+ the surface mesh when wired), beyond eq. (4)
+contact_step_m: 0.002     # dense contact check: ≤ 2 mm of tool travel between checked states
+contact_step_rad: 0.02    # ... and ≤ 0.02 rad of tool-axis turn
+edge_tol_m: 0.0002        # as verify: faces within 0.2 mm span a sharp edge's normal cone
+crease_angle_deg: 60.0    # as verify: normals smoothed within 60°
 ik_solver: dls            # f_IK inside f_S: the IK family's batched DLS solver
 eps: 0.001                # ε of B_HL,1..3
 planner: ompl_rrt_connect # lift-off planner (case C)

@@ -13,6 +13,19 @@ and, when ``motion_check`` is on (default), the whole straight segment ξ_a → 
 resolution). Eq. (4) alone checks only N_lin states; the extra check makes every contact
 motion of the final path certified, as the independent verification requires.
 
+Dense contact check (our addition beyond eq. 4, ``contact_check``, default on): between
+its N_lin states the interpolated tool can leave the surface by more than τ_p (seen:
+5.2 mm on the default scene). So (4a) and (4b) are also checked at every state of the
+segment at the resolution of :meth:`Connector.contact_fractions` (tool travel at most
+``contact_step_m`` and tool-axis turn at most ``contact_step_rad`` between checked states,
+from a Lipschitz bound of k_t, σ_t; endpoints included), and, when the Connector is given
+the surface meshes (``surface``, a ``verify.surface.SurfaceDistance``), the same states
+must also satisfy the verifier's own contact rule: distance to the closest point on the
+pressed face ≤ τ_p and |σ_t·n + 1| ≤ τ_o with its normal (cone on a sharp edge). That
+second part matters because the lerp between neighbouring samples is a chord: on the
+curved blade it lies up to 4.5 mm from the mesh (default scene, 5-7 cm neighbours), so
+closeness to the lerp alone does not bound what the verifier measures.
+
 f_S(ξ_a, ξ_b): ξ*_i = f_IK(‖ξ − ξ_lerp^i‖_A, x_lerp^i) at the same fractions, then
 f_lin on every consecutive pair of [ξ_a, ξ*_1, …, ξ*_N, ξ_b] with the matching
 point-normal pairs; ℓ_S = Σ ‖Δξ‖_A of that piecewise-linear path.
@@ -24,7 +37,7 @@ from typing import Any
 
 import numpy as np
 
-from propcover.plugins.connector.geometry import a_norm, lerp, lerp_fractions, slerp
+from propcover.plugins.connector.geometry import a_norm, lerp, lerp_fractions, slerp, slerp_each
 
 
 @dataclass(frozen=True)
@@ -37,6 +50,11 @@ class ConnectorSettings:
     motion_check: bool = True  # also certify ξ_a → ξ_b with the checker's motion check
     a_diag: tuple[float, ...] = ()  # diagonal of A, () = identity
     ik_solver: str = "dls"  # f_IK of f_S: "dls" (the IK family's DLSIKSolver) | "projection"
+    contact_check: bool = True  # dense (4a)/(4b) (+ surface mesh) check along the segment (beyond eq. 4)
+    contact_step_m: float = 0.002  # max tool travel between densely checked states [m]
+    contact_step_rad: float = 0.02  # max tool-axis turn between densely checked states [rad]
+    edge_tol_m: float = 2e-4  # normal cone on a sharp edge: faces this close (as verify's edge_tol_m) [m]
+    crease_angle_deg: float = 60.0  # surface normals smoothed within this angle (as verify's)
 
 
 @dataclass
@@ -56,7 +74,9 @@ class Connector:
     checker: Any  # CollisionChecker
     settings: ConnectorSettings
     ik: Any = None  # object with solve(P, N, seeds) -> (XI, ok); default: ProjectionIK
+    surface: Any = None  # verify.surface.SurfaceDistance of the surfaces to clean, or None (lerp targets only)
     A: np.ndarray = field(init=False)
+    _lip: tuple[np.ndarray, np.ndarray] | None = field(init=False, default=None)
 
     def __post_init__(self) -> None:
         from propcover.plugins.connector.geometry import a_weights
@@ -88,10 +108,80 @@ class Connector:
             # (4c), (4d) and limits: the checker's validity on the interior states
             valid = self.checker.valid(Xl.reshape(B, T, -1)[idx].reshape(idx.size * T, -1))
             ok[idx] = valid.reshape(idx.size, T).all(axis=1)
+        if s.contact_check:
+            idx = np.flatnonzero(ok)
+            if idx.size:
+                ok[idx] = self.contact_valid(XA[idx], XB[idx], np.atleast_2d(PA)[idx], np.atleast_2d(NA)[idx],
+                                             np.atleast_2d(PB)[idx], np.atleast_2d(NB)[idx])
         if s.motion_check:
             idx = np.flatnonzero(ok)
             if idx.size:
                 ok[idx] = motions_valid(self.checker, XA[idx], XB[idx])
+        return ok
+
+    # ------------------------------------------------------------------ dense contact check
+    def tool_lipschitz(self) -> tuple[np.ndarray, np.ndarray]:
+        """(L_p, L_n), each (n,): bounds on the speed of k_t and of σ_t per unit of each ξ_i.
+
+        Column norms of the tool Jacobians at 256 random configurations within the limits
+        (fixed seed), times 1.25, as ``CollisionChecker.lipschitz`` does for the spheres.
+        """
+        if self._lip is None:
+            rng = np.random.default_rng(12345)
+            robot = self.checker.robot
+            lo = np.asarray(robot.pos_lower, float)
+            hi = np.asarray(robot.pos_upper, float)
+            lo = np.where(np.isfinite(lo), lo, -np.pi)
+            hi = np.where(np.isfinite(hi), hi, np.pi)
+            X = rng.uniform(lo, hi, size=(256, self.kin.n))
+            Jp, Jn = self.kin.tool_jacobians(X)
+            self._lip = (1.25 * np.linalg.norm(Jp, axis=1).max(axis=0), 1.25 * np.linalg.norm(Jn, axis=1).max(axis=0))
+        return self._lip
+
+    def contact_fractions(self, XA: np.ndarray, XB: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(segment index (K,), fraction t (K,)) of the densely checked states of B segments.
+
+        Segment b gets N_b + 1 states t = 0, 1/N_b, …, 1 with N_b = max(N_lin + 1,
+        ⌈travel_p / contact_step_m⌉, ⌈travel_n / contact_step_rad⌉), travel = L·|ξ_b − ξ_a|
+        the Lipschitz bounds on the tool point's travel and the tool axis' turn.
+        """
+        s = self.settings
+        Lp, Ln = self.tool_lipschitz()
+        d = np.abs(XB - XA)
+        N = np.maximum.reduce([np.full(len(XA), s.n_lin + 1, dtype=np.int64),
+                               np.ceil(d @ Lp / s.contact_step_m).astype(np.int64),
+                               np.ceil(d @ Ln / s.contact_step_rad).astype(np.int64)])
+        counts = N + 1
+        seg = np.repeat(np.arange(len(XA)), counts)
+        starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
+        k = np.arange(int(counts.sum())) - np.repeat(starts, counts)
+        return seg, k / N[seg]
+
+    def contact_valid(self, XA: np.ndarray, XB: np.ndarray, PA: np.ndarray, NA: np.ndarray,
+                      PB: np.ndarray, NB: np.ndarray) -> np.ndarray:
+        """Dense (4a)/(4b) on the lerp/slerp targets, and the verifier's contact rule on the
+        surface meshes when ``surface`` is set, along B straight segments -> bool (B,)."""
+        s = self.settings
+        B = len(XA)
+        if B == 0:
+            return np.zeros(0, dtype=bool)
+        seg, t = self.contact_fractions(XA, XB)
+        X = XA[seg] + t[:, None] * (XB - XA)[seg]
+        p, sig = self.kin.tool_pose(X)
+        Pl = PA[seg] + t[:, None] * (PB - PA)[seg]
+        Nl = slerp_each(NA[seg], NB[seg], t)
+        good = np.linalg.norm(p - Pl, axis=1) <= s.tau_p_m  # (4a) densely
+        good &= np.abs(np.einsum("ki,ki->k", sig, Nl) + 1.0) <= s.tau_o  # (4b) densely
+        if self.surface is not None:
+            # only where the lerp check passed, and only on segments not already refused
+            seg_ok = np.ones(B, dtype=bool)
+            np.logical_and.at(seg_ok, seg, good)
+            idx = np.flatnonzero(seg_ok[seg])
+            if idx.size:
+                dist, err = self.surface.orientation_error(p[idx], sig[idx], edge_tol_m=s.edge_tol_m)
+                good[idx] &= (dist <= s.tau_p_m) & (err <= s.tau_o)
+        ok = np.ones(B, dtype=bool)
+        np.logical_and.at(ok, seg, good)
         return ok
 
     # ------------------------------------------------------------------ f_S (eq. 5)

@@ -44,6 +44,22 @@ def slerp(na: np.ndarray, nb: np.ndarray, t: np.ndarray) -> np.ndarray:
     return out / np.linalg.norm(out, axis=-1, keepdims=True).clip(1e-12)
 
 
+def slerp_each(na: np.ndarray, nb: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Spherical interpolation with one fraction per pair: na, nb (K, 3), t (K,) -> (K, 3).
+
+    The same rule as :func:`slerp` (normalised lerp for nearly equal or antipodal vectors).
+    """
+    na = np.asarray(na, dtype=np.float64)
+    nb = np.asarray(nb, dtype=np.float64)
+    t = np.asarray(t, dtype=np.float64)[:, None]
+    cos = np.clip(np.einsum("ki,ki->k", na, nb), -1.0, 1.0)
+    theta = np.arccos(cos)[:, None]
+    s = np.sin(theta)
+    safe = np.where(s < 1e-6, 1.0, s)
+    out = np.where(s < 1e-6, na + t * (nb - na), (np.sin((1.0 - t) * theta) * na + np.sin(t * theta) * nb) / safe)
+    return out / np.linalg.norm(out, axis=-1, keepdims=True).clip(1e-12)
+
+
 def a_weights(weights: list[float] | np.ndarray | None, n: int) -> np.ndarray:
     """Diagonal of A as an (n,) array; empty/None means A = I (the paper's choice)."""
     if weights is None or len(weights) == 0:

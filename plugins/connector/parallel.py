@@ -26,8 +26,23 @@ def _key(robot: Any, model: Any) -> tuple:
     return (content_digest(robot), content_digest(model))
 
 
-def tools(robot: Any, model: Any, settings: ConnectorSettings | None = None) -> Connector:
-    """A Connector (kinematics + checker + IK projection) for (robot, model), cached per process."""
+def surface_distance(surfaces: Any, crease_angle_deg: float) -> Any:
+    """``verify.surface.SurfaceDistance`` of a SurfaceSet (the verifier's contact geometry), cached per process."""
+    from propcover.core.artifacts import content_digest
+    from propcover.plugins.verify.surface import SurfaceDistance
+
+    key = ("surface", content_digest(surfaces), float(crease_angle_deg))
+    sd = _CACHE.get(key)
+    if sd is None:
+        sd = SurfaceDistance(surfaces, crease_angle_deg=crease_angle_deg)
+        _CACHE[key] = sd
+    return sd
+
+
+def tools(robot: Any, model: Any, settings: ConnectorSettings | None = None, surfaces: Any = None) -> Connector:
+    """A Connector (kinematics + checker + IK projection) for (robot, model), cached per process.
+
+    With ``surfaces`` (a SurfaceSet) its dense contact check also measures against the meshes."""
     from propcover.plugins.collision.checker import CollisionChecker
     from propcover.plugins.robot.kinematics import Kinematics
 
@@ -44,7 +59,9 @@ def tools(robot: Any, model: Any, settings: ConnectorSettings | None = None) -> 
             _CACHE[key] = base
         _CACHE[rk] = base
     _, _, kin, checker = base
-    return Connector(kin, checker, settings or ConnectorSettings())
+    settings = settings or ConnectorSettings()
+    surface = None if surfaces is None else surface_distance(surfaces, settings.crease_angle_deg)
+    return Connector(kin, checker, settings, surface=surface)
 
 
 def chunks(n: int, size: int) -> list[tuple[int, int]]:
@@ -55,8 +72,8 @@ def chunks(n: int, size: int) -> list[tuple[int, int]]:
 # --------------------------------------------------------------------------- connections
 def _connect_chunk(item: tuple) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(lin_ok, s_ok, s_len, s_path) for one chunk of pairs; f_S only where f_lin fails."""
-    robot, model, settings_dict, XA, XB, PA, NA, PB, NB, want_s = item
-    con = tools(robot, model, ConnectorSettings(**settings_dict))
+    robot, model, settings_dict, XA, XB, PA, NA, PB, NB, want_s, surfaces = item
+    con = tools(robot, model, ConnectorSettings(**settings_dict), surfaces)
     lin = con.f_lin(XA, XB, PA, NA, PB, NB)
     B, n = XA.shape
     T = con.settings.n_lin
@@ -72,8 +89,12 @@ def _connect_chunk(item: tuple) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.
 
 def connect_pairs(ctx: Any, robot: Any, model: Any, settings: ConnectorSettings, XA: np.ndarray, XB: np.ndarray,
                   PA: np.ndarray, NA: np.ndarray, PB: np.ndarray, NB: np.ndarray,
-                  want_s: np.ndarray | None = None, desc: str = "connections") -> dict[str, np.ndarray]:
+                  want_s: np.ndarray | None = None, desc: str = "connections",
+                  surfaces: Any = None) -> dict[str, np.ndarray]:
     """f_lin for every pair and f_S where f_lin fails (and ``want_s``), over ``ctx.map``.
+
+    ``surfaces`` (a SurfaceSet, optional): the dense contact check also measures the tool
+    against the surface meshes, as the verifier does (``Connector.contact_valid``).
 
     Returns lin (B,), s_ok (B,), s_len (B,), s_path (B, N_lin+2, n).
     """
@@ -85,7 +106,7 @@ def connect_pairs(ctx: Any, robot: Any, model: Any, settings: ConnectorSettings,
                 "s_path": np.zeros((0, T + 2, n))}
     ws = np.ones(B, dtype=bool) if want_s is None else np.asarray(want_s, dtype=bool)
     sd = asdict(settings)
-    items = [(robot, model, sd, XA[a:b], XB[a:b], PA[a:b], NA[a:b], PB[a:b], NB[a:b], ws[a:b])
+    items = [(robot, model, sd, XA[a:b], XB[a:b], PA[a:b], NA[a:b], PB[a:b], NB[a:b], ws[a:b], surfaces)
              for a, b in chunks(B, CHUNK_PAIRS)]
     res = ctx.map(_connect_chunk, items, desc=desc)
     return {"lin": np.concatenate([r[0] for r in res]), "s_ok": np.concatenate([r[1] for r in res]),

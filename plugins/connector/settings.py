@@ -18,6 +18,17 @@ class ConnectionParams:
     a_weights: list[float] = param([], help="diagonal of A in ‖ξ‖_A (n values); [] = identity (paper)")
     motion_check: bool = param(True, help="also certify every linear segment with the collision "
                                           "checker's motion check (beyond eq. 4's N_lin states)")
+    contact_check: bool = param(True, help="also check (4a)/(4b) densely along every linear segment, and the "
+                                           "verifier's surface rule on the meshes where the stage has them "
+                                           "(beyond eq. 4's N_lin states)")
+    contact_step_m: float = param(0.002, gt=0.0, help="dense contact check: max tool travel between checked states [m]")
+    contact_step_rad: float = param(0.02, gt=0.0,
+                                    help="dense contact check: max tool-axis turn between checked states [rad]")
+    edge_tol_m: float = param(2e-4, ge=0.0, help="dense contact check on the mesh: faces this close span the normal "
+                                                 "cone of a sharp edge (as verify's edge_tol_m) [m]")
+    crease_angle_deg: float = param(60.0, gt=0.0, le=180.0,
+                                    help="dense contact check on the mesh: normals smoothed within this angle "
+                                         "(as verify's crease_angle_deg)")
     ik_solver: str = param("dls", choices=("dls", "projection"),
                            help="f_IK of f_S: the IK family's batched DLS solver, or a Gauss-Newton projection")
     eps: float = param(1e-3, gt=0.0, help="ε of the constants B_1..3 [cost units]")
@@ -32,4 +43,6 @@ class ConnectionParams:
     def connector_settings(self) -> ConnectorSettings:
         return ConnectorSettings(n_lin=self.n_lin, tau_p_m=self.tau_p_m, tau_o=self.tau_o,
                                  motion_check=self.motion_check, a_diag=tuple(self.a_weights),
-                                 ik_solver=self.ik_solver)
+                                 ik_solver=self.ik_solver, contact_check=self.contact_check,
+                                 contact_step_m=self.contact_step_m, contact_step_rad=self.contact_step_rad,
+                                 edge_tol_m=self.edge_tol_m, crease_angle_deg=self.crease_angle_deg)
