@@ -6,6 +6,7 @@ padding_m: 1.0
 max_nodes: 40000000
 motion_step_m: 0.02      # max robot-sphere travel between checked states of a motion [m]
 motion_min_step_m: 0.0025
+planning_margin_m: 0.002  # δ: planned states keep d_O > δ and clearance ≥ d_safe + δ [m]
 occupancy_rays: 3
 validation_points: 4000
 seed: 0

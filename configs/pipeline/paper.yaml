@@ -18,13 +18,14 @@ nodes:
   hl_graph:
     family: hl_graph
     inputs: {ik: ik.ik, samples: samples.samples, adjacency: connectivity.adjacency, robot: robot.robot,
-             collision: collision.collision}
+             collision: collision.collision, surfaces: scene.surfaces}
   guide: {family: gtsp, inputs: {instance: hl_graph.instance}}
   # III-D: LL-GTSP over all points with the guide's IK families -> coverage tour
   ll_graph:
     family: ll_graph
     inputs: {hl_tour: guide.tour, hl: hl_graph.hl, ik: ik.ik, samples: samples.samples,
-             adjacency: connectivity.adjacency, robot: robot.robot, collision: collision.collision}
+             adjacency: connectivity.adjacency, robot: robot.robot, collision: collision.collision,
+             surfaces: scene.surfaces}
   tour: {family: gtsp, inputs: {instance: ll_graph.instance}}
   path:
     family: assembly

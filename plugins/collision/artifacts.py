@@ -40,3 +40,7 @@ class CollisionModel:
     grid_error_m: float  # max |grid − exact| measured on validation points at build [m]
     motion_step_m: float  # Δ [m]
     motion_min_step_m: float  # finest Δ [m]
+    #: planning margin δ [m]: planned states need d_O > δ and clearance (2e) ≥ d_safe + δ, so
+    #: that the executed trajectory, which may leave the checked polyline by a little (the
+    #: time parameterisation's spline), still meets d_O > 0 and (2e) — what the verifier checks
+    planning_margin_m: float = 0.002

@@ -5,7 +5,7 @@ Shared API (other families rely on these names)::
     ck = CollisionChecker(model, robot)
     ck.sdf(points)            # (K,3) → (K,)  f_SDF of obstacles ∪ no-go (grid: trilinear)
     ck.d_O(XI)                # (B,n) → (B,)  min over spheres of f_SDF(centre) − radius (banded exact)
-    ck.valid(XI)              # (B,n) → bool (B,): limits ∧ clearance (2e) ≥ d_safe ∧ d_O > 0
+    ck.valid(XI)              # (B,n) → bool (B,): limits ∧ clearance (2e) ≥ d_safe + δ ∧ d_O > δ
     ck.motion_valid(a, b)     # bool: the straight C-space segment a → b is valid
     ck.min_distance(XI)       # (B,) exact d_O with python-fcl (for verification)
 
@@ -85,6 +85,8 @@ class CollisionChecker:
         self.n = len(robot.dof_names)
         self.radii = np.asarray(robot.sphere_radius, dtype=np.float32)
         self.d_safe = float(robot.d_safe_m)
+        #: planning margin δ: valid states keep d_O > δ and clearance ≥ d_safe + δ (see CollisionModel)
+        self.margin_m = float(getattr(model, "planning_margin_m", 0.0))
         self._kin = kinematics
         self._grid = GridSDF(model.grid_origin, model.spacing_m, model.grid) if model.method == "sdf_grid" else None
         #: worst-case |grid − exact| [m] (0 without a grid): grid values are within this of the truth
@@ -258,13 +260,14 @@ class CollisionChecker:
             centers = kin.sphere_centers(X)
             clear = kin.clearance(X) if self.robot.floating_base else None
         d, lower = self._d_O_from_centers(centers)
-        ok = finite & kin.within_limits(X) & (d > 0)
+        ok = finite & kin.within_limits(X) & (d > self.margin_m)
         if clear is not None:
-            ok &= clear >= self.d_safe
+            ok &= clear >= self.d_safe + self.margin_m
         return ok, d, lower
 
     def valid(self, XI: np.ndarray) -> np.ndarray:
-        """Within limits ∧ clearance (2e) ≥ d_safe ∧ d_O > 0: (B,n) → bool (B,), (n,) → bool."""
+        """Within limits ∧ clearance (2e) ≥ d_safe + δ ∧ d_O > δ (δ = planning margin):
+        (B,n) → bool (B,), (n,) → bool."""
         X, single = self._batch(XI)
         ok, _ = self.evaluate(X)
         return bool(ok[0]) if single else ok
@@ -316,6 +319,7 @@ class CollisionChecker:
         ok, _, d = self.evaluate_bounds(a + t[:, None] * (b - a))
         if not ok.all():
             return False
+        d = d - self.margin_m  # certify d_O > δ between samples, as at them
         delta = travel / N
         bad = d[:-1] + d[1:] <= delta
         ta, tb, da, db = t[:-1][bad], t[1:][bad], d[:-1][bad], d[1:][bad]
@@ -326,6 +330,7 @@ class CollisionChecker:
             okm, _, dm = self.evaluate_bounds(a + tm[:, None] * (b - a))
             if not okm.all():
                 return False
+            dm = dm - self.margin_m
             delta *= 0.5
             ta, tb = np.concatenate([ta, tm]), np.concatenate([tm, tb])
             da, db = np.concatenate([da, dm]), np.concatenate([dm, db])

@@ -118,6 +118,7 @@ def make_model(obstacles: ObstacleSet, method: str, p: Any, track: Any = None) -
         grid_error_m=err,
         motion_step_m=float(p.motion_step_m),
         motion_min_step_m=float(p.motion_min_step_m),
+        planning_margin_m=float(p.planning_margin_m),
     )
 
 

@@ -25,6 +25,9 @@ class SdfGridParams:
                                  help="Δ: max robot-sphere travel between checked states of a motion [m]")
     motion_min_step_m: float = param(0.0025, gt=0.0,
                                      help="finest Δ of the adaptive motion check [m] (discrete below)")
+    planning_margin_m: float = param(0.002, ge=0.0, lt=0.01,
+                                     help="planned states keep d_O > δ and clearance ≥ d_safe + δ [m] "
+                                          "(absorbs the trajectory spline's deviation from the checked path)")
     occupancy_rays: int = param(3, ge=1, help="rays per inside test (odd; majority vote against edge hits)")
     validation_points: int = param(4000, ge=1, help="random points on which the grid error is measured")
     seed: int = param(0, help="seed of the validation points")

@@ -184,6 +184,23 @@ class Connector:
         np.logical_and.at(ok, seg, good)
         return ok
 
+    def project_targets(self, P: np.ndarray, N: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Move interpolated targets x_lerp onto the surface mesh (closest point on the face
+        whose normal agrees with the slerped one, and that face's normal).
+
+        Our addition to eq. (5): on a curved blade the chord between two surface points
+        lies inside the blade by its sagitta (up to ~4.5 mm between neighbours here, more
+        between exemplars), so IK at the raw lerp would put the tool into the surface and
+        the contact check (or the verifier) would refuse the piecewise-linear path.
+        Targets with no such face nearby are kept as they are.
+        """
+        shape = P.shape
+        dist, normal, where = self.surface.closest(P.reshape(-1, 3), press_dir=-N.reshape(-1, 3))
+        ok = np.isfinite(dist) & np.all(np.isfinite(where), axis=1)
+        P2, N2 = P.reshape(-1, 3).copy(), N.reshape(-1, 3).copy()
+        P2[ok], N2[ok] = where[ok], normal[ok]
+        return P2.reshape(shape), N2.reshape(shape)
+
     # ------------------------------------------------------------------ f_S (eq. 5)
     def f_S(self, XA: np.ndarray, XB: np.ndarray, PA: np.ndarray, NA: np.ndarray,
             PB: np.ndarray, NB: np.ndarray) -> FSResult:
@@ -202,6 +219,8 @@ class Connector:
         seeds = lerp(XA, XB, t)  # (B, T, n)
         Pl = lerp(PA, PB, t)
         Nl = slerp(NA, NB, t)
+        if self.surface is not None:
+            Pl, Nl = self.project_targets(Pl, Nl)
         Xs, ok_ik = self.ik.solve(Pl.reshape(B * T, 3), Nl.reshape(B * T, 3), seeds.reshape(B * T, n))
         path[:, 1:-1] = Xs.reshape(B, T, n)
         ok = ok_ik.reshape(B, T).all(axis=1)
@@ -293,7 +312,8 @@ def motions_valid(checker: Any, XA: np.ndarray, XB: np.ndarray) -> np.ndarray:
     tt = np.where(k == Nr, 1.0, k * (1.0 / Nr))  # as np.linspace(0, 1, N + 1) in motion_valid
     Xs = XA[seg] + tt[:, None] * (XB - XA)[seg]
     Xs[~finite[seg]] = 0.0
-    ok, d = checker.evaluate(Xs)
+    ok, _, d = checker.evaluate_bounds(Xs)  # lower bounds, as motion_valid uses
+    d = d - checker.margin_m
     all_ok = np.logical_and.reduceat(ok, starts) & finite
     delta = travel / N
     # sum test between consecutive samples of the same segment

@@ -40,7 +40,7 @@ def representatives(table: FamilyTable, A: np.ndarray) -> tuple[np.ndarray, np.n
 
 
 def build_hl(table: FamilyTable, robot: Any, model: Any, p: Any, tau_c_m: float, max_cross_pairs: int,
-             ctx: Any, kin: Any = None) -> tuple[GTSPInstance, HLGraph]:
+             ctx: Any, kin: Any = None, surfaces: Any = None) -> tuple[GTSPInstance, HLGraph]:
     """The HL-GTSP instance (open path) and the HLGraph record (see module doc)."""
     n = table.xi[0].shape[2]
     A = a_weights(p.a_weights, n)
@@ -72,7 +72,7 @@ def build_hl(table: FamilyTable, robot: Any, model: Any, p: Any, tau_c_m: float,
     tb = np.concatenate(tb) if tb else np.zeros(0, np.int64)
     ci, cj = node_cluster[ta], node_cluster[tb]
     res = connect_pairs(ctx, robot, model, settings, node_xi[ta], node_xi[tb], P_ex[ci], N_ex[ci],
-                        P_ex[cj], N_ex[cj], desc="HL f_lin / f_S")
+                        P_ex[cj], N_ex[cj], desc="HL f_lin / f_S", surfaces=surfaces)
     lin, s_ok = res["lin"], res["s_ok"] & ~res["lin"]
     stats["f_lin_checks"] = int(len(ta))
     stats["f_S_checks"] = int((~lin).sum())

@@ -18,7 +18,7 @@ from propcover.plugins.hl_graph.artifacts import HLGraph
 from propcover.plugins.hl_graph.build import build_hl
 from propcover.plugins.ik.artifacts import IKFamilies
 from propcover.plugins.sampler.artifacts import Samples
-from propcover.plugins.scene.artifacts import RobotSpec
+from propcover.plugins.scene.artifacts import RobotSpec, SurfaceSet
 
 
 @dataclass
@@ -34,21 +34,23 @@ class HierarchicalHL(Stage):
 
     family = "hl_graph"
     name = "hierarchical"
-    version = "1"
+    version = "2"
     Params = HLParams
     inputs = {"ik": IKFamilies, "samples": Samples, "adjacency": Adjacency, "robot": RobotSpec,
-              "collision": CollisionModel}
+              "collision": CollisionModel, "surfaces": SurfaceSet}
     outputs = {"instance": GTSPInstance, "hl": HLGraph}
     code_deps = ("propcover.plugins.connector.connect", "propcover.plugins.connector.geometry",
                  "propcover.plugins.connector.project", "propcover.plugins.connector.classes",
                  "propcover.plugins.connector.families", "propcover.plugins.connector.parallel",
-                 "propcover.plugins.connector.settings", "propcover.plugins.hl_graph.build")
+                 "propcover.plugins.connector.settings", "propcover.plugins.verify.surface",
+                 "propcover.plugins.hl_graph.build")
     description = "HL-GTSP of eq. (6) (f_lin, f_S, RRT-Connect lift-offs between representatives)"
 
     def run(self, inputs, ctx):
         p = self.params
         table = family_table(inputs["ik"], inputs["samples"], inputs["adjacency"])
-        inst, hl = build_hl(table, inputs["robot"], inputs["collision"], p, p.tau_c_m, p.max_cross_pairs, ctx)
+        inst, hl = build_hl(table, inputs["robot"], inputs["collision"], p, p.tau_c_m, p.max_cross_pairs, ctx,
+                            surfaces=inputs["surfaces"])
         st = hl.stats
         ctx.note(f"HL-GTSP: {st['n_clusters']} clusters, {st['n_nodes']} nodes; edges {st['edges']}; "
                  f"{st['planner_calls']} RRT-Connect calls ({st['planner_failures']} failed)")

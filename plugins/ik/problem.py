@@ -203,7 +203,8 @@ class IKValidator:
         pos_err = np.linalg.norm(ev["p_t"] - np.broadcast_to(p_a, (B, 3)), axis=1)
         ori_err = np.abs(np.einsum("bi,bi->b", ev["n_t"], np.broadcast_to(n_a, (B, 3))) + 1.0)
         pose_ok = finite & (pos_err <= self.tau_p) & (ori_err <= self.tau_o) & self.kin.within_limits(X, LIMIT_TOL)
-        clear_ok = ev["clearance"] >= self.d_safe - CLEARANCE_TOL
+        margin = self.checker.margin_m  # the collision model's planning margin δ
+        clear_ok = ev["clearance"] >= self.d_safe + margin - CLEARANCE_TOL
         centres = self.kin.sphere_centers(X)
         if self.no_go:
             ng = (nogo_signed_distance(centres.reshape(-1, 3), self.no_go).reshape(B, -1) - self.radii).min(axis=1)
@@ -211,8 +212,8 @@ class IKValidator:
             ng = np.full(B, np.inf)
         d = self.checker.sphere_clearance(centres).min(axis=1).astype(float)
         code = np.full(B, OK, dtype=np.int64)
-        code[d <= 0] = COLLISION
-        code[ng <= 0] = NO_GO
+        code[d <= margin] = COLLISION
+        code[ng <= margin] = NO_GO
         code[~clear_ok] = CLEARANCE
         code[~pose_ok] = NO_IK
         return Verdict(code=code, d_O=d, pos_err=pos_err, ori_err=ori_err)

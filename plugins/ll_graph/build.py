@@ -66,7 +66,7 @@ def _guide_polylines(hl: Any, G: np.ndarray, nodes: np.ndarray) -> tuple[np.ndar
 
 
 def build_ll(table: FamilyTable, hl: Any, tour: Any, robot: Any, model: Any, p: Any, ctx: Any,
-             kin: Any = None) -> tuple[GTSPInstance, LLGraph]:
+             kin: Any = None, surfaces: Any = None) -> tuple[GTSPInstance, LLGraph]:
     """The LL-GTSP instance (open path, one node per point) and the LLGraph record."""
     n = table.xi[0].shape[2]
     A = a_weights(p.a_weights, n)
@@ -102,7 +102,7 @@ def build_ll(table: FamilyTable, hl: Any, tour: Any, robot: Any, model: Any, p: 
     Pp, Np, phi = table.points, table.normals, table.phi
     pa, pb = node_point[ta], node_point[tb]
     res = connect_pairs(ctx, robot, model, settings, node_xi[ta], node_xi[tb], Pp[pa], Np[pa], Pp[pb], Np[pb],
-                        desc="LL f_lin / f_S")
+                        desc="LL f_lin / f_S", surfaces=surfaces)
     lin, s_ok = res["lin"], res["s_ok"] & ~res["lin"]
     dphi = p.beta * np.abs(phi[pa] - phi[pb])
     stats["f_lin_checks"] = int(len(ta))

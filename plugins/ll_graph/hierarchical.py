@@ -17,7 +17,7 @@ from propcover.plugins.ik.artifacts import IKFamilies
 from propcover.plugins.ll_graph.artifacts import LLGraph
 from propcover.plugins.ll_graph.build import build_ll
 from propcover.plugins.sampler.artifacts import Samples
-from propcover.plugins.scene.artifacts import RobotSpec
+from propcover.plugins.scene.artifacts import RobotSpec, SurfaceSet
 
 
 @dataclass
@@ -33,21 +33,23 @@ class HierarchicalLL(Stage):
 
     family = "ll_graph"
     name = "hierarchical"
-    version = "1"
+    version = "2"
     Params = LLParams
     inputs = {"hl_tour": GTSPTour, "hl": HLGraph, "ik": IKFamilies, "samples": Samples, "adjacency": Adjacency,
-              "robot": RobotSpec, "collision": CollisionModel}
+              "robot": RobotSpec, "collision": CollisionModel, "surfaces": SurfaceSet}
     outputs = {"instance": GTSPInstance, "ll": LLGraph}
     code_deps = ("propcover.plugins.connector.connect", "propcover.plugins.connector.geometry",
                  "propcover.plugins.connector.project", "propcover.plugins.connector.classes",
                  "propcover.plugins.connector.families", "propcover.plugins.connector.parallel",
-                 "propcover.plugins.connector.settings", "propcover.plugins.ll_graph.build")
+                 "propcover.plugins.connector.settings", "propcover.plugins.verify.surface",
+                 "propcover.plugins.ll_graph.build")
     description = "LL-GTSP of eq. (7) (f_lin, f_S, isoline term, RRT-Connect lift-offs of the guide)"
 
     def run(self, inputs, ctx):
         p = self.params
         table = family_table(inputs["ik"], inputs["samples"], inputs["adjacency"])
-        inst, ll = build_ll(table, inputs["hl"], inputs["hl_tour"], inputs["robot"], inputs["collision"], p, ctx)
+        inst, ll = build_ll(table, inputs["hl"], inputs["hl_tour"], inputs["robot"], inputs["collision"], p, ctx,
+                            surfaces=inputs["surfaces"])
         st = ll.stats
         ctx.note(f"LL-GTSP: {st['n_nodes']} points, guide lift-offs {st['guide_liftoffs']}; edges {st['edges']}; "
                  f"{st['planner_calls']} RRT-Connect calls ({st['planner_failures']} failed)")

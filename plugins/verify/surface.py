@@ -138,12 +138,19 @@ class SurfaceDistance:
         opposes press_dir_k count for point k. A point with no such triangle within
         ``max_distance_m`` gets distance inf and normal 0 (it fails any contact check).
         """
+        dist, normal, _ = self.closest(points, press_dir)
+        return dist, normal
+
+    def closest(self, points: np.ndarray, press_dir: np.ndarray | None = None
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(distance (K,), normal (K, 3), closest point (K, 3)) as :meth:`query` (NaN where none)."""
         P = np.asarray(points, dtype=np.float64).reshape(-1, 3)
         K = len(P)
         dist = np.full(K, np.inf)
         normal = np.zeros((K, 3))
+        where = np.full((K, 3), np.nan)
         if K == 0 or len(self.tri) == 0:
-            return dist, normal
+            return dist, normal, where
         D = None if press_dir is None else np.asarray(press_dir, dtype=np.float64).reshape(-1, 3)
         # start from the unrestricted nearest centroid (an upper bound on the unrestricted distance)
         d_c, _ = self._tree.query(P)
@@ -164,6 +171,7 @@ class SurfaceDistance:
             win = win[first]
             k = todo[pi[win]]
             dist[k] = d[win]
+            where[k] = X[win]
             n = np.einsum("kj,kjd->kd", w[win], self.corner_normal[ti[win]])
             normal[k] = n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
             # certified when every triangle closer than best lies inside the searched radius
@@ -174,7 +182,7 @@ class SurfaceDistance:
             rest = ~settled & ~give_up
             radius[todo[rest]] = self.r_max + np.maximum(2.0 * (radius[todo[rest]] - self.r_max), 0.01)
             todo = todo[rest]
-        return dist, normal
+        return dist, normal, where
 
     def orientation_error(self, points: np.ndarray, sigma_t: np.ndarray,
                           edge_tol_m: float = 2e-4) -> tuple[np.ndarray, np.ndarray]:

@@ -10,7 +10,8 @@ LL_PARAMS = {"ik_solver": "projection"}
 
 
 def common(sc) -> dict:
-    return {"ik": sc.ik, "samples": sc.samples, "adjacency": sc.adjacency, "robot": sc.robot, "collision": sc.model}
+    return {"ik": sc.ik, "samples": sc.samples, "adjacency": sc.adjacency, "robot": sc.robot, "collision": sc.model,
+            "surfaces": sc.surfaces}
 
 
 @pytest.fixture(scope="session")

@@ -20,7 +20,7 @@ from propcover.plugins.clusterer.artifacts import Clusters
 from propcover.plugins.connectivity.artifacts import Adjacency
 from propcover.plugins.ik.artifacts import REASONS, IKFamilies
 from propcover.plugins.sampler.artifacts import Samples
-from propcover.plugins.scene.artifacts import ObstacleSet
+from propcover.plugins.scene.artifacts import ObstacleSet, SurfaceSet
 
 RADIUS = 0.3
 
@@ -33,6 +33,19 @@ class Scene:
     adjacency: Adjacency
     ik: IKFamilies
     clusters: Clusters
+    surfaces: SurfaceSet
+
+
+def cylinder_surface(center: np.ndarray, height: float = 0.4, sections: int = 512) -> SurfaceSet:
+    """The cleaned surface as a mesh: an open tube of radius RADIUS about the vertical axis
+    through ``center`` (sagitta < 0.01 mm)."""
+    tube = trimesh.creation.cylinder(radius=RADIUS, height=height, sections=sections)
+    tube.apply_translation(center)
+    keep = np.abs(tube.face_normals[:, 2]) < 0.5  # drop the caps
+    tube = trimesh.Trimesh(tube.vertices, tube.faces[keep], process=True)
+    ring = np.flatnonzero(np.abs(tube.vertices[:, 2] - (center[2] - height / 2)) < 1e-9)
+    return SurfaceSet(names=["tube"], vertices=[np.asarray(tube.vertices, float)],
+                      faces=[np.asarray(tube.faces, np.int64)], root_vertices=[ring.astype(np.int64)])
 
 
 def _rotz(t: np.ndarray) -> np.ndarray:
@@ -160,4 +173,5 @@ def cylinder_scene(patches: tuple[tuple[float, float], ...] = ((-0.5, -0.05), (0
 
     names = {f.name for f in dataclasses.fields(IKFamilies)}
     ik = IKFamilies(**{k: v for k, v in fields.items() if k in names})
-    return Scene(robot=robot, model=model, samples=samples, adjacency=adjacency, ik=ik, clusters=clusters)
+    return Scene(robot=robot, model=model, samples=samples, adjacency=adjacency, ik=ik, clusters=clusters,
+                 surfaces=cylinder_surface(c))

@@ -55,7 +55,7 @@ class PointKin:
 def free_checker(n: int) -> SimpleNamespace:
     """A checker without obstacles (every state valid) and box limits ±1."""
     robot = SimpleNamespace(pos_lower=-np.ones(n), pos_upper=np.ones(n))
-    return SimpleNamespace(robot=robot, valid=lambda X: np.ones(len(X), dtype=bool))
+    return SimpleNamespace(robot=robot, margin_m=0.0, valid=lambda X: np.ones(len(X), dtype=bool))
 
 
 def test_arc_passes_eq4_at_n_lin_states_but_leaves_tau_p_between_them():

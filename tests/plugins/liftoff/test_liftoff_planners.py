@@ -50,7 +50,8 @@ def test_path_around_the_rudder_is_valid(checker, name):
 
 
 def test_straight_line_is_taken_when_free(checker):
-    a, b = np.array([-0.2, 0.3, 0.0, 0, 0, 0]), np.array([0.2, 0.35, 0.1, 0, 0, 0.3])
+    # a clears the box by 1 cm (it used to touch it: d_O = 4e-9 m, inside the planning margin)
+    a, b = np.array([-0.2, 0.31, 0.0, 0, 0, 0]), np.array([0.2, 0.35, 0.1, 0, 0, 0.3])
     res = make_planner("straight_shortcut", {}, checker).plan(a, b, seed=0)
     assert res.ok and len(res.path) == 2 and res.stats["straight"]
     res = make_planner("ompl_rrt_connect", {}, checker).plan(a, b, seed=0)
