@@ -1,0 +1,69 @@
+"""End to end on the small scene (one blade): every stage, real plugins, verified trajectory.
+
+This is the CI-sized run of `make run` (about a minute on 2 cores); the full three-blade
+scene and the paper's sweeps are benchmarks (`make bench`, `propcover run -m +experiment=...`).
+"""
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+
+@pytest.fixture(scope="module")
+def small_run(tmp_path_factory):
+    root = tmp_path_factory.mktemp("e2e")
+    exe = Path(sys.executable).parent / "propcover"
+    env = {k: v for k, v in os.environ.items() if k != "PROPCOVER_CACHE"}
+    p = subprocess.run([str(exe), "run", "scene=bseries_small", f"hydra.run.dir={root / 'run'}",
+                        f"cache.root={root / 'cache'}"], cwd=root, env=env, capture_output=True, text=True,
+                       timeout=1200)
+    return root, p
+
+
+def test_small_scene_runs_and_verifies(small_run):
+    root, p = small_run
+    assert p.returncode == 0, p.stderr[-3000:]
+    run = root / "run"
+    doc = json.loads((run / "run.json").read_text())
+    assert doc["status"] == "ok"
+    assert doc["order"][-1] == "report"
+    verification = json.loads((run / "verification.json").read_text())
+    assert verification["passed"] is True
+    m = json.loads((run / "metrics.json").read_text())
+    assert m["min_distance_to_obstacles_cm"] > 0
+    assert m["max_velocity_ratio"] <= 1.005 and m["max_acceleration_ratio"] <= 1.005
+    assert 0 < m["covered_points"] <= m["total_points"]
+    assert m["trajectory_time_s"] > 0 and m["tool_path_length_contact_m"] > 0
+    for f in ("trajectory.mcap", "trajectory.csv", "scene/robot.urdf", "scene/limits.json", "run.rrd",
+              "plots/tool_path.png", "plots/velocity_acceleration.png"):
+        assert (run / f).stat().st_size > 0, f
+
+
+def test_second_run_is_all_hits(small_run):
+    root, _ = small_run
+    exe = Path(sys.executable).parent / "propcover"
+    p = subprocess.run([str(exe), "run", "scene=bseries_small", f"hydra.run.dir={root / 'run2'}",
+                        f"cache.root={root / 'cache'}"], cwd=root, capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr[-3000:]
+    doc = json.loads((root / "run2" / "run.json").read_text())
+    assert all(n["hit"] for n in doc["nodes"].values())
+    first = json.loads((root / "run" / "run.json").read_text())
+    assert {k: v["outputs"] for k, v in doc["nodes"].items()} == {k: v["outputs"] for k, v in first["nodes"].items()}
+
+
+def test_rudder_change_keeps_blade_stages_cached(small_run):
+    root, _ = small_run
+    exe = Path(sys.executable).parent / "propcover"
+    p = subprocess.run([str(exe), "run", "scene=bseries_small", "scene.rudder_angle_deg=20", "until=clusters",
+                        f"hydra.run.dir={root / 'run3'}", f"cache.root={root / 'cache'}"],
+                       cwd=root, capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr[-3000:]
+    nodes = json.loads((root / "run3" / "run.json").read_text())["nodes"]
+    assert not nodes["scene"]["hit"] and nodes["scene"]["reason"] == "params: rudder_angle_deg"
+    for n in ("samples", "connectivity", "clusters"):
+        assert nodes[n]["hit"], n  # the propeller surfaces are unchanged by the rudder
