@@ -6,11 +6,14 @@ computed).
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from propcover.core.errors import ConfigError, InputError
+from propcover.core.params import param
+from propcover.core.stage import Stage
 from propcover.plugins.collision.artifacts import CollisionModel
 from propcover.plugins.collision.geometry import (
     ExactSDF,
@@ -189,3 +192,40 @@ def log_model(model: CollisionModel, rec: Any, path: str) -> None:
                                             colors=[255, 80, 0]))
     pts, d = sdf_slice(model, sdf)
     rec.log(f"{path}/sdf_slice", rr.Points3D(pts, colors=_colour(d, 0.3), radii=0.004))
+
+
+@dataclass
+class MotionParams:
+    """Params both collision plugins share: motion checking and the planning margin."""
+
+    motion_step_m: float = param(0.02, gt=0.0,
+                                 help="Δ: max robot-sphere travel between checked states of a motion [m]")
+    motion_min_step_m: float = param(0.0025, gt=0.0,
+                                     help="finest Δ of the adaptive motion check [m] (discrete below)")
+    planning_margin_m: float = param(0.002, ge=0.0, lt=0.01,
+                                     help="planned states keep d_O > δ and clearance ≥ d_safe + δ [m] "
+                                          "(absorbs the trajectory spline's deviation from the checked path)")
+
+    def validate(self, where: str) -> None:
+        if self.motion_min_step_m > self.motion_step_m:
+            raise ConfigError(f"{where}: motion_min_step_m = {self.motion_min_step_m} must not exceed "
+                              f"motion_step_m = {self.motion_step_m}")
+
+
+class CollisionStage(Stage):
+    """Base of the collision plugins (not registered): obstacles, robot → collision model."""
+
+    family = "collision"
+    inputs = {"obstacles": ObstacleSet, "robot": RobotSpec}
+    outputs = {"collision": CollisionModel}
+    code_deps = ("propcover.plugins.collision.geometry", "propcover.plugins.collision.model",
+                 "propcover.plugins.collision.artifacts")
+
+    def run(self, inputs: dict[str, Any], ctx: Any) -> dict[str, Any]:
+        model = make_model(inputs["obstacles"], self.name, self.params, track=ctx.track)
+        for msg in notes_for(model, inputs["robot"]):
+            ctx.note(msg)
+        return {"collision": model}
+
+    def log(self, outputs: dict[str, Any], rec: Any, path: str) -> None:
+        log_model(outputs["collision"], rec, path)
