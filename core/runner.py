@@ -142,8 +142,8 @@ class Runner:
                     raise
                 if self.run_dir is not None:
                     exports = self._log_and_export(order, values, rrd=self.run_dir / "run.rrd")
-        except PropcoverError as exc:
-            status, error = "failed", str(exc)
+        except BaseException as exc:  # user errors and bugs alike: the run is not a result
+            status, error = "failed", str(exc) or type(exc).__name__
             raise
         finally:
             self.cache.release_all()

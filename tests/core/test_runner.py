@@ -201,3 +201,29 @@ def test_input_file_content_is_in_the_key(tmp_path):
         assert not res.nodes["read"].hit and res.nodes["read"].reason.startswith("input: file:")
     finally:
         REGISTRY.unregister("toy_file", "read")
+
+
+def test_a_crashing_stage_marks_the_run_failed(tmp_path):
+    from propcover.core.registry import REGISTRY, register
+    from propcover.core.stage import Stage
+    from toy_plugins import Vector
+
+    @register
+    class Crash(Stage):
+        family = "toy_crash"
+        name = "crash"
+        outputs = {"vector": Vector}
+
+        def run(self, inputs, ctx):
+            raise RuntimeError("a bug, not a user error")
+
+    try:
+        pipe = build_pipeline({"nodes": {"c": {"family": "toy_crash"}}}, {"toy_crash": {"plugin": "crash"}})
+        with pytest.raises(RuntimeError):
+            Runner(pipe, Cache(tmp_path / "cache"), run_dir=tmp_path / "run").run()
+        doc = json.loads((tmp_path / "run" / "run.json").read_text())
+        assert doc["status"] == "failed" and "a bug" in doc["error"]
+        assert not (tmp_path / "run" / "run.rrd").exists()
+        assert Cache(tmp_path / "cache").keys() == []
+    finally:
+        REGISTRY.unregister("toy_crash", "crash")
