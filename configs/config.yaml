@@ -30,6 +30,15 @@ record: true         # write run.rrd (rerun)
 progress: true
 
 hydra:
+  help:
+    app_name: propcover run
+    header: |
+      propcover run: coverage motion planning for UVMS propeller cleaning (the paper's pipeline).
+      Pick a plugin per stage family (group=option), change any param (key=value), sweep with -m.
+      Examples: `propcover run sampler=uniform`, `propcover run until=clusters`,
+      `propcover run -m +experiment=test1a`. Each run writes runs/<date>/<time>/ (run.json, run.rrd).
+    footer: |
+      Docs: README.md, docs/architecture.md, docs/outputs.md; list plugins and params with `propcover plugins -v`.
   run:
     dir: runs/${now:%Y-%m-%d}/${now:%H-%M-%S-%f}
   sweep:
