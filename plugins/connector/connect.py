@@ -40,6 +40,9 @@ import numpy as np
 from propcover.plugins.connector.geometry import a_norm, lerp, lerp_fractions, slerp, slerp_each
 
 
+CONTACT_BLOCK_STATES = 200_000  # dense states per block of the contact check (memory bound)
+
+
 @dataclass(frozen=True)
 class ConnectorSettings:
     """Tolerances of eq. (4)/(5) (paper Section IV defaults)."""
@@ -160,7 +163,25 @@ class Connector:
     def contact_valid(self, XA: np.ndarray, XB: np.ndarray, PA: np.ndarray, NA: np.ndarray,
                       PB: np.ndarray, NB: np.ndarray) -> np.ndarray:
         """Dense (4a)/(4b) on the lerp/slerp targets, and the verifier's contact rule on the
-        surface meshes when ``surface`` is set, along B straight segments -> bool (B,)."""
+        surface meshes when ``surface`` is set, along B straight segments -> bool (B,).
+
+        Segments are checked in blocks of at most ``CONTACT_BLOCK_STATES`` dense states, so
+        memory stays bounded however many family pairs a stage connects (a sweep job ran
+        out of 24 GiB checking all HL pairs at once)."""
+        seg, _ = self.contact_fractions(XA, XB)
+        counts = np.bincount(seg, minlength=len(XA))
+        out = np.zeros(len(XA), dtype=bool)
+        start = 0
+        while start < len(XA):
+            total = np.cumsum(counts[start:])
+            stop = start + max(1, int(np.searchsorted(total, CONTACT_BLOCK_STATES, side="right")))
+            sl = slice(start, stop)
+            out[sl] = self._contact_valid_block(XA[sl], XB[sl], PA[sl], NA[sl], PB[sl], NB[sl])
+            start = stop
+        return out
+
+    def _contact_valid_block(self, XA: np.ndarray, XB: np.ndarray, PA: np.ndarray, NA: np.ndarray,
+                             PB: np.ndarray, NB: np.ndarray) -> np.ndarray:
         s = self.settings
         B = len(XA)
         if B == 0:
@@ -285,6 +306,26 @@ def make_ik(kind: str, kin: Any, checker: Any, A: np.ndarray, settings: Connecto
 
 
 def motions_valid(checker: Any, XA: np.ndarray, XB: np.ndarray) -> np.ndarray:
+    """``checker.motion_valid(a_k, b_k)`` for a batch of segments, in blocks of at most
+    ``CONTACT_BLOCK_STATES`` sampled states (bounded memory)."""
+    XA = np.asarray(XA, dtype=np.float64)
+    XB = np.asarray(XB, dtype=np.float64)
+    B = XA.shape[0]
+    if B == 0:
+        return np.zeros(0, dtype=bool)
+    travel = np.nan_to_num(np.abs(XB - XA) @ checker.lipschitz(), nan=0.0, posinf=0.0)
+    counts = np.maximum(1, np.ceil(travel / checker.model.motion_step_m)) + 1
+    out = np.zeros(B, dtype=bool)
+    start = 0
+    while start < B:
+        total = np.cumsum(counts[start:])
+        stop = start + max(1, int(np.searchsorted(total, CONTACT_BLOCK_STATES, side="right")))
+        out[start:stop] = _motions_valid_block(checker, XA[start:stop], XB[start:stop])
+        start = stop
+    return out
+
+
+def _motions_valid_block(checker: Any, XA: np.ndarray, XB: np.ndarray) -> np.ndarray:
     """``checker.motion_valid(a_k, b_k)`` for a batch of segments, sampled in one batched call.
 
     Every segment is sampled at the checker's motion step and evaluated in one pass; a
