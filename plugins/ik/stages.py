@@ -35,52 +35,32 @@ from propcover.plugins.sampler.artifacts import Samples
 from propcover.plugins.scene.artifacts import RobotSpec
 
 
-def _common_fields():
-    return dict(
-        m_sam=param(100, ge=1, help="M_sam: arm seeds sampled at each exemplar"),
-        seed=param(0, help="seed of Q_sam"),
-        a=param(0.5, gt=0.0, le=1.0, help="fraction of exemplar solutions that must reach every cluster point"),
-        tau_p_m=param(0.005, gt=0.0, help="τ_p: tool position tolerance [m]"),
-        tau_o=param(0.2, gt=0.0, le=2.0, help="τ_o: tolerance on |σ_t·n + 1|"),
-        dup_tol=param(0.05, ge=0.0, help="near-duplicate threshold: wrapped ∞-norm of Δξ [m | rad]"),
-        A_diag=param([], help="diagonal of A in ‖ξ − ξ^k‖_A (empty: identity)"),
-        base_weight=param(1e-3, gt=0.0, help="weight of the vehicle DOFs in J = ‖q − q_sam‖ (regularisation)"),
-        yaw_center_rad=param(math.pi, help="centre c of the yaw window [c − π, c + π) of the exemplar solutions [rad]"),
-        fix_tool_spin=param(True, help="seed the tool-spin joint (moves neither k_t nor σ_t) at mid-range"),
-        neighbour_rounds=param(0, ge=0, help="rounds of seeding each cluster with its E_C neighbours' exemplar "
-                                              "solutions (0 = Q_sam seeds only, as the paper)"),
-    )
+@dataclass
+class IKParams:
+    """Params both IK plugins share (paper III-B; ``a`` and the rest beyond M_sam are ours)."""
+
+    m_sam: int = param(100, ge=1, help="M_sam: arm seeds sampled at each exemplar")
+    seed: int = param(0, help="seed of Q_sam")
+    a: float = param(0.5, gt=0.0, le=1.0, help="fraction of exemplar solutions that must reach every cluster point")
+    tau_p_m: float = param(0.005, gt=0.0, help="τ_p: tool position tolerance [m]")
+    tau_o: float = param(0.2, gt=0.0, le=2.0, help="τ_o: tolerance on |σ_t·n + 1|")
+    dup_tol: float = param(0.05, ge=0.0, help="near-duplicate threshold: wrapped ∞-norm of Δξ [m | rad]")
+    A_diag: list[float] = param([], help="diagonal of A in ‖ξ − ξ^k‖_A (empty: identity)")
+    base_weight: float = param(1e-3, gt=0.0, help="weight of the vehicle DOFs in J = ‖q − q_sam‖ (regularisation)")
+    yaw_center_rad: float = param(math.pi, help="centre c of the yaw window [c − π, c + π) of the exemplar "
+                                                "solutions [rad]")
+    fix_tool_spin: bool = param(True, help="seed the tool-spin joint (moves neither k_t nor σ_t) at mid-range")
+    neighbour_rounds: int = param(0, ge=0, help="rounds of seeding each cluster with its E_C neighbours' exemplar "
+                                               "solutions (0 = Q_sam seeds only, as the paper)")
 
 
 @dataclass
-class CasadiIKParams:
-    m_sam: int = _common_fields()["m_sam"]
-    seed: int = _common_fields()["seed"]
-    a: float = _common_fields()["a"]
-    tau_p_m: float = _common_fields()["tau_p_m"]
-    tau_o: float = _common_fields()["tau_o"]
-    dup_tol: float = _common_fields()["dup_tol"]
-    A_diag: list[float] = _common_fields()["A_diag"]
-    base_weight: float = _common_fields()["base_weight"]
-    yaw_center_rad: float = _common_fields()["yaw_center_rad"]
-    fix_tool_spin: bool = _common_fields()["fix_tool_spin"]
-    neighbour_rounds: int = _common_fields()["neighbour_rounds"]
+class CasadiIKParams(IKParams):
     max_iter: int = param(100, ge=1, help="IPOPT iteration limit per solve")
 
 
 @dataclass
-class DLSIKParams:
-    m_sam: int = _common_fields()["m_sam"]
-    seed: int = _common_fields()["seed"]
-    a: float = _common_fields()["a"]
-    tau_p_m: float = _common_fields()["tau_p_m"]
-    tau_o: float = _common_fields()["tau_o"]
-    dup_tol: float = _common_fields()["dup_tol"]
-    A_diag: list[float] = _common_fields()["A_diag"]
-    base_weight: float = _common_fields()["base_weight"]
-    yaw_center_rad: float = _common_fields()["yaw_center_rad"]
-    fix_tool_spin: bool = _common_fields()["fix_tool_spin"]
-    neighbour_rounds: int = _common_fields()["neighbour_rounds"]
+class DLSIKParams(IKParams):
     iters: int = param(60, ge=1, help="Gauss-Newton iterations with the null-space objective")
     polish_iters: int = param(15, ge=0, help="final iterations on the task only")
     damping: float = param(1e-3, gt=0.0, help="λ of the damped pseudo-inverse")
