@@ -18,6 +18,15 @@ defaults:
   - verify: default
   - _self_
 
+# The paper's planner parameters (Sec. IV) that several stages use: change them here; the
+# ik, hl_graph, ll_graph and verify groups read them through ${paper.*}.
+paper:
+  m_sam: 100        # M_sam: arm seeds per exemplar
+  tau_p_m: 0.005    # τ_p: tool position tolerance [m]
+  tau_o: 0.2        # τ_o: tool orientation tolerance on |σ_t·n + 1|
+  n_lin: 2          # N_lin: checked states of a linear connection
+  tau_c_m: 1.0      # τ_C: exemplar distance for lift-offs between components [m]
+
 cache:
   root: ${oc.env:PROPCOVER_CACHE,cache}   # shareable between jobs of a sweep
 executor:

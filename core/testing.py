@@ -16,6 +16,17 @@ from propcover.core.progress import quiet
 from propcover.core.stage import Stage, StageContext
 
 
+def group_config(family: str, name: str, overrides: list[str] | None = None) -> dict[str, Any]:
+    """The resolved config section of ``configs/<family>/<name>.yaml``, composed by Hydra
+    from the main config (so ``${paper.*}`` interpolations resolve as in a real run)."""
+    from hydra import compose, initialize_config_module
+    from omegaconf import OmegaConf
+
+    with initialize_config_module("propcover.configs", version_base=None):
+        cfg = compose("config", overrides=[f"{family}={name}", *(overrides or [])])
+    return dict(OmegaConf.to_container(cfg[family], resolve=True))  # type: ignore[arg-type]
+
+
 def run_stage(stage_cls: type[Stage], params: dict[str, Any] | None, inputs: dict[str, Any],
               executor: Any = None) -> dict[str, Any]:
     """Run one stage outside a pipeline (serial executor, no progress display)."""

@@ -1,8 +1,8 @@
 # HL-GTSP of eq. (6) (paper III-C): groups = IK families at the exemplars.
 plugin: hierarchical
-n_lin: 2                  # N_lin (paper)
-tau_p_m: 0.005            # τ_p [m] (paper 0.5 cm)
-tau_o: 0.2                # τ_o (paper)
+n_lin: ${paper.n_lin}                  # N_lin (paper)
+tau_p_m: ${paper.tau_p_m}            # τ_p [m] (paper 0.5 cm)
+tau_o: ${paper.tau_o}                # τ_o (paper)
 a_weights: []             # diag(A); [] = identity (paper A = I)
 motion_check: true        # also certify each linear segment at the collision resolution
 contact_check: true       # (4a)/(4b) densely along each segment (+ the surface mesh when wired), beyond eq. (4)
@@ -15,5 +15,5 @@ eps: 0.001                # ε of B_HL,1..3
 planner: ompl_rrt_connect # lift-off planner (case C)
 planner_params: {}        # {} = the planner's defaults (configs/liftoff/ompl_rrt_connect.yaml)
 seed: 0
-tau_c_m: 1.0              # τ_C [m] (paper)
+tau_c_m: ${paper.tau_c_m}              # τ_C [m] (paper)
 max_cross_pairs: 12       # planner calls per pair of components (nearest in ‖ξ̄_i − ξ̄_j‖_A); 0 = all

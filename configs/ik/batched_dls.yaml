@@ -1,10 +1,10 @@
 # ik/batched_dls: fast IK (batched damped least squares), same checks as casadi_ipopt
 plugin: batched_dls
-m_sam: 100
+m_sam: ${paper.m_sam}
 seed: 0
 a: 0.5
-tau_p_m: 0.005
-tau_o: 0.2
+tau_p_m: ${paper.tau_p_m}
+tau_o: ${paper.tau_o}
 dup_tol: 0.05
 A_diag: []
 base_weight: 0.001

@@ -1,8 +1,8 @@
 # LL-GTSP of eq. (7) (paper III-D): one node per point (the guide's IK family).
 plugin: hierarchical
-n_lin: 2                  # N_lin (paper)
-tau_p_m: 0.005            # τ_p [m]
-tau_o: 0.2                # τ_o
+n_lin: ${paper.n_lin}                  # N_lin (paper)
+tau_p_m: ${paper.tau_p_m}            # τ_p [m]
+tau_o: ${paper.tau_o}                # τ_o
 a_weights: []             # diag(A); [] = identity
 motion_check: true
 contact_check: true       # (4a)/(4b) densely along each segment (+ the surface mesh when wired), beyond eq. (4)

@@ -2,8 +2,8 @@ plugin: default
 rate_hz: 20.0
 rel_tol: 0.005
 pos_tol: 1.0e-06
-tau_p_m: 0.005
-tau_o: 0.2
+tau_p_m: ${paper.tau_p_m}
+tau_o: ${paper.tau_o}
 crease_angle_deg: 60.0
 edge_tol_m: 0.0002
 d_min_m: 0.0

@@ -8,6 +8,7 @@ import pytest
 import yaml
 
 from propcover.core.params import build_params, params_to_dict
+from propcover.core.testing import group_config
 from propcover.core.registry import REGISTRY
 
 CONFIGS = Path(__file__).resolve().parents[2] / "configs"
@@ -23,9 +24,9 @@ def _group_files():
 
 @pytest.mark.parametrize("family,path", list(_group_files()))
 def test_group_file_matches_plugin_params(family, path):
-    doc = yaml.safe_load(path.read_text()) or {}
-    doc.pop("defaults", None)
-    assert "plugin" in doc, f"{path} selects no plugin"
+    raw = yaml.safe_load(path.read_text()) or {}
+    assert "plugin" in raw, f"{path} selects no plugin"
+    doc = group_config(family, path.stem)  # composed by Hydra: ${paper.*} resolved
     cls = REGISTRY.get(family, doc.pop("plugin"))
     fields = {f.name for f in dataclasses.fields(cls.Params)}
     assert set(doc) == fields, f"{path}: keys {sorted(set(doc) ^ fields)} differ from {cls.__name__}.Params"
@@ -78,3 +79,11 @@ def test_experiments_sweep_ten_rudder_angles():
         assert len(angles) == 10 and min(angles) == -30 and max(angles) == 30
         steps = [b - a for a, b in zip(angles, angles[1:])]
         assert max(steps) - min(steps) < 0.01  # equally spaced
+
+
+def test_paper_parameters_have_one_place():
+    c = _compose(["paper.tau_p_m=0.004", "paper.n_lin=3"])
+    for fam in ("ik", "hl_graph", "ll_graph", "verify"):
+        assert c[fam]["tau_p_m"] == 0.004 and c[fam]["tau_o"] == c["paper"]["tau_o"], fam
+    assert c["hl_graph"]["n_lin"] == c["ll_graph"]["n_lin"] == 3
+    assert c["ik"]["m_sam"] == c["paper"]["m_sam"] and c["hl_graph"]["tau_c_m"] == c["paper"]["tau_c_m"]

@@ -1,20 +1,14 @@
 """The real upstream pipeline (scene → ik) from the registered stages and their config files."""
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Any
 
-import yaml
-
 from propcover.core.registry import REGISTRY
-from propcover.core.testing import run_stage
-
-CONFIGS = Path(__file__).resolve().parents[3] / "configs"
-
+from propcover.core.testing import group_config, run_stage
 
 def config(family: str, name: str, **overrides: Any) -> tuple[type, dict]:
     """(stage class, params) from configs/<family>/<name>.yaml with overrides."""
-    data = yaml.safe_load((CONFIGS / family / f"{name}.yaml").read_text()) or {}
+    data = group_config(family, name)
     plugin = data.pop("plugin", name)
     data.update(overrides)
     return REGISTRY.get(family, plugin), data
