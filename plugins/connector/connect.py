@@ -168,25 +168,27 @@ class Connector:
         Segments are checked in blocks of at most ``CONTACT_BLOCK_STATES`` dense states, so
         memory stays bounded however many family pairs a stage connects (a sweep job ran
         out of 24 GiB checking all HL pairs at once)."""
-        seg, _ = self.contact_fractions(XA, XB)
-        counts = np.bincount(seg, minlength=len(XA))
+        seg_all, t_all = self.contact_fractions(XA, XB)  # seg_all is sorted (one run per segment)
+        counts = np.bincount(seg_all, minlength=len(XA))
         out = np.zeros(len(XA), dtype=bool)
         start = 0
         while start < len(XA):
             total = np.cumsum(counts[start:])
             stop = start + max(1, int(np.searchsorted(total, CONTACT_BLOCK_STATES, side="right")))
+            lo, hi = np.searchsorted(seg_all, [start, stop])
             sl = slice(start, stop)
-            out[sl] = self._contact_valid_block(XA[sl], XB[sl], PA[sl], NA[sl], PB[sl], NB[sl])
+            out[sl] = self._contact_valid_block(XA[sl], XB[sl], PA[sl], NA[sl], PB[sl], NB[sl],
+                                                seg_all[lo:hi] - start, t_all[lo:hi])
             start = stop
         return out
 
     def _contact_valid_block(self, XA: np.ndarray, XB: np.ndarray, PA: np.ndarray, NA: np.ndarray,
-                             PB: np.ndarray, NB: np.ndarray) -> np.ndarray:
+                             PB: np.ndarray, NB: np.ndarray, seg: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """One block of :meth:`contact_valid`; ``seg``/``t`` are its dense states (block-local ids)."""
         s = self.settings
         B = len(XA)
         if B == 0:
             return np.zeros(0, dtype=bool)
-        seg, t = self.contact_fractions(XA, XB)
         X = XA[seg] + t[:, None] * (XB - XA)[seg]
         p, sig = self.kin.tool_pose(X)
         Pl = PA[seg] + t[:, None] * (PB - PA)[seg]
