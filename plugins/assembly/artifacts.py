@@ -28,7 +28,9 @@ class CSpacePath:
 
     ``point_ids[i]`` is the surface-sample index that configuration i covers, −1 for
     configurations between samples (interpolated or lift-off states). ``total_points`` is
-    the number of surface samples the planner was asked to cover (for "covered / total").
+    the number of surface samples the planner was asked to cover (for "covered / total");
+    ``n_components`` the number of surface components left after IK (the lower bound on
+    lift-offs is n_components − 1).
     """
 
     xi: np.ndarray  # (N, n) float64 configurations [m | rad]
@@ -37,6 +39,7 @@ class CSpacePath:
     point_ids: np.ndarray  # (N,) int64 surface-sample index, −1 between points
     dof_names: list[str]  # (n,) names of ξ's components
     total_points: int = -1  # surface samples to cover (−1: unknown)
+    n_components: int = -1  # N_conn after IK (paper III-B): lift-offs needed ≥ n_components − 1 (−1: unknown)
 
     def check(self) -> None:
         """Raise InputError if shapes, labels or segment numbering are inconsistent."""

@@ -224,6 +224,7 @@ class DefaultAssembly(Stage):
         robot = inputs["robot"]
         cp, stats = assemble(inputs["ll"], inputs["tour"], ctx, self.params, robot, inputs["collision"])
         cp.total_points = int(len(inputs["samples"].points))  # for Table I's "covered / total"
+        cp.n_components = int(inputs["ik"].n_components)
         if stats["h_failed"]:
             ctx.note(f"assembly: {stats['h_failed']} H lift-off(s) could not be planned "
                      f"({stats['planner_failure_reasons']}); kept the longest connected part, "
