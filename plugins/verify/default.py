@@ -28,6 +28,11 @@ Checks (``checks.py`` for the sampling rules), all on what the trajectory states
                                      closest point on the face the tool presses (face normal
                                      opposing σ_t), not a point on the far face of a thin
                                      blade edge (``surface.py``)
+
+Metrics (``metrics.py``): the paper's Table I quantities plus lift-offs, components and the
+area fraction under the tool disk; ``verified`` is the report's verdict. Exports
+``metrics.json``, ``verification.json``, ``tool_path.csv`` (t [s], x, y, z [m] of k_t,
+contact 0/1 at the playback rate) and ``plots/tool_path.png``.
 """
 from __future__ import annotations
 
@@ -49,7 +54,7 @@ from propcover.plugins.timeparam.artifacts import Trajectory
 from propcover.plugins.verify.artifacts import VerifyReport
 from propcover.plugins.verify.checks import (consistency_check, fine_samples, hermite_extrema, limit_check,
                                              position_check)
-from propcover.plugins.verify.metrics import table_metrics
+from propcover.plugins.verify.metrics import area_coverage, table_metrics
 from propcover.plugins.verify.surface import SurfaceDistance
 
 
@@ -75,6 +80,11 @@ class VerifyParams:
     playback_rate_hz: float = param(5.0, gt=0.0, help="rate of the tool/sphere playback kept in the report [Hz]")
     sharp_turn_deg: float = param(30.0, gt=0.0, lt=180.0, help="sharp-turn threshold of Table I [deg]")
     min_turn_step_m: float = param(1e-3, ge=0.0, help="tool steps shorter than this are skipped for turns [m]")
+    coverage_samples: int = param(20_000, ge=0, help="area-uniform surface points for area_coverage "
+                                                     "(standard error ≤ 0.5/√n; 0 = skip)")
+    coverage_depth_m: float = param(0.01, gt=0.0, help="a surface point is under the disk when within this of "
+                                                       "the disk plane along σ_t (τ_p + the surface's sag) [m]")
+    coverage_seed: int = param(0, help="seed of the area_coverage surface samples")
     chunk: int = param(4096, ge=1, semantic=False, help="configurations per batched collision query")
 
 
@@ -105,7 +115,7 @@ class DefaultVerify(Stage):
 
     family = "verify"
     name = "default"
-    version = "2"
+    version = "3"
     Params = VerifyParams
     inputs = {"trajectory": Trajectory, "path": CSpacePath, "robot": RobotSpec, "collision": CollisionModel,
               "surfaces": SurfaceSet}
@@ -278,12 +288,19 @@ class DefaultVerify(Stage):
         metrics["max_velocity_ratio"] = next(c["ratio"] for c in checks if c["name"] == "velocity")
         metrics["max_acceleration_ratio"] = next(c["ratio"] for c in checks if c["name"] == "acceleration")
         metrics["method"] = traj.method
+        # disk centres on contact: the fine samples of contact intervals and the contact knots
+        ci_fine = ci[ci < nf]
+        cen = np.concatenate([tool_p[ci_fine], kin.tool_pose(traj.xi[kc_idx])[0].reshape(-1, 3)])
+        axs = np.concatenate([tool_n[ci_fine], kin.tool_pose(traj.xi[kc_idx])[1].reshape(-1, 3)])
+        metrics["area_coverage"] = area_coverage(inputs["surfaces"], cen, axs, float(robot.tool_radius_m),
+                                                 p.coverage_depth_m, p.coverage_samples, p.coverage_seed)
         step = max(int(round(traj.rate_hz / p.playback_rate_hz)), 1)
         pb = np.arange(0, len(traj.t_u), step)
         if pb[-1] != len(traj.t_u) - 1:
             pb = np.append(pb, len(traj.t_u) - 1)
         pb_p, pb_n = kin.tool_pose(traj.xi_u[pb])
         failed = [c["name"] for c in checks if not c["passed"]]
+        metrics["verified"] = not failed
         report = VerifyReport(
             passed=not failed, failed=failed, checks=checks, min_obstacle_distance_sdf_m=min_sdf,
             min_obstacle_distance_fcl_m=min_fcl, metrics=metrics, tool_t=traj.t_u[pb].copy(),
@@ -317,6 +334,10 @@ class DefaultVerify(Stage):
         v.write_text(json.dumps({"passed": r.passed, "failed": r.failed, "checks": r.checks,
                                  "min_obstacle_distance_sdf_m": r.min_obstacle_distance_sdf_m,
                                  "min_obstacle_distance_fcl_m": r.min_obstacle_distance_fcl_m}, indent=2) + "\n")
+        tp = folder / "tool_path.csv"
+        rows = np.column_stack([r.tool_t, r.tool_p, r.tool_contact.astype(int)])
+        np.savetxt(tp, rows, delimiter=",", header="t,x,y,z,contact", comments="",
+                   fmt=["%.4f", "%.6f", "%.6f", "%.6f", "%d"])
         title = "tool path (" + ("verified" if r.passed else "FAILED verification") + ")"
         png = plot_tool_path(r.tool_p, r.tool_contact, folder / "plots" / "tool_path.png", title=title)
-        return [m, v, png]
+        return [m, v, tp, png]

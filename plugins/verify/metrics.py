@@ -1,23 +1,41 @@
 """The paper's Table I metrics from a path, its trajectory and the robot's tool positions.
 
-* tool path length [m]: Σ ‖Δk_t‖ over the finely resampled trajectory, in all and split
-  into contact and lift-off intervals (the interval's segment kind decides).
-* min distance to obstacles [cm]: min over samples of the exact d_O (python-fcl), also the
-  SDF value.
-* sharp turns (> ``sharp_turn_deg``, paper: 30°): on each contact segment separately, the
-  tool positions k_t(ξ_i) of the path's configurations; a point is kept only if it is at
-  least ``min_step_m`` (1 mm) from the previously kept one (sub-mm steps, repeated rows and
-  numerical jitter have no direction); a turn is counted at each kept interior point
-  where the angle between the incoming and outgoing displacement exceeds the threshold.
-  Turns through a lift-off (between segments) are not counted: the tool is off the surface.
-* trajectory time [s]; covered / total points (distinct non-negative ``point_ids`` on
-  contact segments / ``CSpacePath.total_points``); number of lift-offs (lift-off segments).
+Keys of the dict :func:`table_metrics` returns (``metrics.json``, docs/outputs.md):
+
+* ``tool_path_length_m`` [m]: Σ ‖Δk_t‖ over the finely resampled trajectory;
+  ``tool_path_length_contact_m`` and ``liftoff_path_length_m`` split it by the kind of the
+  segment each step belongs to.
+* ``min_obstacle_distance_cm`` [cm]: min over samples of the exact d_O (python-fcl);
+  ``min_obstacle_distance_sdf_cm`` the SDF value of the same minimum.
+* ``sharp_turns`` (> ``sharp_turn_threshold_deg``, paper: 30°): on each contact segment
+  separately, the tool positions k_t(ξ_i) of the path's configurations; a point is kept
+  only if it is at least ``min_step_m`` (1 mm) from the previously kept one (sub-mm steps,
+  repeated rows and numerical jitter have no direction); a turn is counted at each kept
+  interior point p_i where the angle between the incoming displacement p_i − p_{i−1} and
+  the outgoing one p_{i+1} − p_i exceeds the threshold. Turns through a lift-off (between
+  segments) are not counted: the tool is off the surface.
+* ``trajectory_time_s`` [s]; ``covered_points`` / ``total_points`` (distinct non-negative
+  ``point_ids`` on contact segments / ``CSpacePath.total_points``).
+* ``lift_offs`` (lift-off segments), ``contact_segments``, ``components``
+  (``CSpacePath.n_components``, N_conn after IK; −1 if unknown): a minimal plan has
+  ``lift_offs == components − 1``.
+* ``area_coverage`` (fraction in [0, 1], :func:`area_coverage`): the share of the surfaces'
+  area that the tool disk swept while on contact. Rule: ``n`` points q are sampled
+  area-uniformly on the surfaces (faces drawn with probability ∝ area, uniform barycentric
+  coordinates, fixed seed; the estimate's standard error is ≤ 0.5/√n, 0.35 % at n = 20 000).
+  A point q with face normal n_q is covered when, for some tool centre c = k_t(ξ) with
+  disk axis σ_t(ξ) at a contact sample of the trajectory,
+  ‖(q − c) − ((q − c)·σ_t) σ_t‖ ≤ r_t (within the disk radius in the disk's plane),
+  |(q − c)·σ_t| ≤ ``depth_m`` (close to the disk along its axis: τ_p plus the surface's
+  sag under the disk), and n_q·σ_t < 0 (the face the disk presses, not the far face of a
+  thin blade). r_t is ``RobotSpec.tool_radius_m``.
 """
 from __future__ import annotations
 
 import numpy as np
 
 from propcover.plugins.assembly.artifacts import CSpacePath
+from propcover.plugins.scene.artifacts import SurfaceSet
 
 
 def count_sharp_turns(points: np.ndarray, threshold_deg: float = 30.0, min_step_m: float = 1e-3) -> int:
@@ -37,10 +55,62 @@ def count_sharp_turns(points: np.ndarray, threshold_deg: float = 30.0, min_step_
     return int(np.sum(np.degrees(np.arccos(cosang)) > threshold_deg))
 
 
+def sample_surfaces(surfaces: SurfaceSet, n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """``n`` area-uniform points on all surfaces and the unit normal of the face of each:
+    (points (n, 3), normals (n, 3)). Faces are drawn ∝ area; inside a face the point is
+    uniform (the square-root barycentric rule). Deterministic for a given ``seed``."""
+    tris = np.concatenate([np.asarray(V, float)[np.asarray(F, np.int64)]
+                           for V, F in zip(surfaces.vertices, surfaces.faces)])  # (F, 3, 3)
+    cross = np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0])
+    area2 = np.linalg.norm(cross, axis=1)
+    good = area2 > 0
+    tris, cross, area2 = tris[good], cross[good], area2[good]
+    rng = np.random.default_rng(seed)
+    f = rng.choice(len(tris), size=n, p=area2 / area2.sum())
+    r1, r2 = np.sqrt(rng.random(n)), rng.random(n)
+    a, b, c = tris[f, 0], tris[f, 1], tris[f, 2]
+    pts = (1 - r1)[:, None] * a + (r1 * (1 - r2))[:, None] * b + (r1 * r2)[:, None] * c
+    return pts, cross[f] / area2[f, None]
+
+
+def area_coverage(surfaces: SurfaceSet, centres: np.ndarray, axes: np.ndarray, radius_m: float, depth_m: float,
+                  n_samples: int = 20_000, seed: int = 0, chunk: int = 2048) -> float:
+    """Fraction of the surfaces' area under the tool disk at some contact sample (module doc).
+
+    ``centres`` (K, 3) are the disk centres k_t and ``axes`` (K, 3) the unit disk axes σ_t
+    (pointing toward the surface) at the contact samples; consecutive samples must be close
+    compared to ``radius_m`` for the union of disks to stand for the swept area.
+    """
+    from scipy.spatial import cKDTree
+
+    centres = np.asarray(centres, float).reshape(-1, 3)
+    axes = np.asarray(axes, float).reshape(-1, 3)
+    if len(centres) == 0 or n_samples <= 0:
+        return 0.0
+    q, nq = sample_surfaces(surfaces, n_samples, seed)
+    covered = np.zeros(len(q), dtype=bool)
+    tree_q = cKDTree(q)
+    reach = float(np.hypot(radius_m, depth_m))
+    for a in range(0, len(centres), chunk):
+        c, s = centres[a:a + chunk], axes[a:a + chunk]
+        pairs = cKDTree(c).sparse_distance_matrix(tree_q, reach, output_type="ndarray")
+        if len(pairs) == 0:
+            continue
+        i, j = pairs["i"], pairs["j"]
+        todo = ~covered[j]
+        i, j = i[todo], j[todo]
+        d = q[j] - c[i]
+        depth = np.einsum("ij,ij->i", d, s[i])
+        tangent2 = np.einsum("ij,ij->i", d, d) - depth ** 2
+        hit = (tangent2 <= radius_m ** 2) & (np.abs(depth) <= depth_m) & (np.einsum("ij,ij->i", nq[j], s[i]) < 0)
+        covered[j[hit]] = True
+    return float(covered.mean())
+
+
 def table_metrics(path: CSpacePath, tool_path_rows: np.ndarray, tool_fine: np.ndarray, fine_contact: np.ndarray,
                   duration_s: float, min_d_fcl_m: float, min_d_sdf_m: float, sharp_turn_deg: float = 30.0,
                   min_step_m: float = 1e-3) -> dict:
-    """Table I metrics as a JSON dict (see module doc).
+    """Table I metrics as a JSON dict (see module doc; ``area_coverage`` is added by the stage).
 
     ``tool_path_rows`` (N, 3) are k_t at the path's rows; ``tool_fine`` (K, 3) at the fine
     samples and ``fine_contact`` (K−1,) the kind of each step between them.
@@ -59,14 +129,15 @@ def table_metrics(path: CSpacePath, tool_path_rows: np.ndarray, tool_fine: np.nd
     return {
         "tool_path_length_m": float(steps.sum()),
         "tool_path_length_contact_m": float(steps[c].sum()),
-        "tool_path_length_liftoff_m": float(steps[~c].sum()),
-        "min_distance_to_obstacles_cm": 100.0 * float(min_d_fcl_m),
-        "min_distance_to_obstacles_sdf_cm": 100.0 * float(min_d_sdf_m),
+        "liftoff_path_length_m": float(steps[~c].sum()),
+        "min_obstacle_distance_cm": 100.0 * float(min_d_fcl_m),
+        "min_obstacle_distance_sdf_cm": 100.0 * float(min_d_sdf_m),
         "sharp_turns": turns,
         "sharp_turn_threshold_deg": float(sharp_turn_deg),
         "trajectory_time_s": float(duration_s),
         "covered_points": covered,
         "total_points": int(getattr(path, "total_points", -1)),
-        "liftoffs": int(sum(k == "liftoff" for k in kinds)),
+        "lift_offs": int(sum(k == "liftoff" for k in kinds)),
         "contact_segments": int(sum(k == "contact" for k in kinds)),
+        "components": int(getattr(path, "n_components", -1)),
     }

@@ -95,19 +95,28 @@ def test_metrics(trajectory, path, robot, collision, surfaces):
     m = rep.metrics
     # tool: 0.5 m + 0.5 m on the plate; lift-off 0.2 back, 0.15 down, 0.2 in
     assert m["tool_path_length_contact_m"] == pytest.approx(1.0, abs=1e-3)
-    assert m["tool_path_length_liftoff_m"] == pytest.approx(0.55, abs=1e-3)
+    assert m["liftoff_path_length_m"] == pytest.approx(0.55, abs=1e-3)
     assert m["tool_path_length_m"] == pytest.approx(1.55, abs=2e-3)
-    assert m["sharp_turns"] == 0 and m["liftoffs"] == 1 and m["contact_segments"] == 2
+    assert m["sharp_turns"] == 0 and m["lift_offs"] == 1 and m["contact_segments"] == 2
+    assert m["components"] == -1  # the synthetic path does not say (CSpacePath.n_components default)
     assert (m["covered_points"], m["total_points"]) == (22, 25)
     assert m["trajectory_time_s"] == pytest.approx(trajectory.duration_s)
-    assert m["min_distance_to_obstacles_cm"] == pytest.approx(100 * rep.min_obstacle_distance_fcl_m)
+    assert m["min_obstacle_distance_cm"] == pytest.approx(100 * rep.min_obstacle_distance_fcl_m)
+    assert m["verified"] is True
+    # two 0.5 m strokes 0.15 m apart with r_t = 0.05 m: 2·(2 r L + π r²) on the 2.5 m × 1.5 m plate
+    r = robot.tool_radius_m
+    assert m["area_coverage"] == pytest.approx(2 * (2 * r * 0.5 + np.pi * r ** 2) / 3.75, rel=0.05)
     json.dumps(rep.metrics)
 
 
 def test_export(trajectory, path, robot, collision, surfaces, tmp_path):
     rep = verify(trajectory, path, robot, collision, surfaces)
     files = DefaultVerify().export({"report": rep}, tmp_path)
-    assert {f.name for f in files} == {"metrics.json", "verification.json", "tool_path.png"}
+    assert {f.name for f in files} == {"metrics.json", "verification.json", "tool_path.csv", "tool_path.png"}
+    csv = np.loadtxt(tmp_path / "tool_path.csv", delimiter=",", skiprows=1)
+    assert (tmp_path / "tool_path.csv").read_text().splitlines()[0] == "t,x,y,z,contact"
+    assert np.allclose(csv[:, 1:4], rep.tool_p, atol=1e-6) and np.array_equal(csv[:, 4], rep.tool_contact)
+    assert json.loads((tmp_path / "metrics.json").read_text())["verified"] is True
     doc = json.loads((tmp_path / "verification.json").read_text())
     assert doc["passed"] and {c["name"] for c in doc["checks"]} >= {"velocity", "collision_fcl", "contact_position"}
 
