@@ -1,7 +1,9 @@
 """Map the top-level folders onto the `propcover` namespace (see pyproject.toml)."""
 from setuptools import find_packages, setup
 
-FOLDERS = {"propcover.core": "core", "propcover.plugins": "plugins", "propcover.configs": "configs"}
+FOLDERS = {"propcover.core": "core", "propcover.plugins": "plugins", "propcover.configs": "configs",
+           # Hydra finds launcher plugins only in its `hydra_plugins` namespace (docs/distributed.md)
+           "hydra_plugins": "hydra_plugins"}
 
 packages, package_dir = [], {}
 for name, folder in FOLDERS.items():
