@@ -54,6 +54,12 @@ def run_from_config(cfg: DictConfig, run_dir: Path | None, in_sweep: bool = Fals
     result = runner.run(until=c.get("until"))
     if run_dir is not None:
         progress.print(f"run folder: {run_dir}  (run.json; `propcover view {run_dir}` opens run.rrd)")
+        if result.status == "ok":
+            from propcover.core.results import run_summary
+
+            summary = run_summary(run_dir)
+            if summary is not None:
+                print(summary, flush=True)
     return result
 
 

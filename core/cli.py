@@ -4,7 +4,8 @@
     propcover plugins                            list registered plugins and their params
     propcover cache ls | verify | gc             inspect and clean the content-addressed cache
     propcover view RUN_DIR                       open a run's rerun recording
-    propcover table SWEEP_DIR                    mean ± std of metrics.json over a sweep
+    propcover report SWEEP_DIR... [--out DIR]    the paper's Table I, Test 1 ratios, Test 2 checks, Fig. 5/6
+    propcover table SWEEP_DIR                    mean ± std of every metric of metrics.json over a sweep
     propcover gtsp solve FILE ...                solve a GTSP-LIB instance
 
 User errors print one line ``error: ...`` and exit non-zero; no traceback.
@@ -30,7 +31,8 @@ EPILOG = """examples:
   propcover run                                   the default pipeline on the embedded scene
   propcover run sampler=uniform scene.rudder_angle_deg=10
   propcover run until=samples                     only the sampler and what it needs
-  propcover run -m +experiment=test1a             the paper's Test 1a over 10 rudder angles
+  propcover run -m +experiment=test1a hydra.sweep.dir=runs/test1a   the paper's Test 1a, 10 rudder angles
+  propcover report runs/test1a runs/test1b runs/test2 --out runs/report
   propcover run --help                            Hydra's help: config groups and options
   propcover cache gc --older-than 7d --max-size 5G
 """
@@ -129,6 +131,17 @@ def cmd_table(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_report(args: argparse.Namespace) -> int:
+    from propcover.core.results import report
+
+    r = report([Path(d) for d in args.sweep_dirs], out=args.out, markdown=args.markdown, angle_deg=args.angle)
+    print(r.markdown, end="")
+    for note in r.notes:
+        print(note)
+    print("written: " + ", ".join(str(f) for f in r.files))
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] == "run":
@@ -153,7 +166,14 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--older-than", help="gc: remove entries unused for this long (e.g. 7d, 12h)")
     p.add_argument("--max-size", help="gc: then remove least recently used entries until the cache fits (e.g. 5G)")
     p.add_argument("--dry-run", action="store_true", help="gc: only say what would be removed")
-    p = sub.add_parser("table", help="mean ± std of metrics.json over the runs of a sweep")
+    p = sub.add_parser("report", help="Table I (mean ± std of verified jobs), Test 1 ratios, Test 2 checks, "
+                                      "Fig. 5/6 from sweep folders")
+    p.add_argument("sweep_dirs", nargs="+", metavar="SWEEP_DIR", help="sweep folders, e.g. runs/test1a runs/test1b")
+    p.add_argument("--out", type=Path, help="folder for table.md, table.csv, jobs.csv and the figures "
+                                            "(default: the first sweep's parent)")
+    p.add_argument("--markdown", type=Path, help="also write a results page here (e.g. docs/results.md)")
+    p.add_argument("--angle", type=float, help="rudder angle of the figures' jobs [deg] (default: nearest 0)")
+    p = sub.add_parser("table", help="mean ± std of every metric of metrics.json over the runs of one sweep")
     p.add_argument("sweep_dir")
     p = sub.add_parser("view", help="open a run's rerun recording (run.rrd)")
     p.add_argument("run_dir")
@@ -176,6 +196,8 @@ def main(argv: list[str] | None = None) -> int:
             return cmd_view(args)
         if args.command == "table":
             return cmd_table(args)
+        if args.command == "report":
+            return cmd_report(args)
         if args.command == "plugins":
             return cmd_plugins(args)
         if args.command == "gtsp" and gtsp_cli is not None:

@@ -15,6 +15,11 @@ user-facing exports written, so a failed run leaves nothing that looks like a re
                                 "input: port" | "stage" | "version",
                       "seconds": float, "outputs": {port: digest}, "messages": [str]}},
      "exports": [relative paths]}
+
+After a successful run whose stages exported ``metrics.json`` (into the run folder's top), the
+runner adds the two run-level timings only it knows (:meth:`Runner._merge_timings`):
+``computation_time_s`` = Σ of the nodes' ``seconds`` in run.json (a cache hit counts the
+seconds of its lookup) and ``wall_time_s`` = run.json's ``seconds``.
 """
 from __future__ import annotations
 
@@ -151,6 +156,8 @@ class Runner:
             result = RunResult(status, records, values, self.run_dir, time.perf_counter() - t0, error, exports)
             if self.run_dir is not None:
                 self._write_run_json(result, until)
+                if status == "ok":
+                    self._merge_timings(result)
         return result
 
     # ------------------------------------------------------------------------------
@@ -235,6 +242,17 @@ class Runner:
             rec.flush()
             written.append(str(rrd.relative_to(self.run_dir)))
         return written
+
+    def _merge_timings(self, result: RunResult) -> None:
+        """Add ``computation_time_s`` and ``wall_time_s`` to the run folder's metrics.json, if any."""
+        assert self.run_dir is not None
+        path = self.run_dir / "metrics.json"
+        if "metrics.json" not in result.exports or not path.is_file():
+            return
+        doc = json.loads(path.read_text())
+        doc["computation_time_s"] = float(sum(r.seconds for r in result.nodes.values()))
+        doc["wall_time_s"] = float(result.seconds)
+        atomic_write_bytes(path, (json.dumps(doc, indent=2) + "\n").encode())
 
     def _write_run_json(self, result: RunResult, until: str | None) -> None:
         assert self.run_dir is not None

@@ -35,11 +35,15 @@ def test_small_scene_runs_and_verifies(small_run):
     verification = json.loads((run / "verification.json").read_text())
     assert verification["passed"] is True
     m = json.loads((run / "metrics.json").read_text())
-    assert m["min_distance_to_obstacles_cm"] > 0
+    assert m["min_obstacle_distance_cm"] > 0 and m["verified"] is True
+    assert 0 < m["area_coverage"] <= 1 and m["components"] >= 1 and m["lift_offs"] >= m["components"] - 1
+    assert m["liftoff_path_length_m"] >= 0 and m["sharp_turns"] >= 0
+    assert 0 < m["computation_time_s"] and 0 < m["wall_time_s"] == pytest.approx(doc["seconds"])
     assert m["max_velocity_ratio"] <= 1.005 and m["max_acceleration_ratio"] <= 1.005
     assert 0 < m["covered_points"] <= m["total_points"]
     assert m["trajectory_time_s"] > 0 and m["tool_path_length_contact_m"] > 0
-    for f in ("trajectory.mcap", "trajectory.csv", "scene/robot.urdf", "scene/limits.json", "run.rrd",
+    assert "metrics of the run" in p.stdout and "trajectory.mcap" in p.stdout
+    for f in ("trajectory.mcap", "trajectory.csv", "tool_path.csv", "scene/robot.urdf", "scene/limits.json", "run.rrd",
               "plots/tool_path.png", "plots/velocity_acceleration.png"):
         assert (run / f).stat().st_size > 0, f
 

@@ -1,0 +1,240 @@
+"""`propcover report`: Table I over synthetic sweep folders, ratios, Test 2 checks, figures,
+skip rules and errors; the runner's timing merge into metrics.json; the run summary."""
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pytest
+from toy_cli import cli
+
+from propcover.core import results
+from propcover.core.cache import Cache
+from propcover.core.dag import build_pipeline
+from propcover.core.errors import InputError
+from propcover.core.params import param
+from propcover.core.registry import register
+from propcover.core.runner import Runner
+from propcover.core.stage import Stage
+
+ANGLES = (-30.0, 0.0, 30.0)
+
+
+def _stl(path: Path, V: np.ndarray, F: np.ndarray) -> None:
+    import trimesh
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    trimesh.Trimesh(V, F, process=False).export(path)
+
+
+def _plate() -> tuple[np.ndarray, np.ndarray]:
+    V = np.array([[0, -0.1, 0.05], [0, 0.1, 0.05], [0, 0.1, 0.4], [0, -0.1, 0.4]], float)
+    return V, np.array([[0, 1, 2], [0, 2, 3]])
+
+
+def make_job(folder: Path, metrics: dict | None, status: str = "ok", angle: float = 0.0, experiment: str = "x",
+             tool_path: bool = True) -> Path:
+    """A Hydra job folder as `propcover run -m` leaves it (only what the report reads)."""
+    (folder / ".hydra").mkdir(parents=True)
+    (folder / ".hydra" / "overrides.yaml").write_text(
+        f"- scene.rudder_angle_deg={angle:g}\n- +experiment={experiment}\n- cache.root=/tmp/c\n")
+    (folder / "run.json").write_text(json.dumps({"status": status, "error": None if status == "ok" else "boom",
+                                                 "seconds": 1.0, "nodes": {}}))
+    if metrics is not None:
+        (folder / "metrics.json").write_text(json.dumps(metrics))
+    if tool_path:
+        t = np.linspace(0, 10, 41)
+        p = np.column_stack([np.full_like(t, 0.01), 0.08 * np.sin(t), 0.1 + 0.025 * t])
+        c = (np.arange(41) % 20 < 15).astype(int)
+        np.savetxt(folder / "tool_path.csv", np.column_stack([t, p, c]), delimiter=",", header="t,x,y,z,contact",
+                   comments="", fmt=["%.4f", "%.6f", "%.6f", "%.6f", "%d"])
+        V, F = _plate()
+        for k in range(3 if experiment == "test2" else 1):
+            c_, s_ = np.cos(2 * np.pi * k / 3), np.sin(2 * np.pi * k / 3)
+            R = np.array([[1, 0, 0], [0, c_, -s_], [0, s_, c_]])
+            _stl(folder / "scene" / f"blade_{k}.stl", V @ R.T, F)
+            _stl(folder / "scene" / f"prop_blade_{k}.stl", V @ R.T, F)
+        import trimesh
+
+        r = trimesh.creation.box(extents=(0.3, 0.05, 0.8))
+        r.apply_translation((0.4, 0, 0))
+        _stl(folder / "scene" / "rudder.stl", np.asarray(r.vertices), np.asarray(r.faces))
+    return folder
+
+
+def metrics(**kw) -> dict:
+    m = {"tool_path_length_m": 10.0, "min_obstacle_distance_cm": 0.2, "sharp_turns": 50, "trajectory_time_s": 400.0,
+         "covered_points": 100, "total_points": 150, "computation_time_s": 30.0, "wall_time_s": 40.0,
+         "lift_offs": 2, "components": 3, "area_coverage": 0.5, "tool_path_length_contact_m": 4.0,
+         "liftoff_path_length_m": 6.0, "verified": True, "method": "toppra"}
+    m.update(kw)
+    return m
+
+
+@pytest.fixture(scope="module")
+def sweeps(tmp_path_factory) -> Path:
+    root = tmp_path_factory.mktemp("runs")
+    # test1a: three verified jobs (sharp turns 20, 30, 40), one failed, one unverified
+    for i, (a, turns, L) in enumerate(zip(ANGLES, (20, 30, 40), (7.0, 8.0, 9.0))):
+        make_job(root / "test1a" / str(i), metrics(sharp_turns=turns, tool_path_length_m=L, trajectory_time_s=300.0),
+                 angle=a, experiment="test1a")
+    make_job(root / "test1a" / "3", None, status="failed", angle=10, experiment="test1a", tool_path=False)
+    make_job(root / "test1a" / "4", metrics(sharp_turns=1000, verified=False), angle=20, experiment="test1a")
+    for i, (a, turns) in enumerate(zip(ANGLES, (100, 100, 100))):
+        make_job(root / "test1b" / str(i), metrics(sharp_turns=turns, tool_path_length_m=10.0,
+                                                  trajectory_time_s=600.0), angle=a, experiment="test1b")
+    make_job(root / "test2" / "0", metrics(lift_offs=2, components=3), angle=0.0, experiment="test2")
+    make_job(root / "test2" / "1", metrics(lift_offs=3, components=3), angle=30.0, experiment="test2")
+    return root
+
+
+@pytest.fixture(scope="module")
+def rep(sweeps):
+    return results.report([sweeps / "test1a", sweeps / "test1b", sweeps / "test2"], out=sweeps / "out")
+
+
+def _row(md: str, label: str) -> list[str]:
+    line = next(x for x in md.splitlines() if x.startswith(f"| {label} |"))
+    return [c.strip() for c in line.strip("|").split("|")]
+
+
+def test_table_mean_std_over_verified_jobs_only(rep):
+    md = rep.markdown
+    head = _row(md, "metric")
+    assert head == ["metric", "test1a (ours)", "test1a (paper)", "test1b (ours)", "test1b (paper)", "test2 (ours)",
+                    "test2 (paper)"]
+    turns = _row(md, "# sharp turns (> 30°)")
+    assert turns[1:5] == ["30 ± 10", "31 ± 3", "100 ± 0", "167 ± 4"]  # the unverified 1000 is not counted
+    assert _row(md, "tool path length [m]")[1] == "8.0 ± 1.0"
+    assert _row(md, "# covered / total points")[1:3] == ["100 ± 0 / 150", "129 ± 7 / 148"]
+    assert _row(md, "area coverage [%]")[1] == "50.0 ± 0.0"
+    assert _row(md, "jobs (verified / run)")[1] == "3 / 5"
+    assert _row(md, "rudder angles [°]")[1] == "-30, 0, 30"
+    assert "- test1a/3: status failed: boom" in md and "- test1a/4: not verified" in md
+
+
+def test_ratios_ours_and_paper(rep):
+    md = rep.markdown
+    assert _row(md, "sharp turns")[1:] == ["0.30", f"{31 / 167:.2f}", "yes"]
+    assert _row(md, "trajectory time")[1:] == ["0.50", f"{867 / 1710:.2f}", "yes"]
+    assert _row(md, "tool path length")[1:] == ["0.80", f"{7.6 / 8.5:.2f}", "yes"]
+
+
+def test_test2_lines(rep):
+    md = rep.markdown
+    assert "1 of 2 jobs pass all three checks." in md
+    ok = next(x for x in md.splitlines() if "rudder 0°" in x and "lift-offs" in x)
+    bad = next(x for x in md.splitlines() if "rudder 30°" in x and "lift-offs" in x)
+    assert "lift-offs 2 = components − 1 = 2 ✓" in ok and "verified ✓" in ok and "> 0 ✓" in ok
+    assert "lift-offs 3 ≠ components − 1 = 2 ✗" in bad
+
+
+def test_files_written(rep, sweeps):
+    out = sweeps / "out"
+    for f in ("table.md", "table.csv", "jobs.csv", results.FIG5, results.FIG6):
+        assert (out / f).stat().st_size > 0, f
+    assert (out / results.FIG5).read_bytes()[:4] == b"\x89PNG"
+    assert rep.notes == []
+    import csv
+
+    rows = {r["key"]: r for r in csv.DictReader((out / "table.csv").open())}
+    assert float(rows["sharp_turns"]["test1a mean"]) == 30 and float(rows["sharp_turns"]["test1a std"]) == 10
+    assert rows["sharp_turns"]["test1a n"] == "3" and float(rows["sharp_turns"]["test1b paper mean"]) == 167
+    jobs = list(csv.DictReader((out / "jobs.csv").open()))
+    assert len(jobs) == 10 and sum(int(j["counted"]) for j in jobs) == 8
+
+
+def test_default_out_is_first_sweeps_parent_and_missing_sweep_skips_its_figure(sweeps, tmp_path):
+    import shutil
+
+    runs = tmp_path / "runs"
+    shutil.copytree(sweeps / "test2", runs / "test2")
+    r = results.report([runs / "test2"])
+    assert (runs / "table.md").exists() and (runs / results.FIG6).stat().st_size > 0
+    assert r.notes == [f"{results.FIG5} skipped: no test1a sweep given"]
+    assert "Test 1" not in r.markdown and f"({results.FIG5} skipped: no test1a sweep given)" in r.markdown
+
+
+def test_markdown_page_links_figures_and_keeps_notes(sweeps, tmp_path):
+    page = tmp_path / "docs" / "results.md"
+    page.parent.mkdir()
+    page.write_text("# old\nold table\n" + results.KEEP_MARKER + "\n\nhand-written notes\n")
+    results.report([sweeps / "test1a", sweeps / "test1b"], out=tmp_path / "docs" / "results", markdown=page,
+                   figures=True)
+    text = page.read_text()
+    assert "old table" not in text and text.rstrip().endswith("hand-written notes")
+    assert f"](results/{results.FIG5})" in text and "propcover run -m +experiment=test1a" in text
+    assert "| # sharp turns (> 30°) | 30 ± 10 |" in text
+
+
+def test_errors(sweeps, tmp_path):
+    with pytest.raises(InputError, match="is not a folder"):
+        results.report([tmp_path / "nope"])
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(InputError, match="empty: no job folder"):
+        results.report([tmp_path / "empty"])
+    make_job(tmp_path / "bad" / "0", None, status="failed", tool_path=False)
+    make_job(tmp_path / "bad" / "1", metrics(verified=False), tool_path=False)
+    with pytest.raises(InputError, match=r"bad: no verified job among 2 \(0: status failed: boom; 1: not verified"):
+        results.report([tmp_path / "bad"])
+
+
+def test_cli_report_and_error(sweeps, tmp_path):
+    p = cli("report", str(sweeps / "test1a"), str(sweeps / "test1b"), "--out", str(tmp_path / "o"), "--angle", "30",
+            cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    assert "| # sharp turns (> 30°) | 30 ± 10 |" in p.stdout and f"{results.FIG6} skipped: no test2 sweep" in p.stdout
+    assert (tmp_path / "o" / results.FIG5).exists()
+    p = cli("report", str(tmp_path / "missing"), cwd=tmp_path)
+    assert p.returncode == 2 and p.stderr.strip().splitlines() == [
+        f"error: {tmp_path / 'missing'} is not a folder (give a sweep folder, e.g. runs/test1a)"]
+    assert "Traceback" not in p.stderr
+    p = cli("report", str(sweeps / "test1a"), "--angle", "7", "--out", str(tmp_path / "o2"), cwd=tmp_path)
+    assert p.returncode == 0 and "no test1b sweep given" in p.stdout
+
+
+def test_run_summary(sweeps):
+    job = sweeps / "test2" / "0"
+    (job / "trajectory.mcap").write_bytes(b"x")
+    (job / "run.rrd").write_bytes(b"x")
+    (job / "plots").mkdir(exist_ok=True)
+    (job / "plots" / "tool_path.png").write_bytes(b"x")
+    s = results.run_summary(job)
+    assert "  # sharp turns (> 30°)" in s and " 50\n" in s and "100 / 150" in s and "area coverage [%]" in s
+    assert f"{job / 'trajectory.mcap'}" in s and f"{job / 'run.rrd'}" in s and "tool_path.png" in s
+    assert results.run_summary(sweeps / "test1a" / "3") is None
+
+
+# --- the runner merges its timings into an exported metrics.json -------------------------
+@dataclass
+class _P:
+    n: int = param(3, ge=1, help="length")
+
+
+@register
+class ToyMetrics(Stage):
+    family = "toy_metrics"
+    name = "fixed"
+    Params = _P
+    inputs: dict = {}
+    outputs: dict = {}
+
+    def run(self, inputs, ctx):
+        return {}
+
+    def export(self, outputs, folder):
+        p = Path(folder) / "metrics.json"
+        p.write_text(json.dumps({"sharp_turns": self.params.n, "verified": True}))
+        return [p]
+
+
+def test_runner_adds_computation_and_wall_time(tmp_path):
+    pipe = build_pipeline({"nodes": {"m": {"family": "toy_metrics"}}}, {"toy_metrics": {"plugin": "fixed"}})
+    res = Runner(pipe, Cache(tmp_path / "cache"), run_dir=tmp_path / "run", record=False).run()
+    m = json.loads((tmp_path / "run" / "metrics.json").read_text())
+    run = json.loads((tmp_path / "run" / "run.json").read_text())
+    assert m["sharp_turns"] == 3 and m["verified"] is True
+    assert m["wall_time_s"] == pytest.approx(run["seconds"]) == pytest.approx(res.seconds)
+    assert m["computation_time_s"] == pytest.approx(sum(n["seconds"] for n in run["nodes"].values()))
