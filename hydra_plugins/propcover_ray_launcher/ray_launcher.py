@@ -21,7 +21,7 @@ import os
 import socket
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Dict, List, Sequence
+from typing import Any, Dict, List, Optional, Sequence
 
 from hydra.core.config_store import ConfigStore
 from hydra.core.hydra_config import HydraConfig
@@ -52,6 +52,9 @@ class RayConf:
 class PropcoverRayLauncherConf:
     _target_: str = "hydra_plugins.propcover_ray_launcher.ray_launcher.PropcoverRayLauncher"
     ray: RayConf = field(default_factory=RayConf)
+    # at most this many jobs at once (null: as many as the cluster's free resources allow);
+    # the experiment presets set 2 for the joblib launcher: hydra.launcher.n_jobs=null lifts it
+    n_jobs: Optional[int] = None
     # driver environment variables (fnmatch patterns) given to the jobs' Ray workers
     forward_env: List[str] = field(default_factory=lambda: ["PROPCOVER_*", "PYTHONPATH"])
 
@@ -98,8 +101,9 @@ def _run_job_remote(hydra_context: HydraContext, sweep_config: DictConfig, task_
 class PropcoverRayLauncher(Launcher):
     """Hydra launcher: each job of a sweep is one Ray task (``hydra/launcher=propcover_ray``)."""
 
-    def __init__(self, ray: DictConfig, forward_env: Sequence[str]) -> None:
+    def __init__(self, ray: DictConfig, forward_env: Sequence[str], n_jobs: Optional[int] = None) -> None:
         self.ray_cfg = ray
+        self.n_jobs = n_jobs
         self.forward_env = list(forward_env)
         self.config: DictConfig | None = None
         self.hydra_context: HydraContext | None = None
@@ -145,7 +149,7 @@ class PropcoverRayLauncher(Launcher):
         log.info(f"propcover_ray is launching {len(job_overrides)} jobs on Ray, sweep output dir: {sweep_dir}")
         driver = {"hostname": socket.gethostname(), "pid": os.getpid()}
         state = Singleton.get_state()
-        refs = []
+        jobs = []
         for i, overrides in enumerate(job_overrides):
             idx = initial_job_idx + i
             log.info(f"\t#{idx} : {' '.join(filter_overrides(overrides))}")
@@ -155,13 +159,29 @@ class PropcoverRayLauncher(Launcher):
                 cfg.hydra.job.num = idx
                 # resolved here, once: `${now:...}` in a worker would name another folder
                 cfg.hydra.sweep.dir = str(sweep_dir)
-            refs.append((idx, overrides, remote.remote(self.hydra_context, cfg, self.task_function, state, driver)))
-        returns = []
-        for idx, overrides, ref in refs:
-            try:
-                ret = ray.get(ref)
-            except Exception as exc:  # noqa: BLE001 - a Ray failure (worker died, task error): the job failed
-                log.error(f"\t#{idx} failed in Ray: {exc}")
-                ret = JobReturn(overrides=list(overrides), status=JobStatus.FAILED, _return_value=exc)
-            returns.append(ret)
-        return returns
+            jobs.append((idx, list(overrides), cfg))
+        limit = self.n_jobs if self.n_jobs and self.n_jobs > 0 else len(jobs)
+        returns: list[JobReturn | None] = [None] * len(jobs)
+        in_flight: dict[Any, int] = {}  # ObjectRef -> position in jobs
+        queue = list(range(len(jobs)))
+        while queue or in_flight:
+            while queue and len(in_flight) < limit:
+                pos = queue.pop(0)
+                ref = remote.remote(self.hydra_context, jobs[pos][2], self.task_function, state, driver)
+                in_flight[ref] = pos
+            done, _ = ray.wait(list(in_flight), num_returns=1)
+            for ref in done:
+                pos = in_flight.pop(ref)
+                returns[pos] = self._collect(ref, *jobs[pos][:2])
+        return [r for r in returns if r is not None]
+
+    @staticmethod
+    def _collect(ref: Any, idx: int, overrides: List[str]) -> JobReturn:
+        """The job's JobReturn; a Ray failure (worker died, task error) becomes a failed job."""
+        import ray
+
+        try:
+            return ray.get(ref)
+        except Exception as exc:  # noqa: BLE001
+            log.error(f"\t#{idx} failed in Ray: {exc}")
+            return JobReturn(overrides=overrides, status=JobStatus.FAILED, _return_value=exc)

@@ -119,7 +119,7 @@ def test_sweep_runs_in_ray_workers_and_shares_one_cache(ray_cluster, tmp_path):
     assert all(not d["nodes"]["square"]["hit"] for d in docs)
     assert len({json.dumps(d["nodes"]["square"]["outputs"], sort_keys=True) for d in docs}) == 3
 
-    again = _sweep(ray_cluster, tmp_path, "sweep2", *args)
+    again = _sweep(ray_cluster, tmp_path, "sweep2", *args, "hydra.launcher.n_jobs=1")  # one at a time
     assert again.returncode == 0, again.stdout + again.stderr
     assert all(n["hit"] for d in _docs(tmp_path / "sweep2", 3) for n in d["nodes"].values())
 
@@ -131,3 +131,10 @@ def test_a_failing_job_fails_the_ray_sweep(ray_cluster, tmp_path):
     ok, failed = _docs(tmp_path / "sweep", 2)
     assert ok["status"] == "ok" and failed["status"] == "failed"
     assert "toy_source.n = -1 is out of range" in failed["error"]
+
+
+def test_experiment_presets_compose_with_the_ray_launcher(tmp_path):
+    p = cli("run", "+experiment=test2", "hydra/launcher=propcover_ray", "--cfg", "hydra", "--package",
+            "hydra.launcher", cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    assert "PropcoverRayLauncher" in p.stdout and "n_jobs: 2" in p.stdout
