@@ -560,7 +560,7 @@ def _draw(ax: Any, job: Job, colour_by_time: bool, rudder: bool, title: str) -> 
     assert tp is not None
     p, c = tp
     blades, rudders = _meshes(job)
-    pts = [p]
+    pts = []  # the view is framed on the blades (and rudder); far lift-off excursions are clipped
     for m in blades:
         V = np.asarray(m.vertices)
         ax.add_collection3d(Poly3DCollection(V[np.asarray(m.faces)], facecolor=(0.83, 0.83, 0.83), edgecolor="none",
@@ -568,20 +568,20 @@ def _draw(ax: Any, job: Job, colour_by_time: bool, rudder: bool, title: str) -> 
         pts.append(V)
     if rudder:
         for m in rudders:
-            ax.add_collection3d(Line3DCollection(_outline(m), colors="0.35", linewidths=0.6))
+            ax.add_collection3d(Line3DCollection(_outline(m), colors="0.35", linewidths=0.6, axlim_clip=True))
             pts.append(np.asarray(m.vertices))
     seg = np.stack([p[:-1], p[1:]], axis=1)
     on = c[:-1] & c[1:]
     if colour_by_time:
-        lc = Line3DCollection(seg[on], cmap="viridis", linewidths=1.2)
+        lc = Line3DCollection(seg[on], cmap="viridis", linewidths=1.2, axlim_clip=True)
         lc.set_array(np.flatnonzero(on).astype(float))
     else:
-        lc = Line3DCollection(seg[on], colors="tab:green", linewidths=1.2)
+        lc = Line3DCollection(seg[on], colors="tab:green", linewidths=1.2, axlim_clip=True)
     ax.add_collection3d(lc)
-    ax.add_collection3d(Line3DCollection(seg[~on], colors="red", linewidths=0.9))
-    allp = np.vstack(pts)
+    ax.add_collection3d(Line3DCollection(seg[~on], colors="red", linewidths=0.9, axlim_clip=True))
+    allp = np.vstack(pts or [p])
     lo, hi = allp.min(axis=0), allp.max(axis=0)
-    pad = 0.03 * float(np.max(hi - lo))
+    pad = 0.15 * float(np.max(hi - lo))
     ax.set_xlim(lo[0] - pad, hi[0] + pad); ax.set_ylim(lo[1] - pad, hi[1] + pad); ax.set_zlim(lo[2] - pad, hi[2] + pad)
     ax.set_box_aspect(np.maximum(hi - lo + 2 * pad, 1e-3))
     ax.set_xlabel("x [m] (aft)"); ax.set_ylabel("y [m]"); ax.set_zlabel("z [m]")
