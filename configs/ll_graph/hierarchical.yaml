@@ -11,6 +11,7 @@ contact_step_rad: 0.02    # ... and ≤ 0.02 rad of tool-axis turn
 edge_tol_m: 0.0002        # as verify: faces within 0.2 mm span a sharp edge's normal cone
 crease_angle_deg: 60.0    # as verify: normals smoothed within 60°
 ik_solver: dls
+surface_transit: true     # T edges: slide over cleaned surface instead of a lift-off (ours; false = paper)
 eps: 0.001                # ε of B_LL,1..3
 planner: ompl_rrt_connect # lift-off planner (case G)
 planner_params: {}

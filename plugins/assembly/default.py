@@ -4,6 +4,7 @@ The LL tour is an open path (the backends drop the dummy node and start right af
 Each tour edge u → v becomes a piece:
     E  the straight segment [ξ_u, ξ_v]                       contact
     F  the stored piecewise-linear f_S path                   contact
+    T  its chain of E and F edges (surface transit)           contact
     G  the stored RRT-Connect path                            lift-off
     H  a new lift-off planner call (only edges the tour uses) lift-off
 Consecutive pieces of one kind merge into one segment; a contact segment and the next
@@ -32,7 +33,7 @@ from propcover.core.stage import Stage
 from propcover.plugins.assembly.artifacts import CSpacePath
 from propcover.plugins.assembly.toolpath import ToolPath
 from propcover.plugins.collision.artifacts import CollisionModel
-from propcover.plugins.connector.classes import LIFTOFF, LINEAR, LL_NAMES, NONE, OTHER, PIECEWISE
+from propcover.plugins.connector.classes import LIFTOFF, LINEAR, LL_NAMES, NONE, PIECEWISE, TRANSIT, transit_chain
 from propcover.plugins.connector.parallel import pair_seed, plan_liftoffs
 from propcover.plugins.gtsp.artifacts import GTSPTour
 from propcover.plugins.ik.artifacts import IKFamilies
@@ -72,19 +73,29 @@ def tour_pieces(ll: LLGraph, nodes: np.ndarray, ctx, p: AssemblyParams, robot, m
     pieces: list[Piece | None] = []
     used = {name: 0 for name in LL_NAMES.values()}
     h_edges: list[tuple[int, int, int]] = []  # (edge index, u, v)
+
+    def surface_piece(c: int, u: int, v: int) -> Piece:
+        if c == LINEAR:
+            return ("contact", X[[u, v]], pid[[u, v]])
+        r, rev = _stored(ll.f_pairs, u, v)
+        Q = ll.f_paths[r][::-1] if rev else ll.f_paths[r]
+        ids = np.full(len(Q), -1, dtype=np.int64)
+        ids[0], ids[-1] = pid[u], pid[v]
+        return ("contact", Q, ids)
+
     for e, (u, v) in enumerate(zip(nodes[:-1], nodes[1:])):
         u, v = int(u), int(v)
         c = int(ll.edge_class[u, v])
         if c == NONE:
             raise AssemblyError(f"assembly: the tour uses the invalid LL edge {u} → {v}")
         used[LL_NAMES[c]] += 1
-        if c == LINEAR:
-            pieces.append(("contact", X[[u, v]], pid[[u, v]]))
-        elif c == PIECEWISE:
-            r, rev = _stored(ll.f_pairs, u, v)
-            Q = ll.f_paths[r][::-1] if rev else ll.f_paths[r]
-            ids = np.full(len(Q), -1, dtype=np.int64)
-            ids[0], ids[-1] = pid[u], pid[v]
+        if c in (LINEAR, PIECEWISE):
+            pieces.append(surface_piece(c, u, v))
+        elif c == TRANSIT:
+            chain = transit_chain(ll.t_pred, u, v)
+            hops = [surface_piece(int(ll.edge_class[a, b]), a, b) for a, b in zip(chain[:-1], chain[1:])]
+            Q = np.concatenate([hops[0][1]] + [h[1][1:] for h in hops[1:]])
+            ids = np.concatenate([hops[0][2]] + [h[2][1:] for h in hops[1:]])
             pieces.append(("contact", Q, ids))
         elif c == LIFTOFF:
             r, rev = _stored(ll.g_pairs, u, v)

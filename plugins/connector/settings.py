@@ -31,6 +31,9 @@ class ConnectionParams:
                                          "(as verify's crease_angle_deg)")
     ik_solver: str = param("dls", choices=("dls", "projection"),
                            help="f_IK of f_S: the IK family's batched DLS solver, or a Gauss-Newton projection")
+    surface_transit: bool = param(True, help="T edges: let the tour slide over surface it has already cleaned "
+                                             "(a chain of A/B, E/F edges) instead of lifting off where no "
+                                             "Hamiltonian path exists (ours; false = the paper)")
     eps: float = param(1e-3, gt=0.0, help="ε of the constants B_1..3 [cost units]")
     planner: str = param("ompl_rrt_connect", help="lift-off planner plugin (propcover.plugins.liftoff)")
     planner_params: dict = param({}, help="params of the lift-off planner; {} = its defaults")

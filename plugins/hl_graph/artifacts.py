@@ -2,7 +2,8 @@
 
 Nodes are the IK families at the exemplars: node m is family ``node_family[m]`` of
 cluster ``node_cluster[m]`` (the GTSP set of node m is its cluster). ``edge_class[a, b]``
-is 0 = A (linear), 1 = B (piecewise linear), 2 = C (lift-off, RRT-costed), 3 = D, −1 for
+is 0 = A (linear), 1 = B (piecewise linear), 4 = T (surface transit), 2 = C (lift-off,
+RRT-costed), 3 = D, −1 for
 pairs inside one cluster. The costs themselves are in the GTSP instance produced next to it.
 """
 from __future__ import annotations
@@ -38,4 +39,5 @@ class HLGraph:
     rrt_path_tool: np.ndarray  # (K, 3) tool positions k_t along those paths [m] (for logging)
     fs_pairs: np.ndarray  # (Q, 2) int64 node pairs a < b of class B
     fs_paths: np.ndarray  # (Q, N_lin+2, n) their piecewise-linear paths (a → b)
+    t_pred: np.ndarray  # (M, M) int32 predecessors of the T chains (connector.classes.transit_chain)
     stats: dict  # counts: edges per class, f_lin/f_S checks, planner calls and failures

@@ -5,7 +5,9 @@ For clusters i ≠ j and families k, ℓ:
     B  ¬f_lin, f_S and (i, j) ∈ E_C                               W = B_1 + ℓ_S
     C  (¬f_lin, ¬f_S, (i, j) ∈ E_C) or (κ(i) ≠ κ(j), ‖p_i − p_j‖ ≤ τ_C)
                                                                   W = B_2 + ℓ_RRT(ξ̄_i, ξ̄_j)
+    T  a chain of A/B edges joins them (surface transit, ours)    W = B_1 + chain cost
     D  otherwise (and C pairs whose planner call failed)          W = B_3
+(T replaces C and D where a chain exists, see connector/classes.py; ``surface_transit``.)
 One RRT-Connect path per cluster pair, between the representatives
 ξ̄_i = argmin_{ξ ∈ Ξ_{C_i}} ‖ξ − mean(Ξ_{C_i})‖_A.
 
@@ -20,7 +22,8 @@ from typing import Any
 
 import numpy as np
 
-from propcover.plugins.connector.classes import HL_NAMES, LIFTOFF, LINEAR, NONE, OTHER, PIECEWISE, assemble_weights, class_counts
+from propcover.plugins.connector.classes import (HL_NAMES, LIFTOFF, LINEAR, NONE, OTHER, PIECEWISE, assemble_weights,
+                                                 class_counts, surface_transit)
 from propcover.plugins.connector.families import FamilyTable
 from propcover.plugins.connector.geometry import a_norm, a_weights
 from propcover.plugins.connector.parallel import connect_pairs, pair_seed, plan_liftoffs
@@ -82,9 +85,12 @@ def build_hl(table: FamilyTable, robot: Any, model: Any, p: Any, tau_c_m: float,
     fs_pairs = np.stack([ta[s_ok], tb[s_ok]], axis=1) if s_ok.any() else np.zeros((0, 2), np.int64)
     fs_paths = res["s_path"][s_ok] if s_ok.any() else np.zeros((0, settings.n_lin + 2, n))
 
+    # ---- surface transits (T, see connector/classes.py) ---------------------------------
+    t_pred = surface_transit(klass, base) if p.surface_transit else np.full((M, M), -1, dtype=np.int32)
+
     # ---- lift-off cluster pairs (case C) ----------------------------------------------
     xi_bar, rep_family = representatives(table, A)
-    need = ~lin & ~s_ok
+    need = klass[ta, tb] == OTHER  # neither A, B nor T
     pairs = {(int(min(i, j)), int(max(i, j))) for i, j in zip(ci[need], cj[need])}
     stats["neighbour_liftoff_pairs"] = len(pairs)
     kap = table.kappa
@@ -116,7 +122,7 @@ def build_hl(table: FamilyTable, robot: Any, model: Any, p: Any, tau_c_m: float,
             continue
         a, b = np.meshgrid(np.arange(off[i], off[i + 1]), np.arange(off[j], off[j + 1]), indexing="ij")
         a, b = a.ravel(), b.ravel()
-        free = klass[a, b] == OTHER  # not already A or B
+        free = klass[a, b] == OTHER  # not already A, B or T
         a, b = a[free], b[free]
         klass[a, b] = klass[b, a] = LIFTOFF
         base[a, b] = base[b, a] = length
@@ -136,5 +142,6 @@ def build_hl(table: FamilyTable, robot: Any, model: Any, p: Any, tau_c_m: float,
     hl = HLGraph(node_cluster=node_cluster, node_family=node_family, node_xi=node_xi, exemplar=ex.copy(), exemplar_xyz=P_ex.copy(),
                  kappa=kap.copy(), edge_class=klass, B=B, eps=float(p.eps), xi_bar=xi_bar, rep_family=rep_family,
                  rrt_pairs=rrt_pairs, rrt_ok=rrt_ok, rrt_length=rrt_len, rrt_path_xi=path_xi,
-                 rrt_path_offsets=offsets, rrt_path_tool=path_tool, fs_pairs=fs_pairs.astype(np.int64), fs_paths=fs_paths, stats=stats)
+                 rrt_path_offsets=offsets, rrt_path_tool=path_tool, fs_pairs=fs_pairs.astype(np.int64), fs_paths=fs_paths,
+                 t_pred=t_pred, stats=stats)
     return inst, hl

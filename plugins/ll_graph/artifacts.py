@@ -43,5 +43,6 @@ class LLGraph:
     guide_offsets: np.ndarray  # (N_C,) int64 edge k = guide_xyz[off[k]:off[k+1]]
     guide_liftoff: np.ndarray  # (N_C − 1,) bool guide edge k is a lift-off (k ∈ K_RRT)
     guide_exemplar_xyz: np.ndarray  # (N_C, 3) exemplar positions in guide order [m]
+    t_pred: np.ndarray  # (M, M) int32 predecessors of the T chains (connector.classes.transit_chain)
     liftoff_rule: str  # how G candidates were chosen (the bound on planner calls)
     stats: dict  # counts: edges per class, checks, planner calls and failures

@@ -6,6 +6,7 @@ point of cluster g_k, so every kept point has exactly one LL node. For points i 
     E  f_lin and (i, j) ∈ E_c                 W = ‖ξ_i − ξ_j‖_A + Δφ_ij
     F  ¬f_lin, f_S and (i, j) ∈ E_c           W = B_1 + ℓ_S + Δφ_ij
     G  ¬E, ¬F, (ξ_i, ξ_j) ∈ Ξ_RRT, planned    W = B_2 + ℓ_RRT(ξ_i, ξ_j)
+    T  a chain of E/F edges joins them        W = B_1 + chain cost (surface transit, ours)
     H  otherwise                              W = B_3
 with Δφ_ij = β|φ_i − φ_j|. Ξ_RRT pairs the points of g_k and g_{k+1} for k ∈ K_RRT.
 
@@ -23,7 +24,8 @@ from typing import Any
 import numpy as np
 
 from propcover.core.errors import InputError
-from propcover.plugins.connector.classes import LIFTOFF, LINEAR, LL_NAMES, NONE, OTHER, PIECEWISE, assemble_weights, class_counts
+from propcover.plugins.connector.classes import (LIFTOFF, LIFTOFFS, LINEAR, LL_NAMES, NONE, OTHER, PIECEWISE, TRANSIT,
+                                                 assemble_weights, class_counts, surface_transit, transit_chain)
 from propcover.plugins.connector.families import FamilyTable
 from propcover.plugins.connector.geometry import a_norm, a_weights
 from propcover.plugins.connector.parallel import connect_pairs, pair_seed, plan_liftoffs
@@ -41,7 +43,7 @@ def guide_from_tour(hl: Any, tour: Any) -> tuple[np.ndarray, np.ndarray, np.ndar
     G = hl.node_cluster[nodes]
     J = hl.node_family[nodes]
     cls = hl.edge_class[nodes[:-1], nodes[1:]] if n_c > 1 else np.zeros(0, np.int8)
-    K = np.flatnonzero(cls >= LIFTOFF).astype(np.int64)  # W ≥ B_HL,2
+    K = np.flatnonzero(np.isin(cls, LIFTOFFS)).astype(np.int64)  # W ≥ B_HL,2
     return G, J, K, nodes
 
 
@@ -53,13 +55,15 @@ def _guide_polylines(hl: Any, G: np.ndarray, nodes: np.ndarray) -> tuple[np.ndar
         a, b = int(G[k]), int(G[k + 1])
         c = int(hl.edge_class[nodes[k], nodes[k + 1]])
         line = hl.exemplar_xyz[[a, b]]
+        if c == TRANSIT:  # through the chain's exemplars
+            line = hl.exemplar_xyz[hl.node_cluster[transit_chain(hl.t_pred, int(nodes[k]), int(nodes[k + 1]))]]
         if c == LIFTOFF:
             r = pair_row.get((min(a, b), max(a, b)))
             if r is not None and hl.rrt_ok[r]:
                 q = hl.rrt_path_tool[hl.rrt_path_offsets[r]:hl.rrt_path_offsets[r + 1]]
                 line = q if a < b else q[::-1]
         segs.append(line)
-        lift.append(c >= LIFTOFF)
+        lift.append(c in LIFTOFFS)
     offsets = np.concatenate([[0], np.cumsum([len(s) for s in segs])]).astype(np.int64)
     xyz = np.concatenate(segs) if segs else np.zeros((0, 3))
     return xyz, offsets, np.array(lift, dtype=bool)
@@ -118,6 +122,9 @@ def build_ll(table: FamilyTable, hl: Any, tour: Any, robot: Any, model: Any, p: 
     f_pairs[flip] = f_pairs[flip][:, ::-1]
     f_paths[flip] = f_paths[flip][:, ::-1]
 
+    # ---- T: surface transits (connector/classes.py) ---------------------------------------
+    t_pred = surface_transit(klass, base) if p.surface_transit else np.full((M, M), -1, dtype=np.int32)
+
     # ---- G: lift-off candidates between the clusters of guide lift-offs ---------------------
     cand: dict[tuple[int, int], None] = {}
     n_pairs_total = 0
@@ -174,5 +181,5 @@ def build_ll(table: FamilyTable, hl: Any, tour: Any, robot: Any, model: Any, p: 
                  edge_class=klass, B=B, eps=float(p.eps), beta=float(p.beta), f_pairs=f_pairs, f_paths=f_paths,
                  g_pairs=g_pairs, g_length=g_len, g_path_xi=g_xi, g_path_offsets=offsets, g_path_tool=g_tool,
                  guide_xyz=gxyz, guide_offsets=goff, guide_liftoff=glift,
-                 guide_exemplar_xyz=hl.exemplar_xyz[G], liftoff_rule=rule, stats=stats)
+                 guide_exemplar_xyz=hl.exemplar_xyz[G], t_pred=t_pred, liftoff_rule=rule, stats=stats)
     return inst, ll

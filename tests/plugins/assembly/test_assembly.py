@@ -137,3 +137,20 @@ def test_exports_and_rerun_logging(assembled, ll_solved, hl_solved, tmp_path):
     DefaultAssembly().log(assembled, rec, "path")
     rec.flush()
     assert (tmp_path / "run.rrd").stat().st_size > 0
+
+
+def test_a_transit_edge_becomes_its_chain_of_surface_edges(ll_solved, scene):
+    from propcover.plugins.assembly.default import AssemblyParams, tour_pieces
+    from propcover.plugins.connector.classes import LINEAR, PIECEWISE, TRANSIT, transit_chain
+
+    _, ll, _ = ll_solved
+    u, v = (int(x) for x in np.argwhere(ll.edge_class == TRANSIT)[0])
+    pieces, stats = tour_pieces(ll, np.array([u, v]), None, AssemblyParams(), scene.robot, scene.model)
+    kind, Q, ids = pieces[0]
+    chain = transit_chain(ll.t_pred, u, v)
+    assert kind == "contact" and stats["edges_used"]["T"] == 1 and len(chain) >= 3
+    assert np.array_equal(Q[0], ll.node_xi[u]) and np.array_equal(Q[-1], ll.node_xi[v])
+    # it passes through every chain node's configuration, and each hop is a stored surface edge
+    assert ids[ids >= 0].tolist() == ll.node_point[chain].tolist()
+    assert all(ll.edge_class[a, b] in (LINEAR, PIECEWISE) for a, b in zip(chain[:-1], chain[1:]))
+    assert all(any(np.array_equal(q, ll.node_xi[c]) for q in Q) for c in chain)

@@ -25,7 +25,7 @@ def _run(u: dict, beta: float = 10.0) -> dict:
     from propcover.plugins.hl_graph.hierarchical import HierarchicalHL
     from propcover.plugins.ll_graph.hierarchical import HierarchicalLL
 
-    common = {k: u[k] for k in ("ik", "samples", "adjacency", "robot", "collision")}
+    common = {k: u[k] for k in ("ik", "samples", "adjacency", "robot", "collision", "surfaces")}
     hl = run_stage(HierarchicalHL, {}, common)
     hl_tour = solve(hl["instance"], "lkh_noon_bean")
     ll = run_stage(HierarchicalLL, {"beta": beta}, dict(common, hl_tour=hl_tour, hl=hl["hl"]))

@@ -132,3 +132,31 @@ def test_b_constants_order_classes_for_all_weights(seed):
         # a whole tour (10 edges) of the lower class costs less than one edge of the next
         assert 10 * mx[lo] < mn[hi]
     assert np.all(W[klass == OTHER] == B[2])
+
+
+def test_surface_transit_chains_only_over_surface_edges():
+    from propcover.plugins.connector.classes import TRANSIT, surface_transit, transit_chain
+
+    # a path graph 0 - 1 - 2 - 3 of surface edges, and 4 reachable only by a lift-off
+    M = 5
+    klass = np.full((M, M), OTHER, dtype=np.int8)
+    np.fill_diagonal(klass, NONE)
+    base = np.zeros((M, M))
+    for a, b, c, w in ((0, 1, LINEAR, 1.0), (1, 2, PIECEWISE, 2.0), (2, 3, LINEAR, 0.5)):
+        klass[a, b] = klass[b, a] = c
+        base[a, b] = base[b, a] = w
+    klass[3, 4] = klass[4, 3] = LIFTOFF
+    base[3, 4] = base[4, 3] = 9.0
+    pred = surface_transit(klass, base)
+    assert klass[0, 3] == TRANSIT and klass[3, 0] == TRANSIT and base[0, 3] == pytest.approx(3.5)
+    assert klass[0, 2] == TRANSIT and base[0, 2] == pytest.approx(3.0)
+    assert klass[0, 1] == LINEAR and klass[1, 2] == PIECEWISE  # surface edges unchanged
+    assert klass[3, 4] == LIFTOFF and klass[0, 4] == OTHER  # no surface chain to 4
+    assert transit_chain(pred, 0, 3) == [0, 1, 2, 3]
+    assert transit_chain(pred, 3, 0) == [3, 2, 1, 0]
+    with pytest.raises(ValueError):
+        transit_chain(pred, 0, 4)
+    # T ranks with the piecewise class: below every lift-off, above every linear edge
+    W, B = assemble_weights(M, klass, base, 1e-3)
+    t = klass == TRANSIT
+    assert W[t].min() > W[klass == LINEAR].max() and W[t].max() < W[klass == LIFTOFF].min()

@@ -6,7 +6,7 @@ import pytest
 
 from graphs import HL_PARAMS, common
 from propcover.core.testing import StageContract
-from propcover.plugins.connector.classes import LIFTOFF, LINEAR, NONE, OTHER, PIECEWISE
+from propcover.plugins.connector.classes import LIFTOFF, LIFTOFFS, LINEAR, NONE, OTHER, PIECEWISE
 from propcover.plugins.connector.geometry import a_norm
 from propcover.plugins.gtsp.artifacts import check_tour
 from propcover.plugins.hl_graph.hierarchical import HierarchicalHL
@@ -68,4 +68,4 @@ def test_guide_has_components_minus_one_liftoffs(hl_solved):
     inst, hl, tour = hl_solved
     assert check_tour(inst, tour.nodes) == []
     cls = hl.edge_class[tour.nodes[:-1], tour.nodes[1:]]
-    assert int((cls >= LIFTOFF).sum()) == hl.stats["n_components"] - 1
+    assert int(np.isin(cls, LIFTOFFS).sum()) == hl.stats["n_components"] - 1
