@@ -17,4 +17,5 @@ planner: ompl_rrt_connect # lift-off planner (case G)
 planner_params: {}
 seed: 0
 beta: 10.0                # β of Δφ (paper: 10 for isoline sampling, 0 for uniform)
+exemplar_edges: true      # the HL A/B connections between the guide's exemplars are E/F edges too (ours; false = paper)
 max_liftoff_pairs: 16     # planner calls per guide lift-off (nearest pairs in ‖ξ_i − ξ_j‖_A); 0 = all

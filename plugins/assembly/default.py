@@ -78,7 +78,8 @@ def tour_pieces(ll: LLGraph, nodes: np.ndarray, ctx, p: AssemblyParams, robot, m
         if c == LINEAR:
             return ("contact", X[[u, v]], pid[[u, v]])
         r, rev = _stored(ll.f_pairs, u, v)
-        Q = ll.f_paths[r][::-1] if rev else ll.f_paths[r]
+        Q = ll.f_path_xi[ll.f_path_offsets[r]:ll.f_path_offsets[r + 1]]
+        Q = Q[::-1] if rev else Q
         ids = np.full(len(Q), -1, dtype=np.int64)
         ids[0], ids[-1] = pid[u], pid[v]
         return ("contact", Q, ids)

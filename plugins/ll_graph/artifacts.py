@@ -33,7 +33,8 @@ class LLGraph:
     eps: float
     beta: float  # β of Δφ = β|φ_i − φ_j|
     f_pairs: np.ndarray  # (Q, 2) int64 node pairs a < b of class F
-    f_paths: np.ndarray  # (Q, N_lin+2, n) piecewise-linear paths a → b
+    f_path_xi: np.ndarray  # (K, n) their piecewise-linear paths a → b, concatenated
+    f_path_offsets: np.ndarray  # (Q+1,) int64 path q = f_path_xi[off[q]:off[q+1]] (N_lin+2 rows, more for guide chains)
     g_pairs: np.ndarray  # (P, 2) int64 node pairs a < b with a planned lift-off (class G)
     g_length: np.ndarray  # (P,) float64 ℓ_RRT
     g_path_xi: np.ndarray  # (K, n) their paths a → b, concatenated

@@ -8,6 +8,8 @@ point of cluster g_k, so every kept point has exactly one LL node. For points i 
     G  ¬E, ¬F, (ξ_i, ξ_j) ∈ Ξ_RRT, planned    W = B_2 + ℓ_RRT(ξ_i, ξ_j)
     T  a chain of E/F edges joins them        W = B_1 + chain cost (surface transit, ours)
     H  otherwise                              W = B_3
+The guide's exemplar nodes also get the HL A/B connections between them as E/F edges
+(``exemplar_edges``, ours; see ``_exemplar_edges``).
 with Δφ_ij = β|φ_i − φ_j|. Ξ_RRT pairs the points of g_k and g_{k+1} for k ∈ K_RRT.
 
 Bound on planner calls (``max_liftoff_pairs``): for each guide lift-off, only the
@@ -69,6 +71,62 @@ def _guide_polylines(hl: Any, G: np.ndarray, nodes: np.ndarray) -> tuple[np.ndar
     return xyz, offsets, np.array(lift, dtype=bool)
 
 
+def _hl_path(hl: Any, a: int, b: int) -> np.ndarray:
+    """Configurations of the HL surface connection a → b (A: the segment, B: its f_S path,
+    T: its chain of A/B hops through other exemplar families)."""
+    c = int(hl.edge_class[a, b])
+    if c == TRANSIT:
+        chain = transit_chain(hl.t_pred, a, b)
+        hops = [_hl_path(hl, x, y) for x, y in zip(chain[:-1], chain[1:])]
+        return np.concatenate([hops[0]] + [h[1:] for h in hops[1:]])
+    if c == LINEAR:
+        return hl.node_xi[[a, b]]
+    hit = np.flatnonzero((hl.fs_pairs[:, 0] == a) & (hl.fs_pairs[:, 1] == b))
+    if hit.size:
+        return hl.fs_paths[hit[0]]
+    hit = np.flatnonzero((hl.fs_pairs[:, 0] == b) & (hl.fs_pairs[:, 1] == a))
+    return hl.fs_paths[hit[0]][::-1]
+
+
+def _exemplar_edges(hl: Any, hl_nodes: np.ndarray, node_of_point: np.ndarray, node_xi: np.ndarray, klass: np.ndarray,
+                    base: np.ndarray, f_pairs: list, f_paths: list, A: np.ndarray, beta_phi: np.ndarray) -> int:
+    """Add the guide's HL surface connections between its exemplar nodes as LL edges (in place).
+
+    The LL node of a cluster's exemplar has the guide family's exemplar solution, the very
+    configuration the HL-GTSP connected, with the same f_lin / f_S checks; exemplars are
+    not E_c neighbours, so eq. (7) alone would not see these connections, and a guide
+    edge of class A/B/T could end up a lift-off in the LL tour. Every A/B connection
+    between two guide nodes becomes an E/F edge; a guide edge of class T (consecutive
+    guide nodes) becomes an F edge whose path is its chain of HL hops. Appends to
+    ``f_pairs`` / ``f_paths`` (a < b, oriented a → b); returns the number of edges added.
+    """
+    cl = hl.node_cluster[hl_nodes]
+    lnode = node_of_point[hl.exemplar[cl]]
+    same = np.all(np.isclose(node_xi[lnode], hl.node_xi[hl_nodes]), axis=1)
+    added = 0
+    for i in range(len(hl_nodes)):
+        for j in range(i + 1, len(hl_nodes)):
+            a, b, u, v = int(hl_nodes[i]), int(hl_nodes[j]), int(lnode[i]), int(lnode[j])
+            c = int(hl.edge_class[a, b])
+            ok = c in (LINEAR, PIECEWISE) or (c == TRANSIT and j == i + 1)
+            if not ok or not (same[i] and same[j]) or klass[u, v] != OTHER:
+                continue
+            dphi = abs(beta_phi[hl.exemplar[cl[i]]] - beta_phi[hl.exemplar[cl[j]]])
+            if c == LINEAR:
+                cost = float(a_norm(node_xi[v] - node_xi[u], A)) + dphi
+            else:
+                Q = np.array(_hl_path(hl, a, b))
+                Q[0], Q[-1] = node_xi[u], node_xi[v]
+                cost = float(np.sum(a_norm(np.diff(Q, axis=0), A))) + dphi
+                f_pairs.append((min(u, v), max(u, v)))
+                f_paths.append(Q if u < v else Q[::-1])
+                c = PIECEWISE
+            klass[u, v] = klass[v, u] = c
+            base[u, v] = base[v, u] = cost
+            added += 1
+    return added
+
+
 def build_ll(table: FamilyTable, hl: Any, tour: Any, robot: Any, model: Any, p: Any, ctx: Any,
              kin: Any = None, surfaces: Any = None) -> tuple[GTSPInstance, LLGraph]:
     """The LL-GTSP instance (open path, one node per point) and the LLGraph record."""
@@ -115,12 +173,14 @@ def build_ll(table: FamilyTable, hl: Any, tour: Any, robot: Any, model: Any, p: 
                              (s_ok, PIECEWISE, res["s_len"] + dphi)):
         klass[ta[mask], tb[mask]] = klass[tb[mask], ta[mask]] = code
         base[ta[mask], tb[mask]] = base[tb[mask], ta[mask]] = cost[mask]
-    f_pairs = np.stack([ta[s_ok], tb[s_ok]], axis=1).astype(np.int64) if s_ok.any() else np.zeros((0, 2), np.int64)
-    f_paths = res["s_path"][s_ok] if s_ok.any() else np.zeros((0, settings.n_lin + 2, n))
-    # store pairs as a < b with the path oriented a → b
-    flip = f_pairs[:, 0] > f_pairs[:, 1]
-    f_pairs[flip] = f_pairs[flip][:, ::-1]
-    f_paths[flip] = f_paths[flip][:, ::-1]
+    # F pairs stored as a < b with the path oriented a → b
+    f_pairs = [(int(min(a, b)), int(max(a, b))) for a, b in zip(ta[s_ok], tb[s_ok])]
+    f_paths = [Q if a < b else Q[::-1] for a, b, Q in zip(ta[s_ok], tb[s_ok], res["s_path"][s_ok])]
+
+    # ---- the guide's exemplars: their HL A/B connections are E/F edges too (ours) ----------
+    if p.exemplar_edges:
+        stats["exemplar_edges"] = _exemplar_edges(hl, hl_nodes, node_of_point, node_xi, klass, base, f_pairs,
+                                                  f_paths, A, p.beta * phi)
 
     # ---- T: surface transits (connector/classes.py) ---------------------------------------
     t_pred = surface_transit(klass, base) if p.surface_transit else np.full((M, M), -1, dtype=np.int32)
@@ -163,6 +223,9 @@ def build_ll(table: FamilyTable, hl: Any, tour: Any, robot: Any, model: Any, p: 
     W, B = assemble_weights(M, klass, base, p.eps)
     stats["edges"] = class_counts(klass, LL_NAMES)
     stats["B"] = [float(x) for x in B]
+    f_off = np.concatenate([[0], np.cumsum([len(q) for q in f_paths])]).astype(np.int64)
+    f_xi = np.concatenate(f_paths) if f_paths else np.zeros((0, n))
+    f_pairs_arr = np.array(f_pairs, dtype=np.int64).reshape(-1, 2)
     offsets = np.concatenate([[0], np.cumsum([len(q) for q in g_paths])]).astype(np.int64)
     g_xi = np.concatenate(g_paths) if g_paths else np.zeros((0, n))
     if kin is None:
@@ -178,7 +241,7 @@ def build_ll(table: FamilyTable, hl: Any, tour: Any, robot: Any, model: Any, p: 
                         comment=f"LL-GTSP eq. (7): {M} points; beta = {p.beta}; B = {B.tolist()}")
     ll = LLGraph(guide_clusters=G.astype(np.int64), guide_families=J.astype(np.int64), k_rrt=K_rrt,
                  node_point=node_point, node_cluster=node_cluster, node_family=node_family, node_xi=node_xi,
-                 edge_class=klass, B=B, eps=float(p.eps), beta=float(p.beta), f_pairs=f_pairs, f_paths=f_paths,
+                 edge_class=klass, B=B, eps=float(p.eps), beta=float(p.beta), f_pairs=f_pairs_arr, f_path_xi=f_xi, f_path_offsets=f_off,
                  g_pairs=g_pairs, g_length=g_len, g_path_xi=g_xi, g_path_offsets=offsets, g_path_tool=g_tool,
                  guide_xyz=gxyz, guide_offsets=goff, guide_liftoff=glift,
                  guide_exemplar_xyz=hl.exemplar_xyz[G], t_pred=t_pred, liftoff_rule=rule, stats=stats)

@@ -23,6 +23,8 @@ from propcover.plugins.scene.artifacts import RobotSpec, SurfaceSet
 @dataclass
 class LLParams(ConnectionParams):
     beta: float = param(10.0, ge=0.0, help="β of the isoline term Δφ = β|φ_i − φ_j| (paper: 10 isoline, 0 uniform)")
+    exemplar_edges: bool = param(True, help="also join the guide's exemplar nodes by their HL A/B connections "
+                                            "(E/F edges between non-neighbours; ours, false = the paper)")
     max_liftoff_pairs: int = param(16, ge=0, help="planner calls per guide lift-off: the point pairs with the "
                                                   "smallest ‖ξ_i − ξ_j‖_A; 0 = all pairs (paper)")
 

@@ -46,11 +46,12 @@ def test_classes_ordered_and_isoline_term(ll_solved, scene):
     phi = scene.samples.phi[ll.node_point]
     want = np.linalg.norm(ll.node_xi[a] - ll.node_xi[b], axis=1) + ll.beta * np.abs(phi[a] - phi[b])
     assert np.allclose(W[a, b], want)
-    # E/F only between E_c neighbours
+    # E/F only between E_c neighbours, or between two of the guide's exemplars (exemplar_edges)
     E = {tuple(e) for e in scene.adjacency.edges.tolist()}
+    exemplars = set(scene.ik.exemplars.tolist())
     a, b = np.nonzero((K == LINEAR) | (K == PIECEWISE))
     pa, pb = ll.node_point[a], ll.node_point[b]
-    assert all((min(i, j), max(i, j)) in E for i, j in zip(pa, pb))
+    assert all((min(i, j), max(i, j)) in E or {int(i), int(j)} <= exemplars for i, j in zip(pa, pb))
 
 
 def test_liftoff_candidates_only_between_guide_liftoff_clusters(ll_solved):
