@@ -2,7 +2,7 @@
 # Paper Test 1a (Sec. IV, Table I): one blade, isoline sampling, isoline-alignment cost β = 10,
 # over 10 equally spaced rudder angles in ±30°:  propcover run -m +experiment=test1a
 defaults:
-  - override /hydra/launcher: joblib   # jobs in parallel; they share the cache
+  - override /hydra/launcher: joblib   # one job per core (n_jobs: -1); they share the cache
   - override /sampler: isoline
 scene:
   blades: [0]                # the blade in front of the rudder
@@ -11,8 +11,6 @@ sampler:
 ll_graph:
   beta: 10.0
 hydra:
-  launcher:
-    n_jobs: 2
   sweeper:
     params:
       scene.rudder_angle_deg: -30,-23.333,-16.667,-10,-3.333,3.333,10,16.667,23.333,30

@@ -53,7 +53,7 @@ class PropcoverRayLauncherConf:
     _target_: str = "hydra_plugins.propcover_ray_launcher.ray_launcher.PropcoverRayLauncher"
     ray: RayConf = field(default_factory=RayConf)
     # at most this many jobs at once (null: as many as the cluster's free resources allow);
-    # the experiment presets set 2 for the joblib launcher: hydra.launcher.n_jobs=null lifts it
+    # jobs in flight at once; None = all of them (the cluster schedules them by num_cpus)
     n_jobs: Optional[int] = None
     # driver environment variables (fnmatch patterns) given to the jobs' Ray workers
     forward_env: List[str] = field(default_factory=lambda: ["PROPCOVER_*", "PYTHONPATH"])

@@ -137,4 +137,4 @@ def test_experiment_presets_compose_with_the_ray_launcher(tmp_path):
     p = cli("run", "+experiment=test2", "hydra/launcher=propcover_ray", "--cfg", "hydra", "--package",
             "hydra.launcher", cwd=tmp_path)
     assert p.returncode == 0, p.stderr
-    assert "PropcoverRayLauncher" in p.stdout and "n_jobs: 2" in p.stdout
+    assert "PropcoverRayLauncher" in p.stdout and "n_jobs: null" in p.stdout  # the presets leave it to the launcher
