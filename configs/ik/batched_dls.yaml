@@ -22,6 +22,7 @@ fix_tool_spin: true
 # clusters share continuous families. 0 = the paper's Q_sam seeding only (default: on the small scene
 # it raised connected exemplar pairs but not the lift-off count, and it doubles the IK time).
 neighbour_rounds: 0
+neighbour_gap: 0.5         # ... only from neighbour solutions farther than this (‖Δξ‖_A) from all of the cluster's families
 iters: 60
 polish_iters: 15
 damping: 0.001

@@ -8,6 +8,14 @@ closer than the ball): points of pieces of at most ``patch_max_points`` points g
 edges to their ``patch_neighbours`` nearest same-side points, then with
 ``bridge_components`` the remaining pieces of one surface are joined by their shortest
 point pair, both within ``bridge_factor``·h and reported. Isolated points are reported too.
+
+Rim edges (``max_normal_angle_deg``, ours): BPA also joins the two faces of a blade around
+its thin leading and trailing edges and tip, where neighbouring normals turn by ~180°. No
+surface-constrained motion of a flat disk tool follows such an edge (f_lin / f_S interpolate
+the normal through the rim, eq. 4b), so an E_c edge whose normals differ by more than
+``max_normal_angle_deg`` is dropped, and fans and bridges stay within the same limit: each
+face is then its own piece of G_c, and N_conn counts the pieces a tool can actually cover
+without lifting off. 180 keeps every BPA edge (the paper's E_c).
 """
 from __future__ import annotations
 
@@ -37,6 +45,9 @@ class BallPivotingParams:
     patch_neighbours: int = param(3, ge=1, help="fan edges per point of such a piece")
     bridge_components: bool = param(True, help="join the remaining pieces of one surface by their closest pair")
     bridge_factor: float = param(2.0, gt=0.0, help="longest patch/bridge edge, × h; farther pieces stay apart")
+    max_normal_angle_deg: float = param(60.0, gt=0.0, le=180.0,
+                                        help="drop E_c edges whose point normals differ by more than this (around "
+                                             "a blade's rim) [deg]; 180 = keep all (the paper)")
 
     def validate(self, where: str) -> None:
         if not self.radius_factors or any(not r > 0 for r in self.radius_factors):
@@ -105,14 +116,25 @@ def patch_small_pieces(points: np.ndarray, normals: np.ndarray, edges: np.ndarra
     return np.unique(np.asarray(out, np.int64).reshape(-1, 2), axis=0)
 
 
-def bridges(points: np.ndarray, normals: np.ndarray, edges: np.ndarray, max_len: float) -> np.ndarray:
+def normal_ok(normals: np.ndarray, edges: np.ndarray, max_angle_deg: float) -> np.ndarray:
+    """(E,) bool: the edge's endpoint normals differ by at most ``max_angle_deg``."""
+    if len(edges) == 0 or max_angle_deg >= 180.0:
+        return np.ones(len(edges), dtype=bool)
+    cos = (normals[edges[:, 0]] * normals[edges[:, 1]]).sum(axis=1)
+    return cos >= np.cos(np.radians(max_angle_deg)) - 1e-12
+
+
+def bridges(points: np.ndarray, normals: np.ndarray, edges: np.ndarray, max_len: float,
+            max_angle_deg: float = 180.0) -> np.ndarray:
     """Edges joining the components of (points, edges): repeatedly link the component pair
-    with the shortest point pair (≤ max_len, same-side pairs first), like Kruskal on components."""
+    with the shortest point pair (≤ max_len, normals within ``max_angle_deg``, same-side
+    pairs first), like Kruskal on components."""
     comp = _components(len(points), edges)
     if comp.max(initial=0) == 0:
         return np.zeros((0, 2), np.int64)
     pairs = cKDTree(points).query_pairs(max_len, output_type="ndarray")
     pairs = pairs[comp[pairs[:, 0]] != comp[pairs[:, 1]]]
+    pairs = pairs[normal_ok(normals, pairs, max_angle_deg)]
     if len(pairs) == 0:
         return np.zeros((0, 2), np.int64)
     d = np.linalg.norm(points[pairs[:, 0]] - points[pairs[:, 1]], axis=1)
@@ -150,6 +172,11 @@ class BallPivoting(Stage):
             e = triangle_edges(tri)
             if len(e):
                 e = e[np.linalg.norm(P[e[:, 0]] - P[e[:, 1]], axis=1) <= p.max_edge_factor * h]
+                rim = ~normal_ok(N, e, p.max_normal_angle_deg)
+                if rim.any():
+                    ctx.note(f"{name}: dropped {int(rim.sum())} edge(s) around the rim (normals > "
+                             f"{p.max_normal_angle_deg:g}° apart)")
+                    e = e[~rim]
             if p.patch_max_points > 0 and len(ids) > 1:
                 f = patch_small_pieces(P, N, e, p.bridge_factor * h, p.patch_max_points, p.patch_neighbours)
                 if len(f):
@@ -157,7 +184,7 @@ class BallPivoting(Stage):
                              f"added {len(f)} fan edge(s) ≤ {p.bridge_factor:g}·h to nearest same-side points")
                     e = np.unique(np.concatenate([e, f]), axis=0)
             if p.bridge_components and len(ids) > 1:
-                b = bridges(P, N, e, p.bridge_factor * h)
+                b = bridges(P, N, e, p.bridge_factor * h, p.max_normal_angle_deg)
                 if len(b):
                     ctx.note(f"{name}: {len(b) + 1} pieces after ball pivoting; joined by {len(b)} bridge "
                              f"edge(s) ≤ {p.bridge_factor:g}·h")

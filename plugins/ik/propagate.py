@@ -90,6 +90,7 @@ class IKSetup:
     base_weight: float
     yaw_center_rad: float = float(np.pi)
     fix_tool_spin: bool = True
+    neighbour_gap: float = 0.0
 
 
 @dataclass
@@ -297,15 +298,20 @@ def neighbour_families(setup: IKSetup, job: tuple[np.ndarray, np.ndarray, np.nda
     Each seed ξ_j^ℓ (an exemplar solution of a neighbouring cluster j) gives an exemplar
     sample f_IK(‖ξ − ξ_j^ℓ‖_A, x_exemplar), which is then propagated as in step 2 and kept
     only if it reaches every point of the cluster (the points are not changed) and is not a
-    near-duplicate of an existing family. Returns (families (K', L, n), d_O (K', L)).
+    near-duplicate of an existing family. Only seeds farther than ``neighbour_gap`` (‖·‖_A)
+    from every own exemplar solution are used: a seed with an own family that close already
+    has its continuation here. Returns (families (K', L, n), d_O (K', L)).
     """
     members, own, seeds = job
     kin, validator, solver = _context(setup)
     n, L = kin.n, len(members)
     empty = (np.zeros((0, L, n)), np.zeros((0, L)))
+    A = np.asarray(setup.A_diag, float) if setup.A_diag else np.ones(n)
+    if len(seeds) and len(own) and setup.neighbour_gap > 0:
+        gap = np.sqrt((((seeds[:, None, :] - own[None, :, :]) ** 2) * A).sum(axis=2)).min(axis=1)
+        seeds = seeds[gap > setup.neighbour_gap]
     if len(seeds) == 0:
         return empty
-    A = np.asarray(setup.A_diag, float) if setup.A_diag else np.ones(n)
     ex = int(members[0])
     K = len(seeds)
     P, N = np.tile(setup.points[ex], (K, 1)), np.tile(setup.normals[ex], (K, 1))

@@ -52,6 +52,9 @@ class IKParams:
     fix_tool_spin: bool = param(True, help="seed the tool-spin joint (moves neither k_t nor σ_t) at mid-range")
     neighbour_rounds: int = param(0, ge=0, help="rounds of seeding each cluster with its E_C neighbours' exemplar "
                                                "solutions (0 = Q_sam seeds only, as the paper)")
+    neighbour_gap: float = param(0.5, ge=0.0, help="neighbour seeding uses only the neighbours' solutions farther "
+                                                   "than this ‖Δξ‖_A from every family of the cluster (those "
+                                                   "without a continuation there; 0 = all)")
 
 
 @dataclass
@@ -110,7 +113,8 @@ class _IKStage(Stage):
                         edges=np.asarray(adj.edges, np.int64).reshape(-1, 2), solver=self.name,
                         solver_opts=self.solver_opts(), m_sam=p.m_sam, seed=p.seed, a=p.a, tau_p_m=p.tau_p_m,
                         tau_o=p.tau_o, dup_tol=p.dup_tol, A_diag=list(p.A_diag), base_weight=p.base_weight,
-                        yaw_center_rad=float(p.yaw_center_rad), fix_tool_spin=bool(p.fix_tool_spin))
+                        yaw_center_rad=float(p.yaw_center_rad), fix_tool_spin=bool(p.fix_tool_spin),
+                        neighbour_gap=float(p.neighbour_gap))
         labels = np.asarray(cl.labels, np.int64)
         jobs = [(c, np.flatnonzero(labels == c), int(cl.exemplars[c])) for c in range(len(cl.exemplars))]
         results = ctx.map(functools.partial(solve_cluster, setup), jobs, desc="IK per cluster")

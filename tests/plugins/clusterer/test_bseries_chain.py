@@ -44,7 +44,8 @@ def test_bseries_isoline_uniform_bpa_clusters(h):
         g = nx.Graph()
         g.add_nodes_from(range(len(s)))
         g.add_edges_from(e.tolist())
-        assert nx.number_connected_components(g) == len(S.names)
+        # rim edges dropped (max_normal_angle_deg): each blade's two faces are two pieces
+        assert nx.number_connected_components(g) == 2 * len(S.names)
         c = run_stage(AffinityPropagationClusterer, {}, {"samples": s, "adjacency": a})["clusters"]
-        assert c.n_components == len(S.names)
+        assert c.n_components == 2 * len(S.names)
         assert len(S.names) * 3 <= len(c.exemplars) <= len(s) / 5

@@ -69,8 +69,11 @@ def check(s: Samples, a: Adjacency, c: Clusters) -> None:
     assert np.array_equal(c.exemplar_edges, expect)  # E_C from E_c
     assert np.all(c.kappa[c.exemplar_edges[:, 0]] == c.kappa[c.exemplar_edges[:, 1]])
     assert c.n_components == len(np.unique(c.kappa))
-    # before IK the components are the surfaces
-    assert c.n_components == len(s.surface_names)
+    # before IK the components are the pieces of E_c (the surfaces, each blade face once rim edges are dropped)
+    g = nx.Graph()
+    g.add_nodes_from(range(len(s)))
+    g.add_edges_from(e.tolist())
+    assert c.n_components == nx.number_connected_components(g) >= len(s.surface_names)
     for k in range(c.n_components):
         assert len(np.unique(s.surface_id[np.isin(c.labels, np.flatnonzero(c.kappa == k))])) == 1
 

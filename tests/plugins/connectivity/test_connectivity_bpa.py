@@ -66,11 +66,30 @@ def test_edges_short_per_surface_and_connected(sampler, scene):
         "propeller": lambda: synthetic.synthetic_propeller(3),
     }[scene]()
     s = samples(sampler, surfaces)
-    a = run_stage(BallPivoting, {}, {"samples": s})["adjacency"]
+    a = run_stage(BallPivoting, {"max_normal_angle_deg": 180.0}, {"samples": s})["adjacency"]  # the paper's E_c
     check(s, a)
     assert len(a.isolated) == 0
     # a triangulated sheet has about 3 edges per point
     assert 2.0 * len(s) <= len(a.edges) <= 3.2 * len(s)
+
+
+@pytest.mark.parametrize("sampler", [IsolineSampler, UniformSampler])
+def test_rim_edges_dropped_so_each_blade_face_is_its_own_piece(sampler):
+    s = samples(sampler, synthetic.synthetic_propeller(3))
+    a = run_stage(BallPivoting, {}, {"samples": s})["adjacency"]
+    e = a.edges
+    assert ((s.normals[e[:, 0]] * s.normals[e[:, 1]]).sum(axis=1) >= 0.5 - 1e-9).all()  # ≤ 60° everywhere
+    for sid in range(len(s.surface_names)):
+        ids = np.flatnonzero(s.surface_id == sid)
+        g = nx.Graph()
+        g.add_nodes_from(ids.tolist())
+        g.add_edges_from(e[np.isin(e[:, 0], ids)].tolist())
+        pieces = [np.array(sorted(c)) for c in nx.connected_components(g)]
+        if sampler is IsolineSampler:  # samples on both faces: the two faces
+            assert len(pieces) == 2, (s.surface_names[sid], [len(c) for c in pieces])
+        for c in pieces:  # each piece on one side: all its normals within 90° of the piece's mean
+            m = s.normals[c].mean(axis=0)
+            assert (s.normals[c] @ m > 0).all()
 
 
 def test_pure_bpa_on_a_plate_needs_no_bridges():

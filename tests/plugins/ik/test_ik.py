@@ -305,8 +305,11 @@ def test_neighbour_seeding_adds_valid_complete_families():
     inputs, _ = open_scene()
     params = {"m_sam": 6, "yaw_center_rad": PLATE_YAW_CENTER, "dup_tol": 0.0}  # no de-duplication: imports kept
     base = run_stage(BatchedDLSIK, params, inputs)["ik"]
-    ik = run_stage(BatchedDLSIK, {**params, "neighbour_rounds": 1}, inputs)["ik"]
+    ik = run_stage(BatchedDLSIK, {**params, "neighbour_rounds": 1, "neighbour_gap": 0.0}, inputs)["ik"]
     assert ik.stats["neighbour_families"] > 0
+    # seeds closer than neighbour_gap to a family of the cluster are not used: none this far apart
+    far = run_stage(BatchedDLSIK, {**params, "neighbour_rounds": 1, "neighbour_gap": 1e3}, inputs)["ik"]
+    assert far.stats["neighbour_families"] == 0 and np.array_equal(far.n_families, base.n_families)
     assert np.array_equal(ik.labels, base.labels)  # clusters and points are unchanged
     assert ik.stats["neighbour_families"] == int(ik.n_families.sum() - base.n_families.sum())
     assert np.all(ik.n_families >= base.n_families)
