@@ -69,13 +69,14 @@ TABLE1 = [Row("tool path length [m]", "tool_path_length_m", 1),
 EXTRA = [Row("wall time [s]", "wall_time_s", 0),
          Row("tool lift-offs", "lift_offs", 1),
          Row("components", "components", 1),
+         Row("surface pieces (E/F-connected)", "surface_pieces", 1),
          Row("contact path length [m]", "tool_path_length_contact_m", 1),
          Row("lift-off path length [m]", "liftoff_path_length_m", 1),
          Row("area coverage [%]", "area_coverage", 1, 100.0)]
 RATIOS = [("sharp turns", "sharp_turns"), ("trajectory time", "trajectory_time_s"),
           ("tool path length", "tool_path_length_m")]
 FIG5, FIG6 = "fig5_isoline_vs_uniform.png", "fig6_three_blades.png"
-INT_KEYS = {"sharp_turns", "covered_points", "lift_offs", "components"}
+INT_KEYS = {"sharp_turns", "covered_points", "lift_offs", "components", "surface_pieces"}
 KEEP_MARKER = "<!-- text below this line is kept when `make results` regenerates this page -->"
 
 
@@ -272,7 +273,9 @@ def test2_checks(sweep: Sweep) -> list[tuple[bool, str]]:
         comp_s = "–" if comp is None else f"{comp - 1:g}"
         d_s = "–" if d is None else f"{d:.2f}"
         eq = "=" if c1 else "≠"
-        out.append((c1 and c2 and c3, f"{at}: lift-offs {lo_s} {eq} components − 1 = {comp_s} {mark(c1)} · "
+        sp = j.value("surface_pieces")
+        sp_s = "" if sp is None or sp < 1 else f" (surface pieces − 1 = {sp - 1:g})"
+        out.append((c1 and c2 and c3, f"{at}: lift-offs {lo_s} {eq} components − 1 = {comp_s}{sp_s} {mark(c1)} · "
                                       f"verified {mark(c2)} · min distance {d_s} cm > 0 {mark(c3)}"))
     return out
 

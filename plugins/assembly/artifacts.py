@@ -30,7 +30,9 @@ class CSpacePath:
     configurations between samples (interpolated or lift-off states). ``total_points`` is
     the number of surface samples the planner was asked to cover (for "covered / total");
     ``n_components`` the number of surface components left after IK (the lower bound on
-    lift-offs is n_components − 1).
+    lift-offs is n_components − 1); ``n_surface_pieces`` the number of pieces of Ξ_LL joined
+    by surface-constrained (E/F) connections, the tighter bound (pieces − 1) given the
+    connections the planner found.
     """
 
     xi: np.ndarray  # (N, n) float64 configurations [m | rad]
@@ -40,6 +42,7 @@ class CSpacePath:
     dof_names: list[str]  # (n,) names of ξ's components
     total_points: int = -1  # surface samples to cover (−1: unknown)
     n_components: int = -1  # N_conn after IK (paper III-B): lift-offs needed ≥ n_components − 1 (−1: unknown)
+    n_surface_pieces: int = -1  # pieces of the LL graph's surface (E/F) edges: lift-offs needed ≥ this − 1
 
     def check(self) -> None:
         """Raise InputError if shapes, labels or segment numbering are inconsistent."""

@@ -237,6 +237,7 @@ class DefaultAssembly(Stage):
         cp, stats = assemble(inputs["ll"], inputs["tour"], ctx, self.params, robot, inputs["collision"])
         cp.total_points = int(len(inputs["samples"].points))  # for Table I's "covered / total"
         cp.n_components = int(inputs["ik"].n_components)
+        cp.n_surface_pieces = int(inputs["ll"].stats.get("surface_pieces", -1))
         if stats["h_failed"]:
             ctx.note(f"assembly: {stats['h_failed']} H lift-off(s) could not be planned "
                      f"({stats['planner_failure_reasons']}); kept the longest connected part, "

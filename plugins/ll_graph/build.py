@@ -182,6 +182,14 @@ def build_ll(table: FamilyTable, hl: Any, tour: Any, robot: Any, model: Any, p: 
         stats["exemplar_edges"] = _exemplar_edges(hl, hl_nodes, node_of_point, node_xi, klass, base, f_pairs,
                                                   f_paths, A, p.beta * phi)
 
+    # pieces of Ξ_LL joined by surface edges: a tour needs at least (pieces − 1) lift-offs
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    sa, sb = np.nonzero((klass == LINEAR) | (klass == PIECEWISE))
+    stats["surface_pieces"] = int(connected_components(csr_matrix((np.ones(len(sa)), (sa, sb)), shape=(M, M)),
+                                                       directed=False)[0])
+
     # ---- T: surface transits (connector/classes.py) ---------------------------------------
     t_pred = surface_transit(klass, base) if p.surface_transit else np.full((M, M), -1, dtype=np.int32)
 

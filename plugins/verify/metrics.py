@@ -18,7 +18,10 @@ Keys of the dict :func:`table_metrics` returns (``metrics.json``, docs/outputs.m
   ``point_ids`` on contact segments / ``CSpacePath.total_points``).
 * ``lift_offs`` (lift-off segments), ``contact_segments``, ``components``
   (``CSpacePath.n_components``, N_conn after IK; −1 if unknown): a minimal plan has
-  ``lift_offs == components − 1``.
+  ``lift_offs == components − 1``; ``surface_pieces`` (``CSpacePath.n_surface_pieces``):
+  the pieces of the LL graph joined by surface-constrained connections, for which the
+  tour needs at least ``surface_pieces − 1`` lift-offs (> components where the robot's
+  C-space splits a component that the surface graph holds together).
 * ``area_coverage`` (fraction in [0, 1], :func:`area_coverage`): the share of the surfaces'
   area that the tool disk swept while on contact. Rule: ``n`` points q are sampled
   area-uniformly on the surfaces (faces drawn with probability ∝ area, uniform barycentric
@@ -140,4 +143,5 @@ def table_metrics(path: CSpacePath, tool_path_rows: np.ndarray, tool_fine: np.nd
         "lift_offs": int(sum(k == "liftoff" for k in kinds)),
         "contact_segments": int(sum(k == "contact" for k in kinds)),
         "components": int(getattr(path, "n_components", -1)),
+        "surface_pieces": int(getattr(path, "n_surface_pieces", -1)),
     }
