@@ -1,0 +1,85 @@
+"""Computation time of one Test 2 run (three blades, paper IV): cold, warm, and after a rudder change.
+
+Runs ``propcover run +experiment=test2 scene.rudder_angle_deg=A`` three times on a fresh
+cache (a temporary folder, or ``--cache DIR``):
+
+1. cold: nothing cached;
+2. warm: the same run again (every node a cache hit);
+3. rudder: ``scene.rudder_angle_deg=B`` — the propeller's sampling, connectivity and
+   clustering must be reused (cache hits), everything downstream of the rudder recomputed.
+
+Prints a Markdown table of the run's wall time, the stages' own seconds (run.json), the
+nodes computed / reused, and the main metrics; exits 1 if the warm run computed anything
+or the rudder change recomputed the propeller's sampling or clustering. The paper took
+4,311 s per Test 2 run on an Intel i9 (3.2 GHz). Takes ~15-25 min on 2 cores.
+
+    .venv/bin/python bench/bench_test2.py [--angle 10] [--changed-angle -10] [--cache DIR]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+PROPELLER_NODES = ("samples", "connectivity", "clusters")  # must not depend on the rudder
+
+
+def run(cache: Path, out: Path, angle: float) -> tuple[dict, dict, float]:
+    """One ``propcover run`` of Test 2 at ``angle`` → (run.json, metrics.json, wall seconds)."""
+    exe = Path(sys.executable).with_name("propcover")
+    cmd = [str(exe), "run", "+experiment=test2", f"scene.rudder_angle_deg={angle:g}", f"hydra.run.dir={out}"]
+    env = dict(os.environ, PROPCOVER_CACHE=str(cache))
+    t0 = time.perf_counter()
+    p = subprocess.run(cmd, env=env, capture_output=True, text=True)
+    wall = time.perf_counter() - t0
+    doc = json.loads((out / "run.json").read_text()) if (out / "run.json").exists() else {}
+    if p.returncode != 0 or doc.get("status") != "ok":
+        sys.stderr.write(p.stderr[-3000:])
+        raise SystemExit(f"bench_test2: the run at {angle:g}° failed (exit {p.returncode}); see above")
+    metrics = json.loads((out / "metrics.json").read_text())
+    return doc, metrics, wall
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--angle", type=float, default=10.0, help="rudder angle of the cold and warm runs [deg]")
+    ap.add_argument("--changed-angle", type=float, default=-10.0, help="rudder angle of the third run [deg]")
+    ap.add_argument("--cache", type=Path, help="cache folder (default: a fresh temporary one)")
+    a = ap.parse_args(argv)
+    with tempfile.TemporaryDirectory(prefix="propcover-bench-test2-") as tmp:
+        cache = a.cache or Path(tmp) / "cache"
+        rows, ok = [], True
+        for label, angle in (("cold", a.angle), ("warm", a.angle), ("rudder changed", a.changed_angle)):
+            doc, m, wall = run(cache, Path(tmp) / label.replace(" ", "_"), angle)
+            nodes = doc["nodes"]
+            computed = [n for n, r in nodes.items() if not r["hit"]]
+            stage_s = sum(r["seconds"] for r in nodes.values())
+            if label == "warm" and computed:
+                ok = False
+                print(f"warm run computed {computed}: expected all hits", file=sys.stderr)
+            if label == "rudder changed" and any(n in computed for n in PROPELLER_NODES):
+                ok = False
+                print(f"rudder change recomputed {[n for n in computed if n in PROPELLER_NODES]}", file=sys.stderr)
+            reused = [n for n in PROPELLER_NODES if n in nodes and nodes[n]["hit"]]
+            rows.append([label, f"{angle:g}", f"{wall:.1f}", f"{doc['seconds']:.1f}", f"{stage_s:.1f}",
+                         f"{len(computed)} / {len(nodes)}", ", ".join(reused) or "–",
+                         f"{m['lift_offs']} / {m['components']}", f"{m['covered_points']} / {m['total_points']}",
+                         str(m["verified"])])
+    head = ["run", "rudder [°]", "wall [s] (process)", "run.json seconds", "Σ stage seconds",
+            "nodes computed / all", "propeller nodes reused", "lift-offs / components", "covered / total",
+            "verified"]
+    print("| " + " | ".join(head) + " |")
+    print("|" + "---|" * len(head))
+    for r in rows:
+        print("| " + " | ".join(r) + " |")
+    print(f"\npaper: 4311 ± 40 s per Test 2 run (Intel i9 3.2 GHz); here: {os.cpu_count()} cores")
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
