@@ -19,9 +19,9 @@ yaw_center_rad: 3.141592653589793
 fix_tool_spin: true
 # Extra exemplar seeds (beyond the paper's Q_sam): each cluster is also seeded with its E_C
 # neighbours' exemplar solutions and keeps those that reach all its points, so neighbouring
-# clusters share continuous families. 0 = the paper's Q_sam seeding only (default: on the small scene
-# it raised connected exemplar pairs but not the lift-off count, and it doubles the IK time).
-neighbour_rounds: 0
+# clusters share continuous families. 0 = the paper's Q_sam seeding only. Default scene (rudder 0°,
+# 6 components): 1 round gives 7 lift-offs (8 surface pieces), 0 gives 9 (10), for +70 s of HL checks.
+neighbour_rounds: 1
 neighbour_gap: 0.5         # ... only from neighbour solutions farther than this (‖Δξ‖_A) from all of the cluster's families
 iters: 60
 polish_iters: 15

@@ -15,3 +15,6 @@ playback_rate_hz: 5.0
 sharp_turn_deg: 30.0
 min_turn_step_m: 0.001
 chunk: 4096
+coverage_samples: 20000   # area-uniform blade points for area_coverage (0 = skip)
+coverage_depth_m: 0.01    # a point is under the disk when within this of the disk plane [m]
+coverage_seed: 0

@@ -25,7 +25,7 @@ cluster per item, so results cannot depend on the worker count). Within it:
    parent, so this terminates.
 5. Only the families that reached all points are kept, in exemplar-solution order, so
    family k at the exemplar is family k at every point.
-6. **Neighbour seeding** (optional, ``neighbour_rounds`` > 0, off by default = the paper):
+6. **Neighbour seeding** (``neighbour_rounds`` > 0, one round by default; 0 = the paper):
    ``neighbour_families`` seeds each updated cluster with its E_C neighbours' exemplar
    solutions, f_IK(‖ξ − ξ_j^ℓ‖_A, x_exemplar), propagates them as in 2 and keeps those
    that reach every point and are not near-duplicates (clusters are not changed).

@@ -50,7 +50,7 @@ class IKParams:
     yaw_center_rad: float = param(math.pi, help="centre c of the yaw window [c − π, c + π) of the exemplar "
                                                 "solutions [rad]")
     fix_tool_spin: bool = param(True, help="seed the tool-spin joint (moves neither k_t nor σ_t) at mid-range")
-    neighbour_rounds: int = param(0, ge=0, help="rounds of seeding each cluster with its E_C neighbours' exemplar "
+    neighbour_rounds: int = param(1, ge=0, help="rounds of seeding each cluster with its E_C neighbours' exemplar "
                                                "solutions (0 = Q_sam seeds only, as the paper)")
     neighbour_gap: float = param(0.5, ge=0.0, help="neighbour seeding uses only the neighbours' solutions farther "
                                                    "than this ‖Δξ‖_A from every family of the cluster (those "
