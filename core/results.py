@@ -73,8 +73,11 @@ EXTRA = [Row("wall time [s]", "wall_time_s", 0),
          Row("contact path length [m]", "tool_path_length_contact_m", 1),
          Row("lift-off path length [m]", "liftoff_path_length_m", 1),
          Row("area coverage [%]", "area_coverage", 1, 100.0)]
-RATIOS = [("sharp turns", "sharp_turns"), ("trajectory time", "trajectory_time_s"),
-          ("tool path length", "tool_path_length_m")]
+# (label, our metric, the paper's metric): the last row compares the surface part alone, as our
+# one-blade paths have lift-offs between C-space islands that the paper's Test 1 paths do not report
+RATIOS = [("sharp turns", "sharp_turns", "sharp_turns"), ("trajectory time", "trajectory_time_s", "trajectory_time_s"),
+          ("tool path length", "tool_path_length_m", "tool_path_length_m"),
+          ("contact path length (paper: tool path length)", "tool_path_length_contact_m", "tool_path_length_m")]
 FIG5, FIG6 = "fig5_isoline_vs_uniform.png", "fig6_three_blades.png"
 INT_KEYS = {"sharp_turns", "covered_points", "lift_offs", "components", "surface_pieces"}
 KEEP_MARKER = "<!-- text below this line is kept when `make results` regenerates this page -->"
@@ -246,10 +249,10 @@ def ratios(sweeps: list[Sweep]) -> list[dict[str, Any]] | None:
     if "test1a" not in by or "test1b" not in by:
         return None
     out = []
-    for label, key in RATIOS:
+    for label, key, paper_key in RATIOS:
         a, b = mean_std(by["test1a"].values(key)), mean_std(by["test1b"].values(key))
         ours = a[0] / b[0] if a and b and b[0] != 0 else None
-        paper = PAPER["test1a"][key][0] / PAPER["test1b"][key][0]
+        paper = PAPER["test1a"][paper_key][0] / PAPER["test1b"][paper_key][0]
         out.append({"metric": label, "key": key, "ours": ours, "paper": paper,
                     "same_direction": None if ours is None else (ours < 1) == (paper < 1)})
     return out

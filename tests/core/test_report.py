@@ -84,7 +84,8 @@ def sweeps(tmp_path_factory) -> Path:
     make_job(root / "test1a" / "4", metrics(sharp_turns=1000, verified=False), angle=20, experiment="test1a")
     for i, (a, turns) in enumerate(zip(ANGLES, (100, 100, 100))):
         make_job(root / "test1b" / str(i), metrics(sharp_turns=turns, tool_path_length_m=10.0,
-                                                  trajectory_time_s=600.0), angle=a, experiment="test1b")
+                                                  tool_path_length_contact_m=5.0, trajectory_time_s=600.0),
+                 angle=a, experiment="test1b")
     make_job(root / "test2" / "0", metrics(lift_offs=2, components=3), angle=0.0, experiment="test2")
     make_job(root / "test2" / "1", metrics(lift_offs=3, components=3), angle=30.0, experiment="test2")
     return root
@@ -120,6 +121,8 @@ def test_ratios_ours_and_paper(rep):
     assert _row(md, "sharp turns")[1:] == ["0.30", f"{31 / 167:.2f}", "yes"]
     assert _row(md, "trajectory time")[1:] == ["0.50", f"{867 / 1710:.2f}", "yes"]
     assert _row(md, "tool path length")[1:] == ["0.80", f"{7.6 / 8.5:.2f}", "yes"]
+    # the surface part alone (contact 4.0 / 5.0) against the paper's tool path length
+    assert _row(md, "contact path length (paper: tool path length)")[1:] == ["0.80", f"{7.6 / 8.5:.2f}", "yes"]
 
 
 def test_test2_lines(rep):
