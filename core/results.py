@@ -72,12 +72,15 @@ EXTRA = [Row("wall time [s]", "wall_time_s", 0),
          Row("surface pieces (E/F-connected)", "surface_pieces", 1),
          Row("contact path length [m]", "tool_path_length_contact_m", 1),
          Row("lift-off path length [m]", "liftoff_path_length_m", 1),
+         Row("contact time [s]", "contact_time_s", 0),
+         Row("lift-off time [s]", "liftoff_time_s", 0),
          Row("area coverage [%]", "area_coverage", 1, 100.0)]
 # (label, our metric, the paper's metric): the last row compares the surface part alone, as our
 # one-blade paths have lift-offs between C-space islands that the paper's Test 1 paths do not report
 RATIOS = [("sharp turns", "sharp_turns", "sharp_turns"), ("trajectory time", "trajectory_time_s", "trajectory_time_s"),
           ("tool path length", "tool_path_length_m", "tool_path_length_m"),
-          ("contact path length (paper: tool path length)", "tool_path_length_contact_m", "tool_path_length_m")]
+          ("contact path length (paper: tool path length)", "tool_path_length_contact_m", "tool_path_length_m"),
+          ("contact time (paper: trajectory time)", "contact_time_s", "trajectory_time_s")]
 FIG5, FIG6 = "fig5_isoline_vs_uniform.png", "fig6_three_blades.png"
 INT_KEYS = {"sharp_turns", "covered_points", "lift_offs", "components", "surface_pieces"}
 KEEP_MARKER = "<!-- text below this line is kept when `make results` regenerates this page -->"

@@ -101,6 +101,9 @@ def test_metrics(trajectory, path, robot, collision, surfaces):
     assert m["components"] == -1  # the synthetic path does not say (CSpacePath.n_components default)
     assert (m["covered_points"], m["total_points"]) == (22, 25)
     assert m["trajectory_time_s"] == pytest.approx(trajectory.duration_s)
+    # the time split covers the trajectory; the lift-off (0.55 m) is not instantaneous
+    assert m["contact_time_s"] + m["liftoff_time_s"] == pytest.approx(trajectory.duration_s, rel=1e-6)
+    assert 0 < m["liftoff_time_s"] < m["trajectory_time_s"] and m["contact_time_s"] > 0
     assert m["min_obstacle_distance_cm"] == pytest.approx(100 * rep.min_obstacle_distance_fcl_m)
     assert m["verified"] is True
     # two 0.5 m strokes 0.15 m apart with r_t = 0.05 m: 2·(2 r L + π r²) on the 2.5 m × 1.5 m plate
