@@ -38,6 +38,10 @@ def test_small_scene_runs_and_verifies(small_run):
     assert m["min_obstacle_distance_cm"] > 0 and m["verified"] is True
     assert 0 < m["area_coverage"] <= 1 and m["components"] >= 1 and m["lift_offs"] >= m["components"] - 1
     assert m["liftoff_path_length_m"] >= 0 and m["sharp_turns"] >= 0
+    # the tour needs surface_pieces − 1 lift-offs; the LL-GTSP costs make it take no more than one extra
+    # (an H edge where no planned G lift-off fits); this scene: 2 lift-offs, 3 pieces, 2 components
+    assert m["components"] <= m["surface_pieces"] and m["surface_pieces"] - 1 <= m["lift_offs"] <= m["surface_pieces"]
+    assert m["contact_time_s"] + m["liftoff_time_s"] == pytest.approx(m["trajectory_time_s"], rel=1e-6)
     assert 0 < m["computation_time_s"] and 0 < m["wall_time_s"] == pytest.approx(doc["seconds"])
     assert m["max_velocity_ratio"] <= 1.005 and m["max_acceleration_ratio"] <= 1.005
     assert 0 < m["covered_points"] <= m["total_points"]
