@@ -75,8 +75,8 @@ EXTRA = [Row("wall time [s]", "wall_time_s", 0),
          Row("contact time [s]", "contact_time_s", 0),
          Row("lift-off time [s]", "liftoff_time_s", 0),
          Row("area coverage [%]", "area_coverage", 1, 100.0)]
-# (label, our metric, the paper's metric): the last row compares the surface part alone, as our
-# one-blade paths have lift-offs between C-space islands that the paper's Test 1 paths do not report
+# (label, our metric, the paper's metric): the contact rows compare the surface part alone with the
+# paper's totals, as our one-blade paths have lift-offs between C-space islands the paper's do not report
 RATIOS = [("sharp turns", "sharp_turns", "sharp_turns"), ("trajectory time", "trajectory_time_s", "trajectory_time_s"),
           ("tool path length", "tool_path_length_m", "tool_path_length_m"),
           ("contact path length (paper: tool path length)", "tool_path_length_contact_m", "tool_path_length_m"),

@@ -283,8 +283,8 @@ class DefaultVerify(Stage):
         # --- metrics and playback ---------------------------------------------------------
         fk_rows = kin.tool_pose(np.asarray(path.xi, float))[0].reshape(-1, 3)
         nf = len(fine.t)
-        metrics = table_metrics(path, fk_rows, tool_p[:nf], interval_contact[fine.interval[1:]], traj.duration_s,
-                                min_fcl, min_sdf, p.sharp_turn_deg, p.min_turn_step_m, fine_t=fine.t)
+        metrics = table_metrics(path, fk_rows, tool_p[:nf], fine.t, interval_contact[fine.interval[1:]],
+                                traj.duration_s, min_fcl, min_sdf, p.sharp_turn_deg, p.min_turn_step_m)
         metrics["max_velocity_ratio"] = next(c["ratio"] for c in checks if c["name"] == "velocity")
         metrics["max_acceleration_ratio"] = next(c["ratio"] for c in checks if c["name"] == "acceleration")
         metrics["method"] = traj.method

@@ -15,8 +15,9 @@ Keys of the dict :func:`table_metrics` returns (``metrics.json``, docs/outputs.m
   the outgoing one p_{i+1} − p_i exceeds the threshold. Turns through a lift-off (between
   segments) are not counted: the tool is off the surface.
 * ``trajectory_time_s`` [s]; ``contact_time_s`` and ``liftoff_time_s`` split it by the
-  kind of each fine step (the time on the surface vs in the water); ``covered_points`` / ``total_points`` (distinct non-negative
-  ``point_ids`` on contact segments / ``CSpacePath.total_points``).
+  kind of each fine step (the time on the surface vs in the water).
+* ``covered_points`` / ``total_points`` (distinct non-negative ``point_ids`` on contact
+  segments / ``CSpacePath.total_points``).
 * ``lift_offs`` (lift-off segments), ``contact_segments``, ``components``
   (``CSpacePath.n_components``, N_conn after IK; −1 if unknown): a minimal plan has
   ``lift_offs == components − 1``; ``surface_pieces`` (``CSpacePath.n_surface_pieces``):
@@ -111,16 +112,17 @@ def area_coverage(surfaces: SurfaceSet, centres: np.ndarray, axes: np.ndarray, r
     return float(covered.mean())
 
 
-def table_metrics(path: CSpacePath, tool_path_rows: np.ndarray, tool_fine: np.ndarray, fine_contact: np.ndarray,
-                  duration_s: float, min_d_fcl_m: float, min_d_sdf_m: float, sharp_turn_deg: float = 30.0,
-                  min_step_m: float = 1e-3, fine_t: np.ndarray | None = None) -> dict:
+def table_metrics(path: CSpacePath, tool_path_rows: np.ndarray, tool_fine: np.ndarray, fine_t: np.ndarray,
+                  fine_contact: np.ndarray, duration_s: float, min_d_fcl_m: float, min_d_sdf_m: float,
+                  sharp_turn_deg: float = 30.0, min_step_m: float = 1e-3) -> dict:
     """Table I metrics as a JSON dict (see module doc; ``area_coverage`` is added by the stage).
 
     ``tool_path_rows`` (N, 3) are k_t at the path's rows; ``tool_fine`` (K, 3) at the fine
-    samples and ``fine_contact`` (K−1,) the kind of each step between them; ``fine_t`` (K,)
-    the fine samples' times [s] (without them the time split is omitted).
+    samples, ``fine_t`` (K,) their times [s] and ``fine_contact`` (K−1,) the kind of each
+    step between them.
     """
     steps = np.linalg.norm(np.diff(tool_fine, axis=0), axis=1)
+    dt = np.diff(np.asarray(fine_t, dtype=float))
     c = np.asarray(fine_contact, dtype=bool)
     seg = np.asarray(path.segment)
     kinds = list(path.segment_kind)
@@ -131,7 +133,7 @@ def table_metrics(path: CSpacePath, tool_path_rows: np.ndarray, tool_fine: np.nd
     on_contact = np.array([kinds[s] == "contact" for s in seg])
     pid = np.asarray(path.point_ids)
     covered = int(len(np.unique(pid[on_contact & (pid >= 0)])))
-    out = {
+    return {
         "tool_path_length_m": float(steps.sum()),
         "tool_path_length_contact_m": float(steps[c].sum()),
         "liftoff_path_length_m": float(steps[~c].sum()),
@@ -140,6 +142,8 @@ def table_metrics(path: CSpacePath, tool_path_rows: np.ndarray, tool_fine: np.nd
         "sharp_turns": turns,
         "sharp_turn_threshold_deg": float(sharp_turn_deg),
         "trajectory_time_s": float(duration_s),
+        "contact_time_s": float(dt[c].sum()),
+        "liftoff_time_s": float(dt[~c].sum()),
         "covered_points": covered,
         "total_points": int(getattr(path, "total_points", -1)),
         "lift_offs": int(sum(k == "liftoff" for k in kinds)),
@@ -147,7 +151,3 @@ def table_metrics(path: CSpacePath, tool_path_rows: np.ndarray, tool_fine: np.nd
         "components": int(getattr(path, "n_components", -1)),
         "surface_pieces": int(getattr(path, "n_surface_pieces", -1)),
     }
-    if fine_t is not None:
-        dt = np.diff(np.asarray(fine_t, dtype=float))
-        out["contact_time_s"], out["liftoff_time_s"] = float(dt[c].sum()), float(dt[~c].sum())
-    return out
