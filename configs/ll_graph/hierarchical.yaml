@@ -1,4 +1,5 @@
-# LL-GTSP of eq. (7) (paper III-D): one node per point (the guide's IK family).
+# LL-GTSP of eq. (7) (paper III-D): one GTSP set per point; its node is the guide's IK family
+# (and, at island points, continuations of their neighbours' configurations: island_rounds).
 plugin: hierarchical
 n_lin: ${paper.n_lin}                  # N_lin (paper)
 tau_p_m: ${paper.tau_p_m}            # τ_p [m]
@@ -18,4 +19,5 @@ planner_params: {}
 seed: 0
 beta: 10.0                # β of Δφ (paper: 10 for isoline sampling, 0 for uniform)
 exemplar_edges: true      # the HL A/B connections between the guide's exemplars are E/F edges too (ours; false = paper)
+island_rounds: 8          # propagate the main piece's configurations into island points, with IK collision repair (ours; 0 = paper)
 max_liftoff_pairs: 16     # planner calls per guide lift-off (nearest pairs in ‖ξ_i − ξ_j‖_A); 0 = all

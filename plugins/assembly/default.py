@@ -180,11 +180,11 @@ def concatenate(pieces: list[Piece]) -> tuple[np.ndarray, np.ndarray, list[str],
 def assemble(ll: LLGraph, tour: GTSPTour, ctx, p: AssemblyParams, robot, model) -> tuple[CSpacePath, dict]:
     """The CSpacePath of the tour (see module doc) and assembly counts."""
     nodes = np.asarray(tour.nodes, dtype=np.int64)
-    M = len(ll.node_point)
-    if len(nodes) != M or len(np.unique(nodes)) != M:
-        raise AssemblyError(f"assembly: the LL tour has {len(nodes)} nodes ({len(np.unique(nodes))} distinct); "
-                            f"the LL graph has {M}")
-    if M == 1:
+    n_points = len(np.unique(ll.node_point))
+    if len(nodes) != n_points or len(np.unique(ll.node_point[nodes])) != n_points:
+        raise AssemblyError(f"assembly: the LL tour has {len(nodes)} nodes at {len(np.unique(ll.node_point[nodes]))} "
+                            f"distinct points; the LL graph has {n_points} points")
+    if n_points == 1:
         u = int(nodes[0])
         pieces: list[Piece | None] = [("contact", ll.node_xi[[u, u]], ll.node_point[[u, u]])]
         stats = {"edges_used": {}, "h_planned": 0, "h_failed": 0, "planner_failure_reasons": []}
@@ -221,7 +221,7 @@ class DefaultAssembly(Stage):
 
     family = "assembly"
     name = "default"
-    version = "2"
+    version = "3"
     Params = AssemblyParams
     inputs = {"tour": GTSPTour, "ll": LLGraph, "ik": IKFamilies, "samples": Samples, "robot": RobotSpec,
               "collision": CollisionModel}

@@ -53,6 +53,7 @@ class ConnectorSettings:
     motion_check: bool = True  # also certify ξ_a → ξ_b with the checker's motion check
     a_diag: tuple[float, ...] = ()  # diagonal of A, () = identity
     ik_solver: str = "dls"  # f_IK of f_S: "dls" (the IK family's DLSIKSolver) | "projection"
+    ik_repair: bool = False  # f_IK of f_S: push failed solutions out of collision in the task null space (ik.repair)
     contact_check: bool = True  # dense (4a)/(4b) (+ surface mesh) check along the segment (beyond eq. 4)
     contact_step_m: float = 0.002  # max tool travel between densely checked states [m]
     contact_step_rad: float = 0.02  # max tool-axis turn between densely checked states [rad]
@@ -270,10 +271,12 @@ class FamilyDLS:
     the seed and W = diag(A); a solution counts iff ``IKValidator`` accepts it (the same
     test as the IK stage: (2b)–(2e) within τ_p, τ_o, no-go, d_O > 0) and the collision
     checker's ``valid`` does too (so connections never start from a state the motion
-    check would refuse).
+    check would refuse). With ``repair``, a solution that fails is pushed out of
+    collision in the task's null space (``propcover.plugins.ik.repair``) and validated again.
     """
 
-    def __init__(self, kin: Any, checker: Any, A: np.ndarray, tau_p_m: float, tau_o: float) -> None:
+    def __init__(self, kin: Any, checker: Any, A: np.ndarray, tau_p_m: float, tau_o: float,
+                 repair: bool = False) -> None:
         from propcover.plugins.ik.problem import IKValidator
         from propcover.plugins.ik.solvers import DLSIKSolver
 
@@ -281,6 +284,8 @@ class FamilyDLS:
         self.validator = IKValidator(checker, tau_p_m, tau_o)
         self.checker = checker
         self.A = A
+        self.repair = repair
+        self.kin = kin
 
     def solve(self, P: np.ndarray, N: np.ndarray, seeds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         from propcover.plugins.ik.problem import OK
@@ -291,13 +296,21 @@ class FamilyDLS:
         X = self.solver.solve(P, N, seeds, seeds, W)
         ok = self.validator.check(X, P, N).code == OK
         ok &= self.checker.valid(X)
+        bad = np.flatnonzero(~ok)
+        if self.repair and len(bad):
+            from propcover.plugins.ik.repair import repair
+
+            Xr = repair(self.kin, lambda q: np.asarray(self.checker.sdf(q), float), X[bad], P[bad], N[bad])
+            good = (self.validator.check(Xr, P[bad], N[bad]).code == OK) & self.checker.valid(Xr)
+            X[bad[good]] = Xr[good]
+            ok[bad[good]] = True
         return X, ok
 
 
 def make_ik(kind: str, kin: Any, checker: Any, A: np.ndarray, settings: ConnectorSettings) -> Any:
     """The seeded IK of f_S: ``FamilyDLS`` ("dls") or this package's ``ProjectionIK`` ("projection")."""
     if kind == "dls":
-        return FamilyDLS(kin, checker, A, settings.tau_p_m, settings.tau_o)
+        return FamilyDLS(kin, checker, A, settings.tau_p_m, settings.tau_o, repair=settings.ik_repair)
     if kind == "projection":
         from propcover.plugins.connector.project import ProjectionIK
 

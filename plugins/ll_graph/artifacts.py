@@ -1,9 +1,12 @@
 """Port type of the ll_graph family: the LL-GTSP graph of eq. (7) (paper III-D).
 
 The guide path of the HL-GTSP, G = {g_k} (clusters) and J = {j_k} (families), fixes one IK
-family per cluster, so Ξ_LL has exactly one configuration per kept surface point: LL node
-m is point ``node_point[m]`` with ξ = ``node_xi[m]`` (family ``node_family[m]`` of cluster
-``node_cluster[m]``); every node is its own GTSP set. ``edge_class[a, b]``: 0 = E (linear),
+family per cluster, so Ξ_LL has one configuration per kept surface point: LL nodes
+0..n_points−1, in guide order. Where those families leave islands (points that no surface
+connection joins to the rest of their component), ``island_rounds`` appends nodes of the
+clusters' other families (ours). LL node m is point ``node_point[m]`` with ξ =
+``node_xi[m]`` (family ``node_family[m]`` of cluster ``node_cluster[m]``); the GTSP sets
+are the points (set id = the point's first node). ``edge_class[a, b]``: 0 = E (linear),
 1 = F (piecewise linear), 2 = G (lift-off with a planned RRT-Connect path), 3 = H (any
 other pair, planned only if the tour uses it), −1 on the diagonal.
 """

@@ -8,19 +8,29 @@ point of cluster g_k, so every kept point has exactly one LL node. For points i 
     G  ¬E, ¬F, (ξ_i, ξ_j) ∈ Ξ_RRT, planned    W = B_2 + ℓ_RRT(ξ_i, ξ_j)
     T  a chain of E/F edges joins them        W = B_1 + chain cost (surface transit, ours)
     H  otherwise                              W = B_3
+with Δφ_ij = β|φ_i − φ_j|. Ξ_RRT pairs the points of g_k and g_{k+1} for k ∈ K_RRT.
 The guide's exemplar nodes also get the HL A/B connections between them as E/F edges
 (``exemplar_edges``, ours; see ``_exemplar_edges``).
-with Δφ_ij = β|φ_i − φ_j|. Ξ_RRT pairs the points of g_k and g_{k+1} for k ∈ K_RRT.
 
-Bound on planner calls (``max_liftoff_pairs``): for each guide lift-off, only the
-``max_liftoff_pairs`` point pairs of Ξ_RRT with the smallest ‖ξ_i − ξ_j‖_A are planned
-(0 = all pairs, as in the paper). ‖ξ_i − ξ_j‖_A is a lower bound of ℓ_RRT, so the pairs
-left out are those whose lift-off can only be longer than the straight line between them;
-the kept ones still let the LL tour choose its exit and entry points. The rule and the
-counts are recorded in ``LLGraph.liftoff_rule`` / ``stats``.
+Island continuation (``island_rounds``, ours; 0 = the paper). The guide fixes one family
+per cluster, and two neighbouring clusters' guide families need not join: at the blade
+roots of our scenes, points form small *islands* that no E/F edge joins to the rest of
+their surface component, and each island costs two lift-offs. The guide family of a
+neighbour does not reach them because f_IK, seeded there, puts the vehicle into the hub
+or a neighbouring blade (base_link 3–15 cm deep on the default scene) although the tool
+pose is fine. Each round propagates the configurations of the main piece (see
+``_surface_cover``) across the point edges into the island points, as the paper's
+propagation does within a cluster: f_IK at the island point seeded by the neighbour's ξ,
+pushed out of collision in the task's null space where needed (``ik.repair``); every
+valid result becomes a new LL node (family −1) at that point, and E/F are checked on the
+point edges it touches, with the same repair in f_S. The GTSP sets are the points, and
+the tour picks one node per point. ``stats["surface_pieces"]`` is the fewest
+E/F-connected pieces that hold every point: a tour needs at least that many minus one
+lift-offs.
 """
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 import numpy as np
@@ -30,7 +40,7 @@ from propcover.plugins.connector.classes import (LIFTOFF, LIFTOFFS, LINEAR, LL_N
                                                  assemble_weights, class_counts, surface_transit, transit_chain)
 from propcover.plugins.connector.families import FamilyTable
 from propcover.plugins.connector.geometry import a_norm, a_weights
-from propcover.plugins.connector.parallel import connect_pairs, pair_seed, plan_liftoffs
+from propcover.plugins.connector.parallel import connect_pairs, pair_seed, plan_liftoffs, tools
 from propcover.plugins.gtsp.artifacts import GTSPInstance
 from propcover.plugins.ll_graph.artifacts import LLGraph
 
@@ -127,6 +137,87 @@ def _exemplar_edges(hl: Any, hl_nodes: np.ndarray, node_of_point: np.ndarray, no
     return added
 
 
+def _surface_cover(klass: np.ndarray, node_point: np.ndarray, table: FamilyTable
+                   ) -> tuple[int, np.ndarray, np.ndarray]:
+    """(surface pieces, island points, main-piece nodes (M,) bool) of Ξ_LL.
+
+    A *piece* is a connected part of the graph of E/F edges on the LL nodes. Every
+    stretch of a tour between two lift-offs stays in one piece, so the tour needs at least
+    (c − 1) lift-offs, c = the fewest pieces that together hold every point (an exact
+    set cover, solved as a small integer program; with one node per point it is the number
+    of pieces). Island points: those outside the piece with the most points of their
+    surface component (its main piece).
+    """
+    from scipy.optimize import Bounds, LinearConstraint, milp
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    M = len(node_point)
+    sa, sb = np.nonzero((klass == LINEAR) | (klass == PIECEWISE))
+    n, lab = connected_components(csr_matrix((np.ones(len(sa)), (sa, sb)), shape=(M, M)), directed=False)
+    pts = np.unique(node_point)
+    col = {int(q): i for i, q in enumerate(pts)}
+    cover = np.zeros((len(pts), n))
+    cover[[col[int(q)] for q in node_point], lab] = 1.0
+    if n == len(pts):
+        c = n
+    else:
+        res = milp(np.ones(n), constraints=LinearConstraint(cover, lb=1.0), integrality=np.ones(n),
+                   bounds=Bounds(0, 1))
+        c = int(round(res.fun)) if res.success else n
+    comp = table.kappa[table.cluster_of_point[pts]]
+    island = np.zeros(len(pts), dtype=bool)
+    mains = []
+    for k in np.unique(comp):
+        rows = comp == k
+        mains.append(int(np.argmax(cover[rows].sum(axis=0))))
+        island[rows] = cover[rows, mains[-1]] == 0
+    return c, pts[island], np.isin(lab, mains)
+
+
+def _continuation_seeds(E: np.ndarray, islands: np.ndarray, node_point: np.ndarray, main: np.ndarray
+                        ) -> tuple[np.ndarray, np.ndarray]:
+    """(island points, seed nodes): every point edge from an island point to a main-piece node."""
+    isl = set(islands.tolist())
+    by_point: dict[int, list[int]] = {}
+    for m in np.flatnonzero(main).tolist():
+        by_point.setdefault(int(node_point[m]), []).append(m)
+    pts, seeds = [], []
+    for i, j in E.tolist():
+        for a, b in ((i, j), (j, i)):
+            if a in isl:
+                for v in by_point.get(b, ()):
+                    pts.append(a)
+                    seeds.append(v)
+    return np.array(pts, dtype=np.int64), np.array(seeds, dtype=np.int64)
+
+
+def _grow(klass: np.ndarray, base: np.ndarray, M: int) -> tuple[np.ndarray, np.ndarray]:
+    """klass/base padded to M nodes (new pairs OTHER with cost 0, new diagonal NONE)."""
+    m = len(klass)
+    k2 = np.full((M, M), OTHER, dtype=np.int8)
+    k2[:m, :m] = klass
+    k2[np.arange(m, M), np.arange(m, M)] = NONE
+    b2 = np.zeros((M, M))
+    b2[:m, :m] = base
+    return k2, b2
+
+
+def _new_point_pairs(E: np.ndarray, node_point: np.ndarray, start: int) -> tuple[np.ndarray, np.ndarray]:
+    """Node pairs (u, v) over the point edges E with u or v ≥ start (the nodes just added)."""
+    by_point: dict[int, list[int]] = {}
+    for m, q in enumerate(node_point.tolist()):
+        by_point.setdefault(q, []).append(m)
+    ta, tb = [], []
+    for i, j in E.tolist():
+        for u in by_point.get(i, ()):
+            for v in by_point.get(j, ()):
+                if u >= start or v >= start:
+                    ta.append(u)
+                    tb.append(v)
+    return np.array(ta, dtype=np.int64), np.array(tb, dtype=np.int64)
+
+
 def build_ll(table: FamilyTable, hl: Any, tour: Any, robot: Any, model: Any, p: Any, ctx: Any,
              kin: Any = None, surfaces: Any = None) -> tuple[GTSPInstance, LLGraph]:
     """The LL-GTSP instance (open path, one node per point) and the LLGraph record."""
@@ -148,47 +239,83 @@ def build_ll(table: FamilyTable, hl: Any, tour: Any, robot: Any, model: Any, p: 
     node_cluster = np.concatenate(clu).astype(np.int64)
     node_family = np.concatenate(fam).astype(np.int64)
     node_xi = np.concatenate(xis)
-    M = len(node_point)
+    M0 = len(node_point)
     node_of_point = np.full(len(table.points), -1, dtype=np.int64)
-    node_of_point[node_point] = np.arange(M)
+    node_of_point[node_point] = np.arange(M0)
     del row
 
-    klass = np.full((M, M), OTHER, dtype=np.int8)
+    klass = np.full((M0, M0), OTHER, dtype=np.int8)
     np.fill_diagonal(klass, NONE)
-    base = np.zeros((M, M))
-    stats: dict = {"n_nodes": M, "n_clusters": len(G), "guide_liftoffs": int(len(K_rrt))}
+    base = np.zeros((M0, M0))
+    stats: dict = {"n_points": M0, "n_clusters": len(G), "guide_liftoffs": int(len(K_rrt))}
+    f_pairs: list[tuple[int, int]] = []
+    f_paths: list[np.ndarray] = []
+    beta_phi = p.beta * table.phi
+
+    def connect(ta: np.ndarray, tb: np.ndarray, desc: str, how: Any = settings) -> tuple[int, int]:
+        """E/F checks on the node pairs (ta, tb); fills klass/base/f_pairs/f_paths."""
+        pa, pb = node_point[ta], node_point[tb]
+        Pp, Np = table.points, table.normals
+        res = connect_pairs(ctx, robot, model, how, node_xi[ta], node_xi[tb], Pp[pa], Np[pa], Pp[pb], Np[pb],
+                            desc=desc, surfaces=surfaces)
+        lin, s_ok = res["lin"], res["s_ok"] & ~res["lin"]
+        dphi = np.abs(beta_phi[pa] - beta_phi[pb])
+        for mask, code, cost in ((lin, LINEAR, a_norm(node_xi[tb] - node_xi[ta], A) + dphi),
+                                 (s_ok, PIECEWISE, res["s_len"] + dphi)):
+            klass[ta[mask], tb[mask]] = klass[tb[mask], ta[mask]] = code
+            base[ta[mask], tb[mask]] = base[tb[mask], ta[mask]] = cost[mask]
+        # F pairs stored as a < b with the path oriented a → b
+        f_pairs.extend((int(min(a, b)), int(max(a, b))) for a, b in zip(ta[s_ok], tb[s_ok]))
+        f_paths.extend(Q if a < b else Q[::-1] for a, b, Q in zip(ta[s_ok], tb[s_ok], res["s_path"][s_ok]))
+        return int(len(ta)), int((~lin).sum())
 
     # ---- E, F on the point adjacency ------------------------------------------------------
     E = table.point_edges
-    ta, tb = node_of_point[E[:, 0]], node_of_point[E[:, 1]]
-    Pp, Np, phi = table.points, table.normals, table.phi
-    pa, pb = node_point[ta], node_point[tb]
-    res = connect_pairs(ctx, robot, model, settings, node_xi[ta], node_xi[tb], Pp[pa], Np[pa], Pp[pb], Np[pb],
-                        desc="LL f_lin / f_S", surfaces=surfaces)
-    lin, s_ok = res["lin"], res["s_ok"] & ~res["lin"]
-    dphi = p.beta * np.abs(phi[pa] - phi[pb])
-    stats["f_lin_checks"] = int(len(ta))
-    stats["f_S_checks"] = int((~lin).sum())
-    for mask, code, cost in ((lin, LINEAR, a_norm(node_xi[tb] - node_xi[ta], A) + dphi),
-                             (s_ok, PIECEWISE, res["s_len"] + dphi)):
-        klass[ta[mask], tb[mask]] = klass[tb[mask], ta[mask]] = code
-        base[ta[mask], tb[mask]] = base[tb[mask], ta[mask]] = cost[mask]
-    # F pairs stored as a < b with the path oriented a → b
-    f_pairs = [(int(min(a, b)), int(max(a, b))) for a, b in zip(ta[s_ok], tb[s_ok])]
-    f_paths = [Q if a < b else Q[::-1] for a, b, Q in zip(ta[s_ok], tb[s_ok], res["s_path"][s_ok])]
+    stats["f_lin_checks"], stats["f_S_checks"] = connect(node_of_point[E[:, 0]], node_of_point[E[:, 1]],
+                                                         "LL f_lin / f_S")
 
     # ---- the guide's exemplars: their HL A/B connections are E/F edges too (ours) ----------
     if p.exemplar_edges:
         stats["exemplar_edges"] = _exemplar_edges(hl, hl_nodes, node_of_point, node_xi, klass, base, f_pairs,
-                                                  f_paths, A, p.beta * phi)
+                                                  f_paths, A, beta_phi)
+    stats["surface_pieces_guide_families"], isl, _ = _surface_cover(klass, node_point, table)
+    stats["island_points_guide_families"] = int(len(isl))
 
-    # pieces of Ξ_LL joined by surface edges: a tour needs at least (pieces − 1) lift-offs
-    from scipy.sparse import csr_matrix
-    from scipy.sparse.csgraph import connected_components
+    # ---- island continuation (ours; see the module doc) ------------------------------------
+    island_log: list[dict] = []
+    if p.island_rounds:
+        rep_settings = dataclasses.replace(settings, ik_repair=True)
+        con = tools(robot, model, rep_settings, surfaces)
+    for r in range(p.island_rounds):
+        _, islands, main = _surface_cover(klass, node_point, table)
+        ip, seed = _continuation_seeds(E, islands, node_point, main)
+        if not len(ip):
+            break
+        X, ok = con.ik.solve(table.points[ip], table.normals[ip], node_xi[seed])
+        if not ok.any():
+            island_log.append({"round": r + 1, "island_points": int(len(islands)), "seeds": int(len(ip)),
+                               "nodes_added": 0})
+            break
+        start = len(node_point)
+        node_point = np.concatenate([node_point, ip[ok]])
+        node_cluster = np.concatenate([node_cluster, table.cluster_of_point[ip[ok]]])
+        node_family = np.concatenate([node_family, np.full(int(ok.sum()), -1, dtype=np.int64)])
+        node_xi = np.concatenate([node_xi, X[ok]])
+        klass, base = _grow(klass, base, len(node_point))
+        ta, tb = _new_point_pairs(E, node_point, start)
+        n_checks, _ = connect(ta, tb, f"LL island continuation, round {r + 1}", rep_settings)
+        c_r, isl_r, _ = _surface_cover(klass, node_point, table)
+        island_log.append({"round": r + 1, "island_points": int(len(islands)), "seeds": int(len(ip)),
+                           "nodes_added": int(ok.sum()), "checks": n_checks, "surface_pieces": int(c_r),
+                           "island_points_after": int(len(isl_r))})
+        if len(isl_r) >= len(islands):  # none joined: another round would seed from the same nodes
+            break
+    stats["surface_pieces"], isl, _ = _surface_cover(klass, node_point, table)
+    stats["island_points"] = int(len(isl))
+    stats["island_rounds"] = island_log
+    M = len(node_point)
+    stats["n_nodes"] = M
 
-    sa, sb = np.nonzero((klass == LINEAR) | (klass == PIECEWISE))
-    stats["surface_pieces"] = int(connected_components(csr_matrix((np.ones(len(sa)), (sa, sb)), shape=(M, M)),
-                                                       directed=False)[0])
 
     # ---- T: surface transits (connector/classes.py) ---------------------------------------
     t_pred = surface_transit(klass, base) if p.surface_transit else np.full((M, M), -1, dtype=np.int32)
@@ -245,8 +372,8 @@ def build_ll(table: FamilyTable, hl: Any, tour: Any, robot: Any, model: Any, p: 
     rule = (f"for each of the {len(K_rrt)} guide lift-offs, the "
             + (f"{p.max_liftoff_pairs} point pairs" if p.max_liftoff_pairs > 0 else "all point pairs")
             + " between the two clusters with the smallest ‖ξ_i − ξ_j‖_A (not already E/F)")
-    inst = GTSPInstance(set_of_node=np.arange(M), cost=W, open_path=True, name="ll",
-                        comment=f"LL-GTSP eq. (7): {M} points; beta = {p.beta}; B = {B.tolist()}")
+    inst = GTSPInstance(set_of_node=node_of_point[node_point], cost=W, open_path=True, name="ll",
+                        comment=f"LL-GTSP eq. (7): {M0} points, {M} nodes; beta = {p.beta}; B = {B.tolist()}")
     ll = LLGraph(guide_clusters=G.astype(np.int64), guide_families=J.astype(np.int64), k_rrt=K_rrt,
                  node_point=node_point, node_cluster=node_cluster, node_family=node_family, node_xi=node_xi,
                  edge_class=klass, B=B, eps=float(p.eps), beta=float(p.beta), f_pairs=f_pairs_arr, f_path_xi=f_xi, f_path_offsets=f_off,

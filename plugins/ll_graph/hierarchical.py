@@ -25,17 +25,20 @@ class LLParams(ConnectionParams):
     beta: float = param(10.0, ge=0.0, help="β of the isoline term Δφ = β|φ_i − φ_j| (paper: 10 isoline, 0 uniform)")
     exemplar_edges: bool = param(True, help="also join the guide's exemplar nodes by their HL A/B connections "
                                             "(E/F edges between non-neighbours; ours, false = the paper)")
+    island_rounds: int = param(8, ge=0, help="rounds that propagate the main piece's configurations into points "
+                                             "the guide's families leave as islands, with IK collision repair "
+                                             "(ours; 0 = the paper: the guide's family only)")
     max_liftoff_pairs: int = param(16, ge=0, help="planner calls per guide lift-off: the point pairs with the "
                                                   "smallest ‖ξ_i − ξ_j‖_A; 0 = all pairs (paper)")
 
 
 @register
 class HierarchicalLL(Stage):
-    """LL-GTSP: one node per point (the guide's family); cases E–H; F and G paths stored."""
+    """LL-GTSP: one GTSP set per point (the guide's family, more around islands); cases E–H; F and G paths stored."""
 
     family = "ll_graph"
     name = "hierarchical"
-    version = "2"
+    version = "3"
     Params = LLParams
     inputs = {"hl_tour": GTSPTour, "hl": HLGraph, "ik": IKFamilies, "samples": Samples, "adjacency": Adjacency,
               "robot": RobotSpec, "collision": CollisionModel, "surfaces": SurfaceSet}
@@ -53,7 +56,8 @@ class HierarchicalLL(Stage):
         inst, ll = build_ll(table, inputs["hl"], inputs["hl_tour"], inputs["robot"], inputs["collision"], p, ctx,
                             surfaces=inputs["surfaces"])
         st = ll.stats
-        ctx.note(f"LL-GTSP: {st['n_nodes']} points, guide lift-offs {st['guide_liftoffs']}; edges {st['edges']}; "
+        ctx.note(f"LL-GTSP: {st['n_points']} points / {st['n_nodes']} nodes, {st['surface_pieces']} surface "
+                 f"pieces ({st['surface_pieces_guide_families']} with the guide's families only), guide lift-offs {st['guide_liftoffs']}; edges {st['edges']}; "
                  f"{st['planner_calls']} RRT-Connect calls ({st['planner_failures']} failed)")
         return {"instance": inst, "ll": ll}
 

@@ -24,13 +24,21 @@ class TestLLContract(StageContract):
 
 
 def test_one_node_per_point_in_guide_order(ll_solved, scene, hl_solved):
-    _, ll, _ = ll_solved
+    inst, ll, _ = ll_solved
     kept = np.flatnonzero(scene.ik.labels >= 0)
-    assert sorted(ll.node_point.tolist()) == kept.tolist()
-    # node k has the guide family of its cluster, and that family's configuration
+    n = len(kept)
+    assert sorted(ll.node_point[:n].tolist()) == kept.tolist()
+    assert set(ll.node_point[n:].tolist()) <= set(kept.tolist())
+    # the GTSP sets are the points; a point's set id is its first (guide) node
+    assert np.array_equal(inst.set_of_node[:n], np.arange(n))
+    assert np.array_equal(ll.node_point[inst.set_of_node], ll.node_point)
+    # the first node of a point has the guide family of its cluster; every node its family's configuration
     fam = dict(zip(ll.guide_clusters.tolist(), ll.guide_families.tolist()))
     for u in range(len(ll.node_point)):
-        assert ll.node_family[u] == fam[int(ll.node_cluster[u])]
+        if u < n:
+            assert ll.node_family[u] == fam[int(ll.node_cluster[u])]
+        else:  # an island continuation (family −1)
+            assert ll.node_family[u] == -1
         row = np.flatnonzero((scene.ik.point == ll.node_point[u]) & (scene.ik.family == ll.node_family[u]))
         assert np.array_equal(scene.ik.configs[row[0]], ll.node_xi[u])
 
@@ -64,3 +72,52 @@ def test_liftoff_candidates_only_between_guide_liftoff_clusters(ll_solved):
         assert np.allclose(q[0], ll.node_xi[u])
         assert L >= np.linalg.norm(ll.node_xi[u] - ll.node_xi[v]) - 1e-9
     assert ll.stats["planner_calls"] <= len(ll.k_rrt) * 16
+
+
+def _table(n_points: int, edges: list[tuple[int, int]], clusters: list[int], families: list[int], kappa: list[int]):
+    """A FamilyTable stub with the fields the island helpers read."""
+    from types import SimpleNamespace
+
+    members = [np.flatnonzero(np.array(clusters) == c) for c in range(max(clusters) + 1)]
+    xi = [np.zeros((len(m), families[c], 2)) for c, m in enumerate(members)]
+    return SimpleNamespace(point_edges=np.array(edges, dtype=np.int64).reshape(-1, 2),
+                           cluster_of_point=np.array(clusters), members=members, xi=xi, kappa=np.array(kappa),
+                           row_of=lambda: np.concatenate([np.arange(len(m)) for m in members]))
+
+
+def _klass(M: int, surface: list[tuple[int, int]]) -> np.ndarray:
+    K = np.full((M, M), OTHER, dtype=np.int8)
+    for a, b in surface:
+        K[a, b] = K[b, a] = LINEAR
+    return K
+
+
+def test_surface_cover_is_the_fewest_pieces_holding_every_point():
+    from propcover.plugins.ll_graph.build import _surface_cover
+
+    # points 0-1-2-3 on one component; guide nodes 0..3 join 0-1 and 2-3: two pieces, no island-free cover
+    t = _table(4, [(0, 1), (1, 2), (2, 3)], [0, 0, 1, 1], [2, 2], [0, 0])
+    node_point = np.array([0, 1, 2, 3])
+    c, islands, _ = _surface_cover(_klass(4, [(0, 1), (2, 3)]), node_point, t)
+    assert c == 2 and sorted(islands.tolist()) in ([0, 1], [2, 3])
+    # another family's nodes at points 1 and 2 (nodes 4, 5) join both pieces into one piece holding all four
+    node_point = np.array([0, 1, 2, 3, 1, 2])
+    c, islands, main = _surface_cover(_klass(6, [(0, 1), (2, 3), (0, 4), (4, 5), (5, 3)]), node_point, t)
+    assert c == 1 and len(islands) == 0 and main.all()
+    # a piece that only repeats points of others does not lower the count: {0,1}, {2,3}, {1,2}
+    c, _, _ = _surface_cover(_klass(6, [(0, 1), (2, 3), (4, 5)]), node_point, t)
+    assert c == 2
+    # two components: at least one piece each, islands are counted per component
+    t2 = _table(4, [(0, 1), (2, 3)], [0, 0, 1, 1], [1, 1], [0, 1])
+    c, islands, _ = _surface_cover(_klass(4, [(0, 1), (2, 3)]), np.arange(4), t2)
+    assert c == 2 and len(islands) == 0
+
+
+def test_continuation_seeds_pair_island_points_with_main_piece_neighbours():
+    from propcover.plugins.ll_graph.build import _continuation_seeds
+
+    E = np.array([(0, 1), (1, 2), (2, 3)])
+    node_point = np.array([0, 1, 2, 3, 2])
+    main = np.array([True, True, False, False, True])  # node 4 (point 2) is in the main piece
+    pts, seeds = _continuation_seeds(E, np.array([2, 3]), node_point, main)
+    assert sorted(zip(pts.tolist(), seeds.tolist())) == [(2, 1), (3, 4)]

@@ -1,0 +1,105 @@
+"""Collision repair of IK solutions in the null space of the tool task (ours, beyond eq. 2).
+
+f_IK(‖ξ − ξ_seed‖_A, x) stays close to its seed and knows nothing of obstacles, so a
+seed from a neighbouring point can give a solution whose vehicle sits inside the hub or
+a neighbouring blade (seen at the blade roots of our scenes: base_link 3–15 cm deep,
+while the tool pose itself is fine). The UVMS has n = 10 DOF for a 5-D task (tool position
+and axis; the disk's spin is free), so the solution can move in the task's null space.
+
+``repair`` pushes every sphere with d_s < ``margin_m`` outward along the SDF gradient,
+through the sphere Jacobians, projected on the null space of the task Jacobian; then a
+Gauss-Newton step puts the tool back on (p, n). It returns the repaired ξ; validity is
+decided by the caller (``IKValidator`` and the collision checker), as for any IK result.
+"""
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from propcover.plugins.ik.problem import tangent_basis
+
+
+def _sphere_jacobians(kin: Any, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(centres (B,S,3), J (B,S,3,n)): ∂c_s/∂ξ of every collision sphere centre."""
+    jp = kin.joint_poses(X)
+    B = X.shape[0]
+    C = np.empty((B, kin.n_spheres, 3))
+    J = np.empty((B, kin.n_spheres, 3, kin.n))
+    for fid, idx, hom in kin._sphere_groups:
+        R, p = kin._frame(jp, fid)
+        world = np.einsum("bij,js->bsi", R, hom[:3]) + p[:, None, :]  # (B, s, 3)
+        Jl, Ja, _ = kin._jacobian(X, jp, fid)
+        r = world - p[:, None, :]
+        # J_point = J_lin + J_ang × r  (column-wise cross product)
+        Jpt = Jl[:, None] + np.cross(Ja[:, None].transpose(0, 1, 3, 2), r[:, :, None, :]).transpose(0, 1, 3, 2)
+        C[:, idx] = world
+        J[:, idx] = Jpt
+    return C, J
+
+
+def _task(kin: Any, X: np.ndarray, P: np.ndarray, T1: np.ndarray, T2: np.ndarray
+          ) -> tuple[np.ndarray, np.ndarray]:
+    """(F (B,5), J (B,5,n)): tool position error and tangent components of σ_t."""
+    ev = kin.evaluate(X)
+    Jp, Jn = kin.tool_jacobians(X)
+    F = np.concatenate([ev["p_t"] - P, np.einsum("bi,bi->b", T1, ev["n_t"])[:, None],
+                        np.einsum("bi,bi->b", T2, ev["n_t"])[:, None]], axis=1)
+    J = np.concatenate([Jp, np.einsum("bi,bin->bn", T1, Jn)[:, None], np.einsum("bi,bin->bn", T2, Jn)[:, None]],
+                       axis=1)
+    return F, J
+
+
+def repair(kin: Any, sdf: Any, X: np.ndarray, P: np.ndarray, N: np.ndarray, margin_m: float = 0.02,
+           iters: int = 150, step: float = 1.0, max_step: float = 0.05, damping: float = 1e-4,
+           polish: int = 10) -> np.ndarray:
+    """Push ξ (B,n) out of collision keeping k_t = p, σ_t = −n; ``sdf(points (M,3)) -> (M,)`` [m].
+
+    ``step`` scales the null-space move per iteration (times the deepest shortfall),
+    ``max_step`` bounds it [m or rad per DOF]; ``polish`` Gauss-Newton steps end it. Rows
+    already clear by ``margin_m`` are left as they are.
+    """
+    X = np.array(X, dtype=np.float64)
+    if len(X) == 0:
+        return X
+    X0 = X.copy()
+    P = np.asarray(P, float)
+    T1, T2 = tangent_basis(np.asarray(N, float))
+    lo, hi = kin.lower, kin.upper
+    radii = np.asarray(kin.sphere_radius, float)
+    h = 1e-3
+    E = np.eye(3) * h
+    for _ in range(iters):
+        C, Js = _sphere_jacobians(kin, X)
+        B, S = C.shape[:2]
+        d = sdf(C.reshape(-1, 3)).reshape(B, S) - radii
+        short = np.clip(margin_m - d, 0.0, None)  # (B,S) how far each sphere is from the margin
+        rows = np.flatnonzero(short.max(axis=1) > 0)
+        if not len(rows):
+            break
+        c = C[rows]
+        grad = np.stack([(sdf((c + E[k]).reshape(-1, 3)) - sdf((c - E[k]).reshape(-1, 3))).reshape(len(rows), S)
+                         / (2 * h) for k in range(3)], axis=-1)  # (b,S,3) ∇f_SDF
+        g = np.einsum("bs,bsi,bsin->bn", short[rows], grad, Js[rows])  # ascent direction of Σ short·d
+        F, Jt = _task(kin, X[rows], P[rows], T1[rows], T2[rows])
+        JJt = Jt @ Jt.transpose(0, 2, 1) + damping * np.eye(5)
+        pinv = Jt.transpose(0, 2, 1) @ np.linalg.inv(JJt)  # (b,n,5)
+        g_null = g - np.einsum("bnk,bk->bn", pinv, np.einsum("bkn,bn->bk", Jt, g))
+        scale = step * short[rows].max(axis=1) / np.maximum(np.linalg.norm(g_null, axis=1), 1e-12)
+        dx = g_null * scale[:, None]
+        dx = np.clip(dx, -max_step, max_step)
+        Xr = X[rows] + dx
+        for _gn in range(3):  # back onto the task
+            F, Jt = _task(kin, Xr, P[rows], T1[rows], T2[rows])
+            JJt = Jt @ Jt.transpose(0, 2, 1) + damping * np.eye(5)
+            Xr = Xr - np.einsum("bnk,bk->bn", Jt.transpose(0, 2, 1) @ np.linalg.inv(JJt), F)
+        X[rows] = np.clip(Xr, lo, hi)
+    moved = np.flatnonzero(np.any(X != X0, axis=1))
+    if len(moved):
+        Xm = X[moved]
+        for _ in range(polish):
+            F, Jt = _task(kin, Xm, P[moved], T1[moved], T2[moved])
+            JJt = Jt @ Jt.transpose(0, 2, 1) + damping * np.eye(5)
+            Xm = np.clip(Xm - np.einsum("bnk,bk->bn", Jt.transpose(0, 2, 1) @ np.linalg.inv(JJt), F), lo, hi)
+        X[moved] = Xm
+    return X
