@@ -38,6 +38,17 @@ def _sphere_jacobians(kin: Any, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return C, J
 
 
+def _pinned_spheres(kin: Any) -> np.ndarray:
+    """Spheres (S,) bool on the link that carries the tool frame: the task fixes them."""
+    ch = kin.chain
+    joint = int(ch.frame_joint[kin.tool_id])
+    pinned = np.zeros(kin.n_spheres, dtype=bool)
+    for fid, idx, _ in kin._sphere_groups:
+        if int(ch.frame_joint[fid]) == joint:
+            pinned[idx] = True
+    return pinned
+
+
 def _task(kin: Any, X: np.ndarray, P: np.ndarray, T1: np.ndarray, T2: np.ndarray
           ) -> tuple[np.ndarray, np.ndarray]:
     """(F (B,5), J (B,5,n)): tool position error and tangent components of σ_t."""
@@ -67,6 +78,7 @@ def repair(kin: Any, sdf: Any, X: np.ndarray, P: np.ndarray, N: np.ndarray, marg
     T1, T2 = tangent_basis(np.asarray(N, float))
     lo, hi = kin.lower, kin.upper
     radii = np.asarray(kin.sphere_radius, float)
+    pinned = _pinned_spheres(kin)
     h = 1e-3
     E = np.eye(3) * h
     for _ in range(iters):
@@ -74,6 +86,7 @@ def repair(kin: Any, sdf: Any, X: np.ndarray, P: np.ndarray, N: np.ndarray, marg
         B, S = C.shape[:2]
         d = sdf(C.reshape(-1, 3)).reshape(B, S) - radii
         short = np.clip(margin_m - d, 0.0, None)  # (B,S) how far each sphere is from the margin
+        short[:, pinned] = 0.0  # the tool's own spheres touch the blade by design; the task fixes them
         rows = np.flatnonzero(short.max(axis=1) > 0)
         if not len(rows):
             break

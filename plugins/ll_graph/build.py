@@ -20,10 +20,12 @@ neighbour does not reach them because f_IK, seeded there, puts the vehicle into 
 or a neighbouring blade (base_link 3–15 cm deep on the default scene) although the tool
 pose is fine. Each round propagates the configurations of the main piece (see
 ``_surface_cover``) across the point edges into the island points, as the paper's
-propagation does within a cluster: f_IK at the island point seeded by the neighbour's ξ,
-pushed out of collision in the task's null space where needed (``ik.repair``); every
-valid result becomes a new LL node (family −1) at that point, and E/F are checked on the
-point edges it touches, with the same repair in f_S. The GTSP sets are the points, and
+propagation does within a cluster: a *surface walk* from the neighbour's ξ to the island
+point (``continuation.surface_walks``: IK step by step along the surface, each step
+seeded by the last and pushed out of collision in the task's null space, ``ik.repair``)
+gives a new LL node (family −1) there and an F edge with the walk as its path; where no
+walk holds, a repaired IK solution at the point is kept if valid. E/F are then checked
+on the point edges the new nodes touch, with the same repair in f_S. The GTSP sets are the points, and
 the tour picks one node per point. ``stats["surface_pieces"]`` is the fewest
 E/F-connected pieces that hold every point: a tour needs at least that many minus one
 lift-offs.
@@ -43,6 +45,7 @@ from propcover.plugins.connector.geometry import a_norm, a_weights
 from propcover.plugins.connector.parallel import connect_pairs, pair_seed, plan_liftoffs, tools
 from propcover.plugins.gtsp.artifacts import GTSPInstance
 from propcover.plugins.ll_graph.artifacts import LLGraph
+from propcover.plugins.ll_graph.continuation import surface_walks
 
 
 def guide_from_tour(hl: Any, tour: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -291,22 +294,38 @@ def build_ll(table: FamilyTable, hl: Any, tour: Any, robot: Any, model: Any, p: 
         ip, seed = _continuation_seeds(E, islands, node_point, main)
         if not len(ip):
             break
-        X, ok = con.ik.solve(table.points[ip], table.normals[ip], node_xi[seed])
+        Pi, Ni = table.points[ip], table.normals[ip]
+        Pj, Nj = table.points[node_point[seed]], table.normals[node_point[seed]]
+        walk_ok, walks, walk_len = surface_walks(con, node_xi[seed], Pj, Nj, Pi, Ni)
+        X = walks[:, -1].copy()
+        rest = np.flatnonzero(~walk_ok)  # no walk: a repaired IK solution, joined by E/F if it can be
+        ok = walk_ok.copy()
+        if len(rest):
+            X[rest], ok[rest] = con.ik.solve(Pi[rest], Ni[rest], node_xi[seed[rest]])
         if not ok.any():
             island_log.append({"round": r + 1, "island_points": int(len(islands)), "seeds": int(len(ip)),
                                "nodes_added": 0})
             break
         start = len(node_point)
+        new = start + np.cumsum(ok) - 1  # node id of each kept seed
         node_point = np.concatenate([node_point, ip[ok]])
         node_cluster = np.concatenate([node_cluster, table.cluster_of_point[ip[ok]]])
         node_family = np.concatenate([node_family, np.full(int(ok.sum()), -1, dtype=np.int64)])
         node_xi = np.concatenate([node_xi, X[ok]])
         klass, base = _grow(klass, base, len(node_point))
+        for k in np.flatnonzero(walk_ok):  # the walk is an F edge seed → new node
+            u, w = int(seed[k]), int(new[k])
+            cost = float(walk_len[k] + abs(beta_phi[node_point[u]] - beta_phi[node_point[w]]))
+            klass[u, w] = klass[w, u] = PIECEWISE
+            base[u, w] = base[w, u] = cost
+            f_pairs.append((min(u, w), max(u, w)))
+            f_paths.append(walks[k] if u < w else walks[k][::-1])
         ta, tb = _new_point_pairs(E, node_point, start)
-        n_checks, _ = connect(ta, tb, f"LL island continuation, round {r + 1}", rep_settings)
+        todo = klass[ta, tb] == OTHER
+        n_checks, _ = connect(ta[todo], tb[todo], f"LL island continuation, round {r + 1}", rep_settings)
         c_r, isl_r, _ = _surface_cover(klass, node_point, table)
         island_log.append({"round": r + 1, "island_points": int(len(islands)), "seeds": int(len(ip)),
-                           "nodes_added": int(ok.sum()), "checks": n_checks, "surface_pieces": int(c_r),
+                           "walks": int(walk_ok.sum()), "nodes_added": int(ok.sum()), "checks": n_checks, "surface_pieces": int(c_r),
                            "island_points_after": int(len(isl_r))})
         if len(isl_r) >= len(islands):  # none joined: another round would seed from the same nodes
             break

@@ -47,7 +47,8 @@ class HierarchicalLL(Stage):
                  "propcover.plugins.connector.project", "propcover.plugins.connector.classes",
                  "propcover.plugins.connector.families", "propcover.plugins.connector.parallel",
                  "propcover.plugins.connector.settings", "propcover.plugins.verify.surface",
-                 "propcover.plugins.ll_graph.build")
+                 "propcover.plugins.ll_graph.build", "propcover.plugins.ll_graph.continuation",
+                 "propcover.plugins.ik.repair")
     description = "LL-GTSP of eq. (7) (f_lin, f_S, isoline term, RRT-Connect lift-offs of the guide)"
 
     def run(self, inputs, ctx):

@@ -40,3 +40,31 @@ def test_repair_moves_the_vehicle_out_of_a_ball_and_keeps_the_tool_pose(scene):
     # rows that are already clear stay exactly as they are
     far = lambda q: np.full(len(q.reshape(-1, 3)), 1.0)  # noqa: E731
     assert np.array_equal(repair(kin, far, X0, P, N), X0)
+
+
+def test_surface_walks_end_at_the_target_with_certified_steps(scene):
+    """A walk carries ξ_a from x_a to x_b; each step passes f_lin, the last is an IK solution at x_b."""
+    import dataclasses
+
+    from propcover.plugins.connector.parallel import tools
+    from propcover.plugins.ll_graph.continuation import surface_walks
+    from propcover.plugins.ll_graph.hierarchical import LLParams
+
+    settings = dataclasses.replace(LLParams(ik_solver="projection").connector_settings(), ik_solver="dls",
+                                   ik_repair=True)
+    con = tools(scene.robot, scene.model, settings)
+    ik, s = scene.ik, scene.samples
+    E = scene.adjacency.edges[:8]
+    rows = [int(np.flatnonzero((ik.point == a) & (ik.family == 0))[0]) for a in E[:, 0]]
+    XA, PA, NA, PB, NB = ik.configs[rows], s.points[E[:, 0]], s.normals[E[:, 0]], s.points[E[:, 1]], s.normals[E[:, 1]]
+    ok, Q, length = surface_walks(con, XA, PA, NA, PB, NB, step_m=0.01)
+    assert ok.sum() >= len(ok) // 2
+    assert np.array_equal(Q[:, 0], XA)
+    ev = con.kin.evaluate(Q[ok, -1])
+    assert np.linalg.norm(ev["p_t"] - PB[ok], axis=1).max() <= settings.tau_p_m
+    # every step passes f_lin again, checked against the states' own tool poses
+    n = Q.shape[2]
+    QA, QB = Q[ok, :-1].reshape(-1, n), Q[ok, 1:].reshape(-1, n)
+    ea, eb = con.kin.evaluate(QA), con.kin.evaluate(QB)
+    assert con.f_lin(QA, QB, ea["p_t"], -ea["n_t"], eb["p_t"], -eb["n_t"]).all()
+    assert np.all(np.isfinite(length[ok])) and np.all(np.isinf(length[~ok]))

@@ -1,0 +1,77 @@
+"""Surface walks: carry a configuration from one surface point to a neighbour in contact (ours).
+
+Used by the LL island continuation (``build._continue_islands``). f_S (eq. 5) seeds the
+IK at every interpolated point with the straight interpolation of the *two end
+configurations*; when one end must move out of collision (``ik.repair``), those
+seeds jump, and so do the solutions. A walk seeds each step with the previous step's
+solution instead (a continuation), and repairs every step toward a margin, so the repair
+acts a little at every step:
+
+    ξ_0 = ξ_a,  ξ_k = f_IK(‖ξ − ξ_{k−1}‖_A, x_k) (+ repair),  x_k on the surface from x_a to x_b
+
+with the targets x_k the interpolated point-normal pairs moved onto the mesh (as f_S
+does), the last one exactly x_b. It holds iff every ξ_k is a valid IK solution and every
+consecutive pair satisfies f_lin (eq. 4, with the dense contact and motion checks): the
+walk is then a certified contact path from ξ_a to a new configuration at x_b.
+"""
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from propcover.plugins.connector.geometry import a_norm
+
+
+def surface_walks(con: Any, XA: np.ndarray, PA: np.ndarray, NA: np.ndarray, PB: np.ndarray, NB: np.ndarray,
+                  step_m: float = 0.005, margin_m: float = 0.02) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(ok (B,), paths (B, K+1, n), lengths ‖·‖_A (B,)) of walks from ξ_a at x_a to x_b.
+
+    ``con`` is a ``connector.connect.Connector`` (its ``ik`` with repair for our use);
+    K = ceil(max ‖p_b − p_a‖ / step_m), at least 2, for the whole batch. Every step's
+    solution is repaired to keep its spheres ``margin_m`` from obstacles where it can, so
+    the walk bends away from them gradually instead of jumping once it hits one.
+    """
+    XA = np.atleast_2d(np.asarray(XA, float))
+    B, n = XA.shape
+    if B == 0:
+        return np.zeros(0, bool), np.zeros((0, 1, n)), np.zeros(0)
+    PA, NA, PB, NB = (np.atleast_2d(np.asarray(v, float)) for v in (PA, NA, PB, NB))
+    K = max(2, int(np.ceil(np.linalg.norm(PB - PA, axis=1).max() / step_m)))
+    t = np.arange(1, K + 1) / K
+    P = PA[:, None] + (PB - PA)[:, None] * t[None, :, None]  # (B, K, 3)
+    N = NA[:, None] + (NB - NA)[:, None] * t[None, :, None]
+    N /= np.linalg.norm(N, axis=2, keepdims=True)
+    if con.surface is not None:
+        P[:, :-1], N[:, :-1] = con.project_targets(P[:, :-1], N[:, :-1])
+    P[:, -1], N[:, -1] = PB, NB
+    path = np.empty((B, K + 1, n))
+    path[:, 0] = XA
+    ok = np.ones(B, dtype=bool)
+    cur = XA.copy()
+    from propcover.plugins.ik.problem import OK
+    from propcover.plugins.ik.repair import repair
+
+    def sdf(q: np.ndarray) -> np.ndarray:
+        return np.asarray(con.checker.sdf(q), float)
+
+    for k in range(K):
+        X, _ = con.ik.solve(P[:, k], N[:, k], cur)
+        X = repair(con.kin, sdf, X, P[:, k], N[:, k], margin_m=margin_m)  # keep the margin at every step
+        ok_k = (con.ik.validator.check(X, P[:, k], N[:, k]).code == OK) & con.checker.valid(X)
+        ok &= ok_k
+        cur = np.where(ok_k[:, None], X, cur)
+        path[:, k + 1] = X
+    idx = np.flatnonzero(ok)
+    if idx.size:
+        Pseq = np.concatenate([PA[idx, None], P[idx]], axis=1)
+        Nseq = np.concatenate([NA[idx, None], N[idx]], axis=1)
+        Q = path[idx]
+        seg = con.f_lin(Q[:, :-1].reshape(-1, n), Q[:, 1:].reshape(-1, n), Pseq[:, :-1].reshape(-1, 3),
+                        Nseq[:, :-1].reshape(-1, 3), Pseq[:, 1:].reshape(-1, 3), Nseq[:, 1:].reshape(-1, 3))
+        ok[idx] = seg.reshape(idx.size, K).all(axis=1)
+    length = np.full(B, np.inf)
+    good = np.flatnonzero(ok)
+    if good.size:
+        length[good] = a_norm(np.diff(path[good], axis=1), con.A).sum(axis=1)
+    return ok, path, length
