@@ -3,9 +3,10 @@
     .venv/bin/python bench/bench_connectors.py [--scenes bseries_small,bseries_rudder] [--ik-solver dls]
 
 Runs the real upstream stages (scene → ik) from their config files, then times f_lin and
-f_S per pair (batched), the lift-off planner per call, the HL and LL stages, both GTSP
+f_S per pair (batched), the island continuation's surface walks per pair, the lift-off planner per call, the HL and LL stages, both GTSP
 solves (lkh_noon_bean) and the assembly, and prints a Markdown table with the number of
-lift-offs against the number of components after IK.
+lift-offs against the number of components after IK and the surface pieces before
+(guide families only) and after the island continuation.
 """
 from __future__ import annotations
 
@@ -56,6 +57,15 @@ def bench_scene(scene: str, ik_solver: str) -> dict:
     r = con.f_S(XA, XB, P[E[:, 0]], N[E[:, 0]], P[E[:, 1]], N[E[:, 1]])
     row["f_S_ms_per_pair"] = 1e3 * (time.perf_counter() - t) / max(1, len(E))
     row["pairs"] = int(len(E))
+    # surface walks of the island continuation (IK step by step, repaired), on 32 of the pairs
+    from propcover.plugins.ll_graph.continuation import surface_walks
+
+    rep = Connector(base.kin, base.checker, ConnectorSettings(ik_solver="dls", ik_repair=True))
+    k = min(32, len(E))
+    t = time.perf_counter()
+    w_ok, _, _ = surface_walks(rep, XA[:k], P[E[:k, 0]], N[E[:k, 0]], P[E[:k, 1]], N[E[:k, 1]])
+    row["walk_ms_per_pair"] = 1e3 * (time.perf_counter() - t) / max(1, k)
+    row["walk_ok"] = float(w_ok.mean()) if k else 0.0
     row["f_lin_ok"] = float(lin.mean())
     row["f_S_ok"] = float(r.ok.mean())
 
@@ -94,6 +104,8 @@ def bench_scene(scene: str, ik_solver: str) -> dict:
             planner.plan(hl.xi_bar[i], hl.xi_bar[j], 0)
         row["rrt_s_per_call"] = (time.perf_counter() - t) / k
     row["guide_liftoffs"] = int(len(ll.k_rrt))
+    row["pieces_guide"] = int(ll.stats["surface_pieces_guide_families"])
+    row["pieces"] = int(ll.stats["surface_pieces"])
     row["liftoffs"] = sum(1 for x in asm["path"].segment_kind if x == "liftoff")
     row["uncovered"] = len(asm["tool_path"].stats["uncovered_points"])
     return row
@@ -106,8 +118,8 @@ def main() -> None:
     a = ap.parse_args()
     rows = [bench_scene(s, a.ik_solver) for s in a.scenes.split(",")]
     cols = ["scene", "points", "clusters", "components", "pairs", "f_lin_us_per_pair", "f_lin_ok", "f_S_ms_per_pair",
-            "f_S_ok", "hl_nodes", "hl_s", "hl_gtsp_s", "ll_nodes", "ll_s", "ll_gtsp_s", "rrt_calls", "rrt_failed",
-            "rrt_s_per_call", "assembly_s", "guide_liftoffs", "liftoffs", "uncovered", "upstream_s"]
+            "f_S_ok", "walk_ms_per_pair", "walk_ok", "hl_nodes", "hl_s", "hl_gtsp_s", "ll_nodes", "ll_s", "ll_gtsp_s", "rrt_calls", "rrt_failed",
+            "rrt_s_per_call", "assembly_s", "guide_liftoffs", "pieces_guide", "pieces", "liftoffs", "uncovered", "upstream_s"]
     print(f"## connectors (ik_solver = {a.ik_solver})\n")
     print("| " + " | ".join(cols) + " |")
     print("|" + "---|" * len(cols))

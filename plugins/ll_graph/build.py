@@ -2,7 +2,8 @@
 
 Guide: G = clusters and J = families of the HL tour (an open path); K_RRT = guide edges
 with W_HL ≥ B_HL,2 (classes C and D: the guide's lift-offs). Ξ_LL = family j_k at every
-point of cluster g_k, so every kept point has exactly one LL node. For points i ≠ j:
+point of cluster g_k, so every kept point has one LL node (more after the island
+continuation below). For points i ≠ j:
     E  f_lin and (i, j) ∈ E_c                 W = ‖ξ_i − ξ_j‖_A + Δφ_ij
     F  ¬f_lin, f_S and (i, j) ∈ E_c           W = B_1 + ℓ_S + Δφ_ij
     G  ¬E, ¬F, (ξ_i, ξ_j) ∈ Ξ_RRT, planned    W = B_2 + ℓ_RRT(ξ_i, ξ_j)
@@ -11,6 +12,13 @@ point of cluster g_k, so every kept point has exactly one LL node. For points i 
 with Δφ_ij = β|φ_i − φ_j|. Ξ_RRT pairs the points of g_k and g_{k+1} for k ∈ K_RRT.
 The guide's exemplar nodes also get the HL A/B connections between them as E/F edges
 (``exemplar_edges``, ours; see ``_exemplar_edges``).
+
+Bound on planner calls (``max_liftoff_pairs``): for each guide lift-off, only the
+``max_liftoff_pairs`` point pairs of Ξ_RRT with the smallest ‖ξ_i − ξ_j‖_A are planned
+(0 = all pairs, as in the paper). ‖ξ_i − ξ_j‖_A is a lower bound of ℓ_RRT, so the pairs
+left out are those whose lift-off can only be longer than the straight line between them;
+the kept ones still let the LL tour choose its exit and entry points. The rule and the
+counts are recorded in ``LLGraph.liftoff_rule`` / ``stats``.
 
 Island continuation (``island_rounds``, ours; 0 = the paper). The guide fixes one family
 per cluster, and two neighbouring clusters' guide families need not join: at the blade
@@ -25,8 +33,8 @@ point (``continuation.surface_walks``: IK step by step along the surface, each s
 seeded by the last and pushed out of collision in the task's null space, ``ik.repair``)
 gives a new LL node (family −1) there and an F edge with the walk as its path; where no
 walk holds, a repaired IK solution at the point is kept if valid. E/F are then checked
-on the point edges the new nodes touch, with the same repair in f_S. The GTSP sets are the points, and
-the tour picks one node per point. ``stats["surface_pieces"]`` is the fewest
+on the point edges the new nodes touch, with the same repair in f_S. The GTSP sets are
+the points, and the tour picks one node per point. ``stats["surface_pieces"]`` is the fewest
 E/F-connected pieces that hold every point: a tour needs at least that many minus one
 lift-offs.
 """
@@ -223,7 +231,7 @@ def _new_point_pairs(E: np.ndarray, node_point: np.ndarray, start: int) -> tuple
 
 def build_ll(table: FamilyTable, hl: Any, tour: Any, robot: Any, model: Any, p: Any, ctx: Any,
              kin: Any = None, surfaces: Any = None) -> tuple[GTSPInstance, LLGraph]:
-    """The LL-GTSP instance (open path, one node per point) and the LLGraph record."""
+    """The LL-GTSP instance (open path, one set per point) and the LLGraph record."""
     n = table.xi[0].shape[2]
     A = a_weights(p.a_weights, n)
     settings = p.connector_settings()
