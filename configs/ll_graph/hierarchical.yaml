@@ -20,4 +20,5 @@ seed: 0
 beta: 10.0                # β of Δφ (paper: 10 for isoline sampling, 0 for uniform)
 exemplar_edges: true      # the HL A/B connections between the guide's exemplars are E/F edges too (ours; false = paper)
 island_rounds: 8          # propagate the main piece's configurations into island points, with IK collision repair (ours; 0 = paper)
+piece_liftoff_pairs: 4    # lift-off candidates between every two surface pieces left (ours; 0 = paper)
 max_liftoff_pairs: 16     # planner calls per guide lift-off (nearest pairs in ‖ξ_i − ξ_j‖_A); 0 = all

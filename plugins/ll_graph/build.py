@@ -37,6 +37,13 @@ on the point edges the new nodes touch, with the same repair in f_S. The GTSP se
 the points, and the tour picks one node per point. ``stats["surface_pieces"]`` is the fewest
 E/F-connected pieces that hold every point: a tour needs at least that many minus one
 lift-offs.
+
+Lift-offs between pieces (``piece_liftoff_pairs``, ours; 0 = the paper). The guide was
+planned before the continuation joined islands, so its lift-off cluster pairs (case G)
+need not connect the pieces that are left, and a tour that avoids case H (B_3) would
+take extra G lift-offs (seen: 7 lift-offs for 6 pieces, default scene at 30°). So G
+candidates are also planned between every two pieces of the fewest cover: the
+``piece_liftoff_pairs`` node pairs with the smallest ‖ξ_u − ξ_v‖_A.
 """
 from __future__ import annotations
 
@@ -148,16 +155,11 @@ def _exemplar_edges(hl: Any, hl_nodes: np.ndarray, node_of_point: np.ndarray, no
     return added
 
 
-def _surface_cover(klass: np.ndarray, node_point: np.ndarray, table: FamilyTable
-                   ) -> tuple[int, np.ndarray, np.ndarray]:
-    """(surface pieces, island points, main-piece nodes (M,) bool) of Ξ_LL.
+def _pieces(klass: np.ndarray, node_point: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(piece of every node (M,), point × piece incidence, pieces of a fewest cover (bool)).
 
-    A *piece* is a connected part of the graph of E/F edges on the LL nodes. Every
-    stretch of a tour between two lift-offs stays in one piece, so the tour needs at least
-    (c − 1) lift-offs, c = the fewest pieces that together hold every point (an exact
-    set cover, solved as a small integer program; with one node per point it is the number
-    of pieces). Island points: those outside the piece with the most points of their
-    surface component (its main piece).
+    Pieces are the connected parts of the E/F graph; the cover is an exact set cover of the
+    points by pieces (scipy ``milp``), all pieces where each point has one node.
     """
     from scipy.optimize import Bounds, LinearConstraint, milp
     from scipy.sparse import csr_matrix
@@ -170,12 +172,49 @@ def _surface_cover(klass: np.ndarray, node_point: np.ndarray, table: FamilyTable
     col = {int(q): i for i, q in enumerate(pts)}
     cover = np.zeros((len(pts), n))
     cover[[col[int(q)] for q in node_point], lab] = 1.0
-    if n == len(pts):
-        c = n
-    else:
+    chosen = np.ones(n, dtype=bool)
+    if n != len(pts):
         res = milp(np.ones(n), constraints=LinearConstraint(cover, lb=1.0), integrality=np.ones(n),
                    bounds=Bounds(0, 1))
-        c = int(round(res.fun)) if res.success else n
+        if res.success:
+            chosen = np.round(res.x).astype(bool)
+    return lab, cover, chosen
+
+
+def _piece_liftoff_pairs(klass: np.ndarray, node_point: np.ndarray, node_xi: np.ndarray, A: np.ndarray,
+                         per_pair: int) -> list[tuple[int, int]]:
+    """Lift-off candidates between the pieces of a fewest cover: for every two of them, the
+    ``per_pair`` node pairs (u, v) with the smallest ‖ξ_u − ξ_v‖_A that have no class yet."""
+    lab, _, chosen = _pieces(klass, node_point)
+    ids = np.flatnonzero(chosen)
+    out: list[tuple[int, int]] = []
+    for x in range(len(ids)):
+        for y in range(x + 1, len(ids)):
+            a, b = np.flatnonzero(lab == ids[x]), np.flatnonzero(lab == ids[y])
+            u, v = np.meshgrid(a, b, indexing="ij")
+            u, v = u.ravel(), v.ravel()
+            free = (klass[u, v] == OTHER) & (node_point[u] != node_point[v])
+            u, v = u[free], v[free]
+            d = a_norm(node_xi[u] - node_xi[v], A)
+            for k in np.lexsort((v, u, d))[:per_pair]:
+                out.append((int(min(u[k], v[k])), int(max(u[k], v[k]))))
+    return out
+
+
+def _surface_cover(klass: np.ndarray, node_point: np.ndarray, table: FamilyTable
+                   ) -> tuple[int, np.ndarray, np.ndarray]:
+    """(surface pieces, island points, main-piece nodes (M,) bool) of Ξ_LL.
+
+    A *piece* is a connected part of the graph of E/F edges on the LL nodes. Every
+    stretch of a tour between two lift-offs stays in one piece, so the tour needs at least
+    (c − 1) lift-offs, c = the fewest pieces that together hold every point (an exact
+    set cover, solved as a small integer program; with one node per point it is the number
+    of pieces). Island points: those outside the piece with the most points of their
+    surface component (its main piece).
+    """
+    lab, cover, chosen = _pieces(klass, node_point)
+    c = int(chosen.sum())
+    pts = np.unique(node_point)
     comp = table.kappa[table.cluster_of_point[pts]]
     island = np.zeros(len(pts), dtype=bool)
     mains = []
@@ -364,6 +403,11 @@ def build_ll(table: FamilyTable, hl: Any, tour: Any, robot: Any, model: Any, p: 
             a, b = a[keep], b[keep]
         for u, v in zip(a, b):
             cand[(int(min(u, v)), int(max(u, v)))] = None
+    n_guide_pairs = len(cand)
+    if p.piece_liftoff_pairs > 0:  # (ours) between the pieces the continuation left, see the module doc
+        for u, v in _piece_liftoff_pairs(klass, node_point, node_xi, A, p.piece_liftoff_pairs):
+            cand[(u, v)] = None
+    stats["piece_liftoff_pairs"] = int(len(cand) - n_guide_pairs)
     g_pairs = np.array(list(cand), dtype=np.int64).reshape(-1, 2)
     stats["liftoff_candidate_pairs"] = int(n_pairs_total)
     stats["planner_calls"] = int(len(g_pairs))

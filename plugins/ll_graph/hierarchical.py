@@ -28,6 +28,9 @@ class LLParams(ConnectionParams):
     island_rounds: int = param(8, ge=0, help="rounds that propagate the main piece's configurations into points "
                                              "the guide's families leave as islands, with IK collision repair "
                                              "(ours; 0 = the paper: the guide's family only)")
+    piece_liftoff_pairs: int = param(4, ge=0, help="lift-off candidates planned between every two surface pieces "
+                                                   "left after the island continuation (nearest pairs in "
+                                                   "‖ξ_i − ξ_j‖_A; ours; 0 = the paper: guide lift-offs only)")
     max_liftoff_pairs: int = param(16, ge=0, help="planner calls per guide lift-off: the point pairs with the "
                                                   "smallest ‖ξ_i − ξ_j‖_A; 0 = all pairs (paper)")
 

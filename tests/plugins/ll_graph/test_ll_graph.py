@@ -66,12 +66,14 @@ def test_liftoff_candidates_only_between_guide_liftoff_clusters(ll_solved):
     _, ll, _ = ll_solved
     allowed = {frozenset((int(ll.guide_clusters[k]), int(ll.guide_clusters[k + 1]))) for k in ll.k_rrt}
     assert len(ll.g_pairs) > 0
+    outside = 0  # candidates between surface pieces (piece_liftoff_pairs) need not follow the guide
     for (u, v), L in zip(ll.g_pairs, ll.g_length):
-        assert frozenset((int(ll.node_cluster[u]), int(ll.node_cluster[v]))) in allowed
+        outside += frozenset((int(ll.node_cluster[u]), int(ll.node_cluster[v]))) not in allowed
         q = ll.g_path_xi[ll.g_path_offsets[list(map(tuple, ll.g_pairs.tolist())).index((u, v))]:]
         assert np.allclose(q[0], ll.node_xi[u])
         assert L >= np.linalg.norm(ll.node_xi[u] - ll.node_xi[v]) - 1e-9
-    assert ll.stats["planner_calls"] <= len(ll.k_rrt) * 16
+    assert outside <= ll.stats["piece_liftoff_pairs"]
+    assert ll.stats["planner_calls"] <= len(ll.k_rrt) * 16 + ll.stats["piece_liftoff_pairs"]
 
 
 def _table(n_points: int, edges: list[tuple[int, int]], clusters: list[int], families: list[int], kappa: list[int]):
@@ -121,3 +123,15 @@ def test_continuation_seeds_pair_island_points_with_main_piece_neighbours():
     main = np.array([True, True, False, False, True])  # node 4 (point 2) is in the main piece
     pts, seeds = _continuation_seeds(E, np.array([2, 3]), node_point, main)
     assert sorted(zip(pts.tolist(), seeds.tolist())) == [(2, 1), (3, 4)]
+
+
+def test_piece_liftoff_pairs_join_every_two_cover_pieces_at_their_nearest_nodes():
+    from propcover.plugins.ll_graph.build import _piece_liftoff_pairs
+
+    # pieces {0, 1} and {2, 3}; nodes 1 and 2 are nearest in ξ
+    node_point = np.arange(4)
+    X = np.array([[0.0, 0], [1.0, 0], [1.5, 0], [5.0, 0]])
+    pairs = _piece_liftoff_pairs(_klass(4, [(0, 1), (2, 3)]), node_point, X, np.ones(2), per_pair=1)
+    assert pairs == [(1, 2)]
+    assert len(_piece_liftoff_pairs(_klass(4, [(0, 1), (2, 3)]), node_point, X, np.ones(2), per_pair=3)) == 3
+    assert _piece_liftoff_pairs(_klass(4, [(0, 1), (1, 2), (2, 3)]), node_point, X, np.ones(2), per_pair=2) == []
