@@ -61,6 +61,17 @@ def _task(kin: Any, X: np.ndarray, P: np.ndarray, T1: np.ndarray, T2: np.ndarray
     return F, J
 
 
+def _damped_pinv(Jt: np.ndarray, damping: float) -> np.ndarray:
+    """Jᵀ(JJᵀ + λI)⁻¹ of a batch of task Jacobians (b,5,n) -> (b,n,5)."""
+    return Jt.transpose(0, 2, 1) @ np.linalg.inv(Jt @ Jt.transpose(0, 2, 1) + damping * np.eye(Jt.shape[1]))
+
+
+def _task_step(kin: Any, X: np.ndarray, P: np.ndarray, T1: np.ndarray, T2: np.ndarray, damping: float) -> np.ndarray:
+    """One damped Gauss-Newton step of ξ (b,n) toward k_t = p, σ_t ⟂ t1, t2 (unclipped)."""
+    F, Jt = _task(kin, X, P, T1, T2)
+    return X - np.einsum("bnk,bk->bn", _damped_pinv(Jt, damping), F)
+
+
 def repair(kin: Any, sdf: Any, X: np.ndarray, P: np.ndarray, N: np.ndarray, margin_m: float = 0.02,
            iters: int = 150, step: float = 1.0, max_step: float = 0.05, damping: float = 1e-4,
            polish: int = 10) -> np.ndarray:
@@ -94,25 +105,20 @@ def repair(kin: Any, sdf: Any, X: np.ndarray, P: np.ndarray, N: np.ndarray, marg
         grad = np.stack([(sdf((c + E[k]).reshape(-1, 3)) - sdf((c - E[k]).reshape(-1, 3))).reshape(len(rows), S)
                          / (2 * h) for k in range(3)], axis=-1)  # (b,S,3) ∇f_SDF
         g = np.einsum("bs,bsi,bsin->bn", short[rows], grad, Js[rows])  # ascent direction of Σ short·d
-        F, Jt = _task(kin, X[rows], P[rows], T1[rows], T2[rows])
-        JJt = Jt @ Jt.transpose(0, 2, 1) + damping * np.eye(5)
-        pinv = Jt.transpose(0, 2, 1) @ np.linalg.inv(JJt)  # (b,n,5)
+        _, Jt = _task(kin, X[rows], P[rows], T1[rows], T2[rows])
+        pinv = _damped_pinv(Jt, damping)  # (b,n,5)
         g_null = g - np.einsum("bnk,bk->bn", pinv, np.einsum("bkn,bn->bk", Jt, g))
         scale = step * short[rows].max(axis=1) / np.maximum(np.linalg.norm(g_null, axis=1), 1e-12)
         dx = g_null * scale[:, None]
         dx = np.clip(dx, -max_step, max_step)
         Xr = X[rows] + dx
         for _gn in range(3):  # back onto the task
-            F, Jt = _task(kin, Xr, P[rows], T1[rows], T2[rows])
-            JJt = Jt @ Jt.transpose(0, 2, 1) + damping * np.eye(5)
-            Xr = Xr - np.einsum("bnk,bk->bn", Jt.transpose(0, 2, 1) @ np.linalg.inv(JJt), F)
+            Xr = _task_step(kin, Xr, P[rows], T1[rows], T2[rows], damping)
         X[rows] = np.clip(Xr, lo, hi)
     moved = np.flatnonzero(np.any(X != X0, axis=1))
     if len(moved):
         Xm = X[moved]
         for _ in range(polish):
-            F, Jt = _task(kin, Xm, P[moved], T1[moved], T2[moved])
-            JJt = Jt @ Jt.transpose(0, 2, 1) + damping * np.eye(5)
-            Xm = np.clip(Xm - np.einsum("bnk,bk->bn", Jt.transpose(0, 2, 1) @ np.linalg.inv(JJt), F), lo, hi)
+            Xm = np.clip(_task_step(kin, Xm, P[moved], T1[moved], T2[moved], damping), lo, hi)
         X[moved] = Xm
     return X
