@@ -4,3 +4,5 @@ planner: ompl_rrt_connect
 planner_params: {}
 seed: 0
 retries: 2                # extra attempts (other seeds) for a failed H lift-off
+liftoff_restarts: 2       # extra planner calls per lift-off the tour uses; shortest after shortening kept (ours; 0 = paper)
+shorten: {}               # partial shortcuts on tool travel (liftoff.shorten); {attempts: 0} = planner's path as is

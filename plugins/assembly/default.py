@@ -14,6 +14,12 @@ end of the open tour, where the optimal open tour puts such nodes) becomes a con
 segment of that one configuration, so the path never starts or ends with a lift-off
 and the robot stops at every covered point with the tool on the surface.
 
+Every lift-off piece the tour uses (G and H) is then refined (ours; ``liftoff_restarts: 0``
+and ``shorten: {attempts: 0}`` give the paper's RRT-Connect paths as they are): the planner
+is run again from its two ends with ``liftoff_restarts`` other seeds, the stored path and
+each new one are shortened by partial shortcuts on tool travel (``liftoff.shorten``), and
+the cheapest is kept. Every kept path passed ``motion_valid`` segment by segment.
+
 Planner failures on H edges are retried with other seeds (``retries``). If an edge still
 fails, the tour is cut there and the path is the longest connected run of the tour (most
 covered points); the dropped points are reported. Only if not even that exists (no run
@@ -34,6 +40,7 @@ from propcover.plugins.assembly.artifacts import CSpacePath
 from propcover.plugins.assembly.toolpath import ToolPath
 from propcover.plugins.collision.artifacts import CollisionModel
 from propcover.plugins.connector.classes import LIFTOFF, LINEAR, LL_NAMES, NONE, PIECEWISE, TRANSIT, transit_chain
+from propcover.plugins.assembly.refine import refine_liftoffs
 from propcover.plugins.connector.parallel import pair_seed, plan_liftoffs
 from propcover.plugins.gtsp.artifacts import GTSPTour
 from propcover.plugins.ik.artifacts import IKFamilies
@@ -52,6 +59,15 @@ class AssemblyParams:
     planner_params: dict = param({}, help="params of the lift-off planner; {} = its defaults")
     seed: int = param(0, ge=0, help="base seed of the H-edge planner calls")
     retries: int = param(2, ge=0, help="extra planner attempts (other seeds) for a failed H edge")
+    liftoff_restarts: int = param(2, ge=0, help="extra planner calls per lift-off the tour uses; the "
+                                  "shortest after shortening is kept (ours; 0 = the stored path only)")
+    shorten: dict = param({}, help="liftoff.shorten.ShortenParams; {} = defaults, {attempts: 0} = no shortening")
+
+    def validate(self, where: str) -> None:
+        from propcover.core.params import build_params
+        from propcover.plugins.liftoff.shorten import ShortenParams
+
+        build_params(ShortenParams, self.shorten, f"{where}.shorten")
 
 
 Piece = tuple[str, np.ndarray, np.ndarray]  # (kind, configurations (k, n), point ids (k,))
@@ -131,8 +147,27 @@ def tour_pieces(ll: LLGraph, nodes: np.ndarray, ctx, p: AssemblyParams, robot, m
         todo = left
     stats["h_failed"] = len(todo)
     stats["planner_failure_reasons"] = sorted(reasons) if todo else []
+    refine_pieces(pieces, ctx, p, robot, model, stats)
     stats["n"] = n
     return pieces, stats
+
+
+def refine_pieces(pieces: list[Piece | None], ctx, p: AssemblyParams, robot, model, stats: dict) -> None:
+    """Replace every lift-off piece by its restarted and shortened path (see the module doc)."""
+    lift = [k for k, q in enumerate(pieces) if q is not None and q[0] == "liftoff"]
+    if not lift or (p.liftoff_restarts == 0 and p.shorten.get("attempts", 1) == 0):
+        return
+    seeds = [[pair_seed(p.seed + 31_337 * (r + 1), int(pieces[k][2][0]), int(pieces[k][2][-1]))
+              for r in range(p.liftoff_restarts)] for k in lift]
+    res = refine_liftoffs(ctx, robot, model, p.planner, p.planner_params, p.shorten,
+                          [pieces[k][1] for k in lift], seeds)
+    for k, (Q, _) in zip(lift, res):
+        ids = np.full(len(Q), -1, dtype=np.int64)
+        ids[0], ids[-1] = pieces[k][2][0], pieces[k][2][-1]
+        pieces[k] = ("liftoff", Q, ids)
+    before = sum(st["tool_travel_before_m"] for _, st in res)
+    after = sum(st["tool_travel_after_m"] for _, st in res)
+    stats["liftoff_refinement"] = {"paths": len(res), "tool_travel_before_m": before, "tool_travel_after_m": after}
 
 
 def mark_visits(pieces: list[Piece]) -> list[Piece]:
@@ -221,13 +256,14 @@ class DefaultAssembly(Stage):
 
     family = "assembly"
     name = "default"
-    version = "3"
+    version = "4"
     Params = AssemblyParams
     inputs = {"tour": GTSPTour, "ll": LLGraph, "ik": IKFamilies, "samples": Samples, "robot": RobotSpec,
               "collision": CollisionModel}
     outputs = {"path": CSpacePath, "tool_path": ToolPath}
     code_deps = ("propcover.plugins.connector.parallel", "propcover.plugins.connector.classes",
-                 "propcover.plugins.assembly.toolpath")
+                 "propcover.plugins.assembly.toolpath", "propcover.plugins.assembly.refine",
+                 "propcover.plugins.liftoff.shorten")
     description = "C-space path Ξ from the LL-GTSP tour; H edges planned with the lift-off planner"
 
     def run(self, inputs, ctx):
@@ -242,6 +278,11 @@ class DefaultAssembly(Stage):
             ctx.note(f"assembly: {stats['h_failed']} H lift-off(s) could not be planned "
                      f"({stats['planner_failure_reasons']}); kept the longest connected part, "
                      f"{len(stats['uncovered_points'])} points dropped")
+        ref = stats.get("liftoff_refinement")
+        if ref:
+            ctx.note(f"lift-offs refined ({self.params.liftoff_restarts} restarts each, partial shortcuts): "
+                     f"tool travel {ref['tool_travel_before_m']:.2f} m -> {ref['tool_travel_after_m']:.2f} m "
+                     f"over {ref['paths']} lift-off(s)")
         ctx.note(f"path: {stats['n_configurations']} configurations, {len(cp.segment_kind)} segments, "
                  f"{stats['n_liftoffs']} lift-offs; tour edges {stats.get('edges_used', {})}, "
                  f"{stats['h_planned']} H edges planned")

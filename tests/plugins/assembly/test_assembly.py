@@ -154,3 +154,26 @@ def test_a_transit_edge_becomes_its_chain_of_surface_edges(ll_solved, scene):
     assert ids[ids >= 0].tolist() == ll.node_point[chain].tolist()
     assert all(ll.edge_class[a, b] in (LINEAR, PIECEWISE) for a, b in zip(chain[:-1], chain[1:]))
     assert all(any(np.array_equal(q, ll.node_xi[c]) for q in Q) for c in chain)
+
+
+def test_liftoffs_are_refined_and_never_get_longer(assembled, ll_solved, scene):
+    from propcover.core.testing import run_stage
+    from propcover.plugins.liftoff.shorten import tool_travel
+
+    _, ll, tour = ll_solved
+    inputs = {"tour": tour, "ll": ll, "ik": scene.ik, "samples": scene.samples, "robot": scene.robot,
+              "collision": scene.model}
+    paper = run_stage(DefaultAssembly, {"liftoff_restarts": 0, "shorten": {"attempts": 0}}, inputs)
+    assert "liftoff_refinement" not in paper["tool_path"].stats
+    ref = assembled["tool_path"].stats["liftoff_refinement"]
+    kin = Kinematics(scene.robot)
+
+    def liftoffs(cp):
+        return [cp.xi[cp.segment == k] for k, kind in enumerate(cp.segment_kind) if kind == "liftoff"]
+
+    old, new = liftoffs(paper["path"]), liftoffs(assembled["path"])
+    assert ref["paths"] == len(old) == len(new) == scene.ik.n_components - 1
+    for a, b in zip(old, new):
+        assert np.array_equal(a[0], b[0]) and np.array_equal(a[-1], b[-1])
+        assert tool_travel(kin, b) <= tool_travel(kin, a) * 1.02 + 1e-6
+    assert ref["tool_travel_after_m"] <= ref["tool_travel_before_m"] + 1e-9
