@@ -22,3 +22,4 @@ exemplar_edges: true      # the HL A/B connections between the guide's exemplars
 island_rounds: 8          # propagate the main piece's configurations into island points, with IK collision repair (ours; 0 = paper)
 piece_liftoff_pairs: 4    # lift-off candidates between every two surface pieces left (ours; 0 = paper)
 max_liftoff_pairs: 16     # planner calls per guide lift-off (nearest pairs in ‖ξ_i − ξ_j‖_A); 0 = all
+liftoff_retries: 1        # planner attempts with other seeds for a candidate whose first call failed (time-outs under load)

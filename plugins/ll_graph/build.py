@@ -414,6 +414,17 @@ def build_ll(table: FamilyTable, hl: Any, tour: Any, robot: Any, model: Any, p: 
     seeds = np.array([pair_seed(p.seed, int(node_point[u]), int(node_point[v])) for u, v in g_pairs], dtype=np.int64)
     plans = plan_liftoffs(ctx, robot, model, p.planner, p.planner_params, node_xi[g_pairs[:, 0]],
                           node_xi[g_pairs[:, 1]], seeds, desc="LL lift-off paths", A=A) if len(g_pairs) else []
+    stats["planner_first_failures"] = int(sum(not r[0] for r in plans))
+    for attempt in range(p.liftoff_retries):  # a time-out under load is not "no path": try other seeds
+        todo = [i for i, r in enumerate(plans) if not r[0]]
+        if not todo:
+            break
+        again = np.array([pair_seed(p.seed + 7777 * (attempt + 1), int(node_point[g_pairs[i, 0]]),
+                                    int(node_point[g_pairs[i, 1]])) for i in todo], dtype=np.int64)
+        redo = plan_liftoffs(ctx, robot, model, p.planner, p.planner_params, node_xi[g_pairs[todo, 0]],
+                             node_xi[g_pairs[todo, 1]], again, desc=f"LL lift-off retries ({attempt + 1})", A=A)
+        for i, r in zip(todo, redo):
+            plans[i] = r
     ok = np.array([r[0] for r in plans], dtype=bool)
     stats["planner_failures"] = int((~ok).sum())
     stats["planner_failure_reasons"] = sorted({r[3] for r in plans if not r[0]})

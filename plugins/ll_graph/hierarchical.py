@@ -31,6 +31,8 @@ class LLParams(ConnectionParams):
     piece_liftoff_pairs: int = param(4, ge=0, help="lift-off candidates planned between every two surface pieces "
                                                    "left after the island continuation (nearest pairs in "
                                                    "‖ξ_i − ξ_j‖_A; ours; 0 = the paper: guide lift-offs only)")
+    liftoff_retries: int = param(1, ge=0, help="planner attempts with other seeds for a lift-off candidate whose "
+                                               "first call failed (e.g. on its time limit); 0 = one call each")
     max_liftoff_pairs: int = param(16, ge=0, help="planner calls per guide lift-off: the point pairs with the "
                                                   "smallest ‖ξ_i − ξ_j‖_A; 0 = all pairs (paper)")
 
@@ -41,7 +43,7 @@ class HierarchicalLL(Stage):
 
     family = "ll_graph"
     name = "hierarchical"
-    version = "3"
+    version = "4"
     Params = LLParams
     inputs = {"hl_tour": GTSPTour, "hl": HLGraph, "ik": IKFamilies, "samples": Samples, "adjacency": Adjacency,
               "robot": RobotSpec, "collision": CollisionModel, "surfaces": SurfaceSet}
