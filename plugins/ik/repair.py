@@ -10,6 +10,12 @@ and axis; the disk's spin is free), so the solution can move in the task's null 
 through the sphere Jacobians, projected on the null space of the task Jacobian; then a
 Gauss-Newton step puts the tool back on (p, n). It returns the repaired ξ; validity is
 decided by the caller (``IKValidator`` and the collision checker), as for any IK result.
+
+With ``tilt`` > 0 the tool axis may leave −n inside the cone |σ_t·n + 1| ≤ tilt (eq. 2c
+allows τ_o): the null space is then that of the 3-D position task alone, and the steps
+back onto the task aim σ_t at the nearest axis inside the cone. The links next to the
+tool (the wrist) are fixed by (p, n) exactly; only a tilt moves them away from the hub
+at the blade roots.
 """
 from __future__ import annotations
 
@@ -61,32 +67,51 @@ def _task(kin: Any, X: np.ndarray, P: np.ndarray, T1: np.ndarray, T2: np.ndarray
     return F, J
 
 
+def cone_axis(kin: Any, X: np.ndarray, N: np.ndarray, tilt: float) -> np.ndarray:
+    """The unit axis (B,3) nearest to −σ_t(ξ) inside the cone {m : m·n ≥ 1 − tilt} around n."""
+    s = -kin.evaluate(X)["n_t"]
+    N = N / np.linalg.norm(N, axis=1, keepdims=True)
+    cmax = 1.0 - tilt
+    cos = np.einsum("bi,bi->b", s, N)
+    out = s.copy()
+    bad = cos < cmax
+    if bad.any():
+        perp = s[bad] - cos[bad, None] * N[bad]
+        norm = np.linalg.norm(perp, axis=1, keepdims=True)
+        perp = np.where(norm > 1e-12, perp / np.maximum(norm, 1e-12), 0.0)
+        out[bad] = cmax * N[bad] + np.sqrt(max(0.0, 1.0 - cmax**2)) * perp
+    return out / np.linalg.norm(out, axis=1, keepdims=True)
+
+
 def _damped_pinv(Jt: np.ndarray, damping: float) -> np.ndarray:
     """Jᵀ(JJᵀ + λI)⁻¹ of a batch of task Jacobians (b,5,n) -> (b,n,5)."""
     return Jt.transpose(0, 2, 1) @ np.linalg.inv(Jt @ Jt.transpose(0, 2, 1) + damping * np.eye(Jt.shape[1]))
 
 
-def _task_step(kin: Any, X: np.ndarray, P: np.ndarray, T1: np.ndarray, T2: np.ndarray, damping: float) -> np.ndarray:
-    """One damped Gauss-Newton step of ξ (b,n) toward k_t = p, σ_t ⟂ t1, t2 (unclipped)."""
+def _task_step(kin: Any, X: np.ndarray, P: np.ndarray, N: np.ndarray, damping: float, tilt: float = 0.0
+               ) -> np.ndarray:
+    """One damped Gauss-Newton step of ξ (b,n) toward k_t = p, σ_t = −n (or into the tilt cone); unclipped."""
+    T1, T2 = tangent_basis(cone_axis(kin, X, N, tilt) if tilt > 0 else N)
     F, Jt = _task(kin, X, P, T1, T2)
     return X - np.einsum("bnk,bk->bn", _damped_pinv(Jt, damping), F)
 
 
 def repair(kin: Any, sdf: Any, X: np.ndarray, P: np.ndarray, N: np.ndarray, margin_m: float = 0.02,
            iters: int = 150, step: float = 1.0, max_step: float = 0.05, damping: float = 1e-4,
-           polish: int = 10) -> np.ndarray:
+           polish: int = 10, tilt: float = 0.0) -> np.ndarray:
     """Push ξ (B,n) out of collision keeping k_t = p, σ_t = −n; ``sdf(points (M,3)) -> (M,)`` [m].
 
     ``step`` scales the null-space move per iteration (times the deepest shortfall),
     ``max_step`` bounds it [m or rad per DOF]; ``polish`` Gauss-Newton steps end it. Rows
-    already clear by ``margin_m`` are left as they are.
+    already clear by ``margin_m`` are left as they are. ``tilt``: see the module doc.
     """
     X = np.array(X, dtype=np.float64)
     if len(X) == 0:
         return X
     X0 = X.copy()
     P = np.asarray(P, float)
-    T1, T2 = tangent_basis(np.asarray(N, float))
+    N = np.asarray(N, float)
+    T1, T2 = tangent_basis(N)
     lo, hi = kin.lower, kin.upper
     radii = np.asarray(kin.sphere_radius, float)
     pinned = _pinned_spheres(kin)
@@ -105,20 +130,23 @@ def repair(kin: Any, sdf: Any, X: np.ndarray, P: np.ndarray, N: np.ndarray, marg
         grad = np.stack([(sdf((c + E[k]).reshape(-1, 3)) - sdf((c - E[k]).reshape(-1, 3))).reshape(len(rows), S)
                          / (2 * h) for k in range(3)], axis=-1)  # (b,S,3) ∇f_SDF
         g = np.einsum("bs,bsi,bsin->bn", short[rows], grad, Js[rows])  # ascent direction of Σ short·d
-        _, Jt = _task(kin, X[rows], P[rows], T1[rows], T2[rows])
-        pinv = _damped_pinv(Jt, damping)  # (b,n,5)
+        if tilt > 0:  # the axis may tilt: keep only the tool position fixed
+            Jt = kin.tool_jacobians(X[rows])[0]
+        else:
+            _, Jt = _task(kin, X[rows], P[rows], T1[rows], T2[rows])
+        pinv = _damped_pinv(Jt, damping)  # (b,n,5) or (b,n,3)
         g_null = g - np.einsum("bnk,bk->bn", pinv, np.einsum("bkn,bn->bk", Jt, g))
         scale = step * short[rows].max(axis=1) / np.maximum(np.linalg.norm(g_null, axis=1), 1e-12)
         dx = g_null * scale[:, None]
         dx = np.clip(dx, -max_step, max_step)
         Xr = X[rows] + dx
         for _gn in range(3):  # back onto the task
-            Xr = _task_step(kin, Xr, P[rows], T1[rows], T2[rows], damping)
+            Xr = _task_step(kin, Xr, P[rows], N[rows], damping, tilt)
         X[rows] = np.clip(Xr, lo, hi)
     moved = np.flatnonzero(np.any(X != X0, axis=1))
     if len(moved):
         Xm = X[moved]
         for _ in range(polish):
-            Xm = np.clip(_task_step(kin, Xm, P[moved], T1[moved], T2[moved], damping), lo, hi)
+            Xm = np.clip(_task_step(kin, Xm, P[moved], N[moved], damping, tilt), lo, hi)
         X[moved] = Xm
     return X

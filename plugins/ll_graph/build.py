@@ -343,7 +343,7 @@ def build_ll(table: FamilyTable, hl: Any, tour: Any, robot: Any, model: Any, p: 
             break
         Pi, Ni = table.points[ip], table.normals[ip]
         Pj, Nj = table.points[node_point[seed]], table.normals[node_point[seed]]
-        walk_ok, walks, walk_len = surface_walks(con, node_xi[seed], Pj, Nj, Pi, Ni)
+        walk_ok, walks, walk_len = surface_walks(con, node_xi[seed], Pj, Nj, Pi, Ni, tilt=p.island_tilt)
         X = walks[:, -1].copy()
         rest = np.flatnonzero(~walk_ok)  # no walk: a repaired IK solution, joined by E/F if it can be
         ok = walk_ok.copy()

@@ -23,14 +23,35 @@ import numpy as np
 from propcover.plugins.connector.geometry import a_norm
 
 
+def _step_ik(con: Any, P: np.ndarray, N: np.ndarray, seeds: np.ndarray, tilt: float, sdf: Any) -> np.ndarray:
+    """f_IK of one walk step: ``con.ik`` (DLS + exact-axis repair), or with ``tilt`` > 0 the same
+    DLS solve with the tilted repair for the solutions that fail (as ``FamilyDLS.solve`` does)."""
+    from propcover.plugins.ik.problem import OK
+    from propcover.plugins.ik.repair import repair
+
+    solver = getattr(con.ik, "solver", None)
+    if tilt <= 0 or solver is None:  # the projection IK has no DLS solver to seed: its own repair
+        return con.ik.solve(P, N, seeds)[0]
+    X = solver.solve(P, N, seeds, seeds, np.broadcast_to(con.ik.A, seeds.shape))
+    bad = np.flatnonzero((con.ik.validator.check(X, P, N).code != OK) | ~con.checker.valid(X))
+    if len(bad):
+        Xr = repair(con.kin, sdf, X[bad], P[bad], N[bad], tilt=tilt)
+        good = (con.ik.validator.check(Xr, P[bad], N[bad]).code == OK) & con.checker.valid(Xr)
+        X[bad[good]] = Xr[good]
+    return X
+
+
 def surface_walks(con: Any, XA: np.ndarray, PA: np.ndarray, NA: np.ndarray, PB: np.ndarray, NB: np.ndarray,
-                  step_m: float = 0.005, margin_m: float = 0.02) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                  step_m: float = 0.005, margin_m: float = 0.02, tilt: float = 0.0
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(ok (B,), paths (B, K+1, n), lengths ‖·‖_A (B,)) of walks from ξ_a at x_a to x_b.
 
     ``con`` is a ``connector.connect.Connector`` (its ``ik`` with repair for our use);
     K = ceil(max ‖p_b − p_a‖ / step_m), at least 2, for the whole batch. Every step's
     solution is repaired to keep its spheres ``margin_m`` from obstacles where it can, so
-    the walk bends away from them gradually instead of jumping once it hits one.
+    the walk bends away from them gradually instead of jumping once it hits one. ``tilt``:
+    the repair may tilt the tool axis within |σ_t·n + 1| ≤ tilt (``ik.repair``; it must stay
+    below τ_o, which the IK validator and f_lin check at every step).
     """
     XA = np.atleast_2d(np.asarray(XA, float))
     B, n = XA.shape
@@ -56,8 +77,8 @@ def surface_walks(con: Any, XA: np.ndarray, PA: np.ndarray, NA: np.ndarray, PB: 
         return np.asarray(con.checker.sdf(q), float)
 
     for k in range(K):
-        X, _ = con.ik.solve(P[:, k], N[:, k], cur)
-        X = repair(con.kin, sdf, X, P[:, k], N[:, k], margin_m=margin_m)  # keep the margin at every step
+        X = _step_ik(con, P[:, k], N[:, k], cur, tilt, sdf)
+        X = repair(con.kin, sdf, X, P[:, k], N[:, k], margin_m=margin_m, tilt=tilt)  # keep the margin at every step
         ok_k = (con.ik.validator.check(X, P[:, k], N[:, k]).code == OK) & con.checker.valid(X)
         ok &= ok_k
         cur = np.where(ok_k[:, None], X, cur)

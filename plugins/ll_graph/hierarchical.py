@@ -4,6 +4,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+from propcover.core.errors import ConfigError
 from propcover.core.params import param
 from propcover.core.registry import register
 from propcover.core.stage import Stage
@@ -28,6 +29,8 @@ class LLParams(ConnectionParams):
     island_rounds: int = param(8, ge=0, help="rounds that propagate the main piece's configurations into points "
                                              "the guide's families leave as islands, with IK collision repair "
                                              "(ours; 0 = the paper: the guide's family only)")
+    island_tilt: float = param(0.1, ge=0.0, help="in the island walks, the collision repair may tilt the tool "
+                                                 "axis within |σ_t·n + 1| ≤ this (< τ_o; 0 = axis exactly −n)")
     piece_liftoff_pairs: int = param(4, ge=0, help="lift-off candidates planned between every two surface pieces "
                                                    "left after the island continuation (nearest pairs in "
                                                    "‖ξ_i − ξ_j‖_A; ours; 0 = the paper: guide lift-offs only)")
@@ -35,6 +38,12 @@ class LLParams(ConnectionParams):
                                                "first call failed (e.g. on its time limit); 0 = one call each")
     max_liftoff_pairs: int = param(16, ge=0, help="planner calls per guide lift-off: the point pairs with the "
                                                   "smallest ‖ξ_i − ξ_j‖_A; 0 = all pairs (paper)")
+
+    def validate(self, where: str) -> None:
+        super().validate(where)
+        if self.island_tilt >= self.tau_o:
+            raise ConfigError(f"{where}.island_tilt = {self.island_tilt} must be below tau_o = {self.tau_o}: "
+                              "a walk step tilted that far would fail the orientation check (4b)")
 
 
 @register

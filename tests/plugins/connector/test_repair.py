@@ -68,3 +68,56 @@ def test_surface_walks_end_at_the_target_with_certified_steps(scene):
     ea, eb = con.kin.evaluate(QA), con.kin.evaluate(QB)
     assert con.f_lin(QA, QB, ea["p_t"], -ea["n_t"], eb["p_t"], -eb["n_t"]).all()
     assert np.all(np.isfinite(length[ok])) and np.all(np.isinf(length[~ok]))
+
+
+def _wrist_spheres(kin: Kinematics) -> np.ndarray:
+    """Sphere indices on the link before the tool's link (its pose is fixed by the tool's p and axis)."""
+    ch = kin.chain
+    wrist = int(ch.parent[int(ch.frame_joint[kin.tool_id])])
+    return np.concatenate([idx for fid, idx, _ in kin._sphere_groups if int(ch.frame_joint[fid]) == wrist])
+
+
+def test_a_tilt_of_the_tool_axis_moves_the_wrist_out_of_an_obstacle(scene):
+    """The wrist is pinned by (p, n): only a tilt inside the cone |σ·n + 1| ≤ tilt clears it."""
+    kin = Kinematics(scene.robot)
+    ik, s = scene.ik, scene.samples
+    rows = np.flatnonzero(ik.family == 0)[:4]
+    X0, P, N = ik.configs[rows], s.points[ik.point[rows]], s.normals[ik.point[rows]]
+    wrist = _wrist_spheres(kin)
+    C = kin.sphere_centers(X0)[:, wrist]  # (B, w, 3)
+    far = np.argmax(np.linalg.norm(C - P[:, None], axis=2), axis=1)  # the wrist sphere farthest from the tool
+    c = C[np.arange(len(rows)), far]
+    r = kin.sphere_radius[wrist[far]]
+    back = -kin.evaluate(X0)["n_t"]  # along the tool axis, away from the surface
+    R_o = 0.05
+    o = c + back * (r + R_o - 0.01)[:, None]  # a ball 1 cm into that sphere, on the tool axis behind it
+
+    def sdf(q: np.ndarray) -> np.ndarray:
+        q = q.reshape(-1, 3)
+        k = np.resize(np.repeat(np.arange(len(rows)), kin.n_spheres), len(q))
+        return np.linalg.norm(q - o[k], axis=1) - R_o
+
+    def clearance(X):
+        return (sdf(kin.sphere_centers(X).reshape(-1, 3)).reshape(len(X), -1) - kin.sphere_radius).min(axis=1)
+
+    assert (clearance(X0) < 0).all()
+    exact = repair(kin, sdf, X0, P, N, margin_m=0.005)
+    assert (clearance(exact) < 0).all()  # the null space of (p, n) cannot move the wrist
+    tilted = repair(kin, sdf, X0, P, N, margin_m=0.005, tilt=0.1)
+    assert (clearance(tilted) > 0).all()
+    ev = kin.evaluate(tilted)
+    assert np.linalg.norm(ev["p_t"] - P, axis=1).max() < 1e-4
+    ori = np.abs(np.einsum("bi,bi->b", ev["n_t"], N) + 1.0)
+    assert ori.max() <= 0.1 + 1e-3 and ori.max() > 1e-3  # tilted, inside the cone
+    assert kin.within_limits(tilted).all()
+
+
+def test_island_tilt_must_stay_below_tau_o():
+    import pytest
+
+    from propcover.core.errors import ConfigError
+    from propcover.core.params import build_params
+    from propcover.plugins.ll_graph.hierarchical import LLParams
+
+    with pytest.raises(ConfigError, match="island_tilt"):
+        build_params(LLParams, {"island_tilt": 0.2, "tau_o": 0.2}, "ll_graph")
