@@ -1,6 +1,6 @@
 # Noon–Bean GTSP→ATSP transformation solved by LKH-3 through elkai (see plugins/gtsp/noon_bean.py)
 plugin: lkh_noon_bean
-runs: 1
+runs: 3                # LKH restarts: with 1 run the LL tours of the default scene at -30° and of Test 2 took a lift-off more than 3 runs find
 max_trials: 0          # 0 = max(number of ATSP nodes (LKH default), 100)
 seed: 1
 time_limit_s: null     # LKH TIME_LIMIT per run [CPU s]; null = none (keeps the result deterministic)

@@ -22,7 +22,7 @@ from propcover.plugins.gtsp.api import solve_with_stats
 
 @dataclass
 class LKHNoonBeanParams:
-    runs: int = param(1, ge=1, help="LKH RUNS (independent restarts)")
+    runs: int = param(3, ge=1, help="LKH RUNS (independent restarts; one run misses tours with fewer lift-offs)")
     max_trials: int = param(0, ge=0, help="LKH MAX_TRIALS per run; 0 = max(number of ATSP nodes (LKH default), 100)")
     seed: int = param(1, ge=0, help="LKH SEED (also seeds the upper-bound tour)")
     time_limit_s: float | None = param(None, help="LKH TIME_LIMIT per run [s of CPU]; reaching it makes "
