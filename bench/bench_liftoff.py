@@ -1,5 +1,6 @@
 """Lift-off planner timings on the default scene with the UVMS: RRT-Connect call times and
-validity checks per second, and the straight-line-first ablation.
+validity checks per second, the straight-line-first ablation, and the assembly's
+shortening of lift-off paths (``liftoff.shorten``: partial shortcuts on tool travel).
 
 Queries: pairs of random valid configurations around the propeller, half of them on
 opposite sides of the rudder (the vehicle must go around it). Prints a Markdown table.
@@ -71,6 +72,7 @@ def main(queries: int = 8, time_limit_s: float = 5.0) -> None:
           f"{queries} queries, time limit {time_limit_s} s\n")
     print("| planner | solved | median s | max s | median length | median waypoints | states checked/s | "
           "motion checks/query |\n|---|---|---|---|---|---|---|---|")
+    solved: list = []  # the RRT-Connect results, shortened below
     for name in ("ompl_rrt_connect", "straight_shortcut"):
         planner = make_planner(name, {"time_limit_s": time_limit_s}, ck)
         res = [planner.plan(a, b, seed=i) for i, (a, b) in enumerate(pairs)]
@@ -84,6 +86,25 @@ def main(queries: int = 8, time_limit_s: float = 5.0) -> None:
         for r in res:
             if not r.ok:
                 print(f"|  failure | {r.reason} | | | | | | |")
+        if name == "ompl_rrt_connect":
+            solved = ok
+    from propcover.plugins.liftoff.shorten import ShortenParams, shorten, tool_travel
+
+    sp = ShortenParams()
+    before, after, secs = [], [], []
+    for i, r in enumerate(solved):
+        t = time.perf_counter()
+        S, _ = shorten(r.path, ck, sp, seed=i)
+        secs.append(time.perf_counter() - t)
+        assert ck.path_valid(S) and np.array_equal(S[0], r.path[0]) and np.array_equal(S[-1], r.path[-1])
+        before.append(tool_travel(ck.kin, r.path))
+        after.append(tool_travel(ck.kin, S))
+    if solved:
+        print(f"\n| shortening ({sp.attempts} partial shortcuts) of the ompl_rrt_connect paths | paths | "
+              "median tool travel before [m] | after [m] | total before → after [m] | median s per path |"
+              "\n|---|---|---|---|---|---|")
+        print(f"| liftoff.shorten | {len(solved)} | {np.median(before):.2f} | {np.median(after):.2f} | "
+              f"{sum(before):.2f} → {sum(after):.2f} | {np.median(secs):.2f} |")
     print()
     print("| validity check | configurations/s |\n|---|---|")
     print(f"| CollisionChecker.valid, one configuration per call | {single_rate:,.0f} |")
