@@ -19,6 +19,10 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "plugins" / "connector"))
 
+from propcover.plugins.gtsp.stages import LKHNoonBeanParams  # noqa: E402
+
+LKH_RUNS = LKHNoonBeanParams().runs  # the GTSP stage's default, so the times are the pipeline's
+
 
 def bench_scene(scene: str, ik_solver: str) -> dict:
     from upstream import upstream
@@ -75,7 +79,7 @@ def bench_scene(scene: str, ik_solver: str) -> dict:
     row["hl_s"] = time.perf_counter() - t
     hl = hl_out["hl"]
     t = time.perf_counter()
-    hl_tour = solve(hl_out["instance"], "lkh_noon_bean")
+    hl_tour = solve(hl_out["instance"], "lkh_noon_bean", runs=LKH_RUNS)
     row["hl_gtsp_s"] = time.perf_counter() - t
     row["hl_nodes"] = int(hl_out["instance"].n_nodes)
     t = time.perf_counter()
@@ -83,7 +87,7 @@ def bench_scene(scene: str, ik_solver: str) -> dict:
     row["ll_s"] = time.perf_counter() - t
     ll = ll_out["ll"]
     t = time.perf_counter()
-    ll_tour = solve(ll_out["instance"], "lkh_noon_bean")
+    ll_tour = solve(ll_out["instance"], "lkh_noon_bean", runs=LKH_RUNS)
     row["ll_gtsp_s"] = time.perf_counter() - t
     row["ll_nodes"] = int(ll_out["instance"].n_nodes)
     t = time.perf_counter()
@@ -120,7 +124,7 @@ def main() -> None:
     cols = ["scene", "points", "clusters", "components", "pairs", "f_lin_us_per_pair", "f_lin_ok", "f_S_ms_per_pair",
             "f_S_ok", "walk_ms_per_pair", "walk_ok", "hl_nodes", "hl_s", "hl_gtsp_s", "ll_nodes", "ll_s", "ll_gtsp_s", "rrt_calls", "rrt_failed",
             "rrt_s_per_call", "assembly_s", "guide_liftoffs", "pieces_guide", "pieces", "liftoffs", "uncovered", "upstream_s"]
-    print(f"## connectors (ik_solver = {a.ik_solver})\n")
+    print(f"## connectors (ik_solver = {a.ik_solver}; GTSP: lkh_noon_bean, {LKH_RUNS} runs)\n")
     print("| " + " | ".join(cols) + " |")
     print("|" + "---|" * len(cols))
     for r in rows:
