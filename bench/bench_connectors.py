@@ -40,7 +40,7 @@ def bench_scene(scene: str, ik_solver: str) -> dict:
     u = upstream(scene)
     row = {"scene": scene, "upstream_s": time.perf_counter() - t0, "points": len(u["samples"].points),
            "clusters": len(u["ik"].exemplars), "components": int(u["ik"].n_components)}
-    common = {k: u[k] for k in ("ik", "samples", "adjacency", "robot", "collision")}
+    common = {k: u[k] for k in ("ik", "samples", "adjacency", "robot", "collision", "surfaces")}
 
     # f_lin / f_S per pair on the LL-like neighbour pairs (family 0 of every cluster)
     table = family_table(u["ik"], u["samples"], u["adjacency"])

@@ -30,7 +30,9 @@ pose is fine. Each round propagates the configurations of the main piece (see
 ``_surface_cover``) across the point edges into the island points, as the paper's
 propagation does within a cluster: a *surface walk* from the neighbour's ξ to the island
 point (``continuation.surface_walks``: IK step by step along the surface, each step
-seeded by the last and pushed out of collision in the task's null space, ``ik.repair``)
+seeded by the last and pushed out of collision in the task's null space, ``ik.repair``;
+where the wrist next to the tool would hit the hub, only a tilt of the tool axis inside
+the τ_o cone moves it, so the walks may tilt by ``island_tilt``)
 gives a new LL node (family −1) there and an F edge with the walk as its path; where no
 walk holds, a repaired IK solution at the point is kept if valid. E/F are then checked
 on the point edges the new nodes touch, with the same repair in f_S. The GTSP sets are
