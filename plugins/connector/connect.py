@@ -287,7 +287,9 @@ class FamilyDLS:
         self.repair = repair
         self.kin = kin
 
-    def solve(self, P: np.ndarray, N: np.ndarray, seeds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def solve(self, P: np.ndarray, N: np.ndarray, seeds: np.ndarray, tilt: float = 0.0
+              ) -> tuple[np.ndarray, np.ndarray]:
+        """(ξ (B,n), ok (B,)); ``tilt``: the repair may tilt the tool axis (``ik.repair``)."""
         from propcover.plugins.ik.problem import OK
 
         if len(seeds) == 0:
@@ -300,7 +302,8 @@ class FamilyDLS:
         if self.repair and len(bad):
             from propcover.plugins.ik.repair import repair
 
-            Xr = repair(self.kin, lambda q: np.asarray(self.checker.sdf(q), float), X[bad], P[bad], N[bad])
+            Xr = repair(self.kin, lambda q: np.asarray(self.checker.sdf(q), float), X[bad], P[bad], N[bad],
+                        tilt=tilt)
             good = (self.validator.check(Xr, P[bad], N[bad]).code == OK) & self.checker.valid(Xr)
             X[bad[good]] = Xr[good]
             ok[bad[good]] = True

@@ -23,22 +23,14 @@ import numpy as np
 from propcover.plugins.connector.geometry import a_norm
 
 
-def _step_ik(con: Any, P: np.ndarray, N: np.ndarray, seeds: np.ndarray, tilt: float, sdf: Any) -> np.ndarray:
-    """f_IK of one walk step: ``con.ik`` (DLS + exact-axis repair), or with ``tilt`` > 0 the same
-    DLS solve with the tilted repair for the solutions that fail (as ``FamilyDLS.solve`` does)."""
-    from propcover.plugins.ik.problem import OK
-    from propcover.plugins.ik.repair import repair
+def _step_ik(con: Any, P: np.ndarray, N: np.ndarray, seeds: np.ndarray, tilt: float) -> np.ndarray:
+    """f_IK of one walk step: ``con.ik`` with its collision repair, tilted by ``tilt`` where the
+    IK is the DLS family's (the projection IK has no tilt: it repairs with the exact axis)."""
+    from propcover.plugins.connector.connect import FamilyDLS
 
-    solver = getattr(con.ik, "solver", None)
-    if tilt <= 0 or solver is None:  # the projection IK has no DLS solver to seed: its own repair
-        return con.ik.solve(P, N, seeds)[0]
-    X = solver.solve(P, N, seeds, seeds, np.broadcast_to(con.ik.A, seeds.shape))
-    bad = np.flatnonzero((con.ik.validator.check(X, P, N).code != OK) | ~con.checker.valid(X))
-    if len(bad):
-        Xr = repair(con.kin, sdf, X[bad], P[bad], N[bad], tilt=tilt)
-        good = (con.ik.validator.check(Xr, P[bad], N[bad]).code == OK) & con.checker.valid(Xr)
-        X[bad[good]] = Xr[good]
-    return X
+    if tilt > 0 and isinstance(con.ik, FamilyDLS):
+        return con.ik.solve(P, N, seeds, tilt=tilt)[0]
+    return con.ik.solve(P, N, seeds)[0]
 
 
 def surface_walks(con: Any, XA: np.ndarray, PA: np.ndarray, NA: np.ndarray, PB: np.ndarray, NB: np.ndarray,
@@ -77,7 +69,7 @@ def surface_walks(con: Any, XA: np.ndarray, PA: np.ndarray, NA: np.ndarray, PB: 
         return np.asarray(con.checker.sdf(q), float)
 
     for k in range(K):
-        X = _step_ik(con, P[:, k], N[:, k], cur, tilt, sdf)
+        X = _step_ik(con, P[:, k], N[:, k], cur, tilt)
         X = repair(con.kin, sdf, X, P[:, k], N[:, k], margin_m=margin_m, tilt=tilt)  # keep the margin at every step
         ok_k = (con.ik.validator.check(X, P[:, k], N[:, k]).code == OK) & con.checker.valid(X)
         ok &= ok_k
