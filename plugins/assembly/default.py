@@ -41,7 +41,7 @@ from propcover.plugins.assembly.refine import refine_liftoffs
 from propcover.plugins.assembly.toolpath import ToolPath
 from propcover.plugins.collision.artifacts import CollisionModel
 from propcover.plugins.connector.classes import LIFTOFF, LINEAR, LL_NAMES, NONE, PIECEWISE, TRANSIT, transit_chain
-from propcover.plugins.connector.parallel import pair_seed, plan_liftoffs
+from propcover.plugins.connector.parallel import pair_seed, plan_liftoffs_retrying
 from propcover.plugins.connector.settings import CONNECTOR_CODE_DEPS
 from propcover.plugins.gtsp.artifacts import GTSPTour
 from propcover.plugins.ik.artifacts import IKFamilies
@@ -126,28 +126,22 @@ def tour_pieces(ll: LLGraph, nodes: np.ndarray, ctx, p: AssemblyParams, robot, m
             pieces.append(None)
             h_edges.append((e, u, v))
     stats = {"edges_used": used, "h_planned": len(h_edges), "h_failed": 0, "planner_failure_reasons": []}
-    todo = list(h_edges)
-    reasons: set[str] = set()
-    for attempt in range(p.retries + 1):
-        if not todo:
-            break
-        seeds = np.array([pair_seed(p.seed + 7777 * attempt, int(pid[u]), int(pid[v])) for _, u, v in todo])
-        res = plan_liftoffs(ctx, robot, model, p.planner, p.planner_params, X[[u for _, u, _ in todo]],
-                            X[[v for _, _, v in todo]], seeds, desc=f"H lift-offs (attempt {attempt + 1})")
-        left = []
-        for (e, u, v), (ok, Q, _, why) in zip(todo, res):
+    if h_edges:
+        hu = np.array([u for _, u, _ in h_edges])
+        hv = np.array([v for _, _, v in h_edges])
+        res, tries = plan_liftoffs_retrying(ctx, robot, model, p.planner, p.planner_params, X[hu], X[hv],
+                                            pid[hu], pid[hv], p.seed, p.retries, "H lift-offs")
+        for (e, u, v), (ok, Q, _, _) in zip(h_edges, res):
             if ok and len(Q) >= 2:
                 ids = np.full(len(Q), -1, dtype=np.int64)
                 ids[0], ids[-1] = pid[u], pid[v]
                 Q = np.array(Q, dtype=np.float64)
                 Q[0], Q[-1] = X[u], X[v]  # exact endpoints
                 pieces[e] = ("liftoff", Q, ids)
-            else:
-                left.append((e, u, v))
-                reasons.add(why)
-        todo = left
-    stats["h_failed"] = len(todo)
-    stats["planner_failure_reasons"] = sorted(reasons) if todo else []
+                continue
+            stats["h_failed"] += 1
+        if stats["h_failed"]:
+            stats["planner_failure_reasons"] = sorted(tries["reasons"])
     refine_pieces(pieces, ctx, p, robot, model, stats)
     stats["n"] = n
     return pieces, stats

@@ -9,29 +9,22 @@ from typing import Any
 
 import numpy as np
 
-from propcover.plugins.connector.parallel import chunks, tools
+from propcover.plugins.connector.parallel import _plan_chunk, chunks, tools
 
 
 def _refine_chunk(item: tuple) -> list[tuple[np.ndarray, dict]]:
     """Restart the planner and shorten every candidate of a chunk of lift-offs -> [(path, stats)]."""
     robot, model, planner_name, planner_params, shorten_params, jobs = item
     from propcover.core.params import build_params
-    from propcover.plugins.liftoff import make_planner
     from propcover.plugins.liftoff.shorten import ShortenParams, resample, segment_costs, shorten, tool_travel
 
     con = tools(robot, model)
     sp = build_params(ShortenParams, shorten_params, "assembly.shorten")
-    planner = make_planner(planner_name, planner_params, con.checker) if any(len(j[1]) for j in jobs) else None
     out = []
     for Q0, seeds in jobs:
         Q0 = np.asarray(Q0, float)
-        cands = [Q0]
-        for s in seeds:
-            r = planner.plan(Q0[0], Q0[-1], int(s))
-            if r.ok and len(r.path) >= 2:
-                Q = np.array(r.path, dtype=np.float64)
-                Q[0], Q[-1] = Q0[0], Q0[-1]
-                cands.append(Q)
+        plans = _plan_chunk((robot, model, planner_name, planner_params, [(Q0[0], Q0[-1], s) for s in seeds]))
+        cands = [Q0] + [Q for ok, Q, _, _ in plans if ok and len(Q) >= 2]
         best, best_cost, accepted = Q0, np.inf, 0
         for k, Q in enumerate(cands):
             S, st = shorten(Q, con.checker, sp, seed=int(seeds[0] if len(seeds) else 0) + k)

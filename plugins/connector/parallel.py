@@ -149,6 +149,34 @@ def plan_liftoffs(ctx: Any, robot: Any, model: Any, planner_name: str, planner_p
     return out
 
 
+def plan_liftoffs_retrying(ctx: Any, robot: Any, model: Any, planner_name: str, planner_params: dict,
+                           XA: np.ndarray, XB: np.ndarray, ids_a: np.ndarray, ids_b: np.ndarray, seed: int,
+                           retries: int, desc: str, A: np.ndarray | None = None
+                           ) -> tuple[list[tuple[bool, np.ndarray, float, str]], dict]:
+    """``plan_liftoffs`` for every pair, then again for the calls that failed, up to ``retries``
+    times: attempt k seeds pair (i, j) with ``pair_seed(seed + 7777·k, ids_a[i], ids_b[j])`` (a
+    time-out under load is not "no path"). Returns the last result per pair and
+    {"first_failures": failed first calls, "reasons": every failure reason seen}."""
+    out: list = [None] * len(XA)
+    todo = list(range(len(XA)))
+    reasons: set[str] = set()
+    first_failures = 0
+    for attempt in range(retries + 1):
+        if not todo:
+            break
+        seeds = np.array([pair_seed(seed + 7777 * attempt, int(ids_a[i]), int(ids_b[i])) for i in todo],
+                         dtype=np.int64)
+        res = plan_liftoffs(ctx, robot, model, planner_name, planner_params, XA[todo], XB[todo], seeds,
+                            desc=desc if attempt == 0 else f"{desc}, retry {attempt}", A=A)
+        for i, r in zip(todo, res):
+            out[i] = r
+        todo = [i for i in todo if not (out[i][0] and len(out[i][1]) >= 2)]
+        reasons |= {out[i][3] for i in todo}
+        if attempt == 0:
+            first_failures = len(todo)
+    return out, {"first_failures": first_failures, "reasons": reasons}
+
+
 def pair_seed(seed: int, a: int, b: int) -> int:
     """A per-call planner seed from the stage seed and the (unordered) pair: order-free, worker-free."""
     lo, hi = (a, b) if a <= b else (b, a)

@@ -59,7 +59,7 @@ from propcover.plugins.connector.classes import (LIFTOFF, LIFTOFFS, LINEAR, LL_N
                                                  assemble_weights, class_counts, surface_transit, transit_chain)
 from propcover.plugins.connector.families import FamilyTable
 from propcover.plugins.connector.geometry import a_norm, a_weights
-from propcover.plugins.connector.parallel import connect_pairs, pair_seed, plan_liftoffs, tools
+from propcover.plugins.connector.parallel import connect_pairs, plan_liftoffs_retrying, tools
 from propcover.plugins.gtsp.artifacts import GTSPInstance
 from propcover.plugins.ll_graph.artifacts import LLGraph
 from propcover.plugins.ll_graph.continuation import surface_walks
@@ -413,20 +413,10 @@ def build_ll(table: FamilyTable, hl: Any, tour: Any, robot: Any, model: Any, p: 
     g_pairs = np.array(list(cand), dtype=np.int64).reshape(-1, 2)
     stats["liftoff_candidate_pairs"] = int(n_pairs_total)
     stats["planner_calls"] = int(len(g_pairs))
-    seeds = np.array([pair_seed(p.seed, int(node_point[u]), int(node_point[v])) for u, v in g_pairs], dtype=np.int64)
-    plans = plan_liftoffs(ctx, robot, model, p.planner, p.planner_params, node_xi[g_pairs[:, 0]],
-                          node_xi[g_pairs[:, 1]], seeds, desc="LL lift-off paths", A=A) if len(g_pairs) else []
-    stats["planner_first_failures"] = int(sum(not r[0] for r in plans))
-    for attempt in range(p.liftoff_retries):  # a time-out under load is not "no path": try other seeds
-        todo = [i for i, r in enumerate(plans) if not r[0]]
-        if not todo:
-            break
-        again = np.array([pair_seed(p.seed + 7777 * (attempt + 1), int(node_point[g_pairs[i, 0]]),
-                                    int(node_point[g_pairs[i, 1]])) for i in todo], dtype=np.int64)
-        redo = plan_liftoffs(ctx, robot, model, p.planner, p.planner_params, node_xi[g_pairs[todo, 0]],
-                             node_xi[g_pairs[todo, 1]], again, desc=f"LL lift-off retries ({attempt + 1})", A=A)
-        for i, r in zip(todo, redo):
-            plans[i] = r
+    plans, tries = plan_liftoffs_retrying(ctx, robot, model, p.planner, p.planner_params, node_xi[g_pairs[:, 0]],
+                                          node_xi[g_pairs[:, 1]], node_point[g_pairs[:, 0]], node_point[g_pairs[:, 1]],
+                                          p.seed, p.liftoff_retries, "LL lift-off paths", A=A)
+    stats["planner_first_failures"] = tries["first_failures"]
     ok = np.array([r[0] for r in plans], dtype=bool)
     stats["planner_failures"] = int((~ok).sum())
     stats["planner_failure_reasons"] = sorted({r[3] for r in plans if not r[0]})

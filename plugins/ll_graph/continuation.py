@@ -28,7 +28,7 @@ def _step_ik(con: Any, P: np.ndarray, N: np.ndarray, seeds: np.ndarray, tilt: fl
     IK is the DLS family's (the projection IK has no tilt: it repairs with the exact axis)."""
     from propcover.plugins.connector.connect import FamilyDLS
 
-    if tilt > 0 and isinstance(con.ik, FamilyDLS):
+    if isinstance(con.ik, FamilyDLS):
         return con.ik.solve(P, N, seeds, tilt=tilt)[0]
     return con.ik.solve(P, N, seeds)[0]
 

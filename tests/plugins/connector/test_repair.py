@@ -7,6 +7,22 @@ from propcover.plugins.ik.repair import repair
 from propcover.plugins.robot.kinematics import Kinematics
 
 
+def ball_per_row(kin: Kinematics, o: np.ndarray, R_o: float):
+    """(sdf, clearance) of one ball obstacle per configuration row: centre o[b], radius R_o [m].
+
+    ``sdf`` takes the batches of B·S sphere centres the repair queries (row b's spheres
+    against ball b); ``clearance(X)`` is each row's smallest sphere distance to its ball."""
+    def sdf(q: np.ndarray) -> np.ndarray:
+        q = q.reshape(-1, 3)
+        k = np.resize(np.repeat(np.arange(len(o)), kin.n_spheres), len(q))
+        return np.linalg.norm(q - o[k], axis=1) - R_o
+
+    def clearance(X: np.ndarray) -> np.ndarray:
+        return (sdf(kin.sphere_centers(X).reshape(-1, 3)).reshape(len(X), -1) - kin.sphere_radius).min(axis=1)
+
+    return sdf, clearance
+
+
 def test_repair_moves_the_vehicle_out_of_a_ball_and_keeps_the_tool_pose(scene):
     kin = Kinematics(scene.robot)
     ik, s = scene.ik, scene.samples
@@ -20,15 +36,7 @@ def test_repair_moves_the_vehicle_out_of_a_ball_and_keeps_the_tool_pose(scene):
     R_o = 0.15
     reach = np.einsum("bsi,bi->bs", C - eta[:, None], side) + kin.sphere_radius  # sphere extents along `side`
     o = eta + side * (reach.max(axis=1) + R_o - 0.05)[:, None]
-
-    def sdf(q: np.ndarray) -> np.ndarray:
-        """Distance to the ball of the configuration each point belongs to (batches of B·S points)."""
-        q = q.reshape(-1, 3)
-        k = np.resize(np.repeat(np.arange(len(rows)), kin.n_spheres), len(q))
-        return np.linalg.norm(q - o[k], axis=1) - R_o
-
-    def clearance(X):
-        return (sdf(kin.sphere_centers(X).reshape(-1, 3)).reshape(len(X), -1) - kin.sphere_radius).min(axis=1)
+    sdf, clearance = ball_per_row(kin, o, R_o)
 
     assert (clearance(X0) < -0.02).all()
     X = repair(kin, sdf, X0, P, N, margin_m=0.01)
@@ -91,14 +99,7 @@ def test_a_tilt_of_the_tool_axis_moves_the_wrist_out_of_an_obstacle(scene):
     back = -kin.evaluate(X0)["n_t"]  # along the tool axis, away from the surface
     R_o = 0.05
     o = c + back * (r + R_o - 0.01)[:, None]  # a ball 1 cm into that sphere, on the tool axis behind it
-
-    def sdf(q: np.ndarray) -> np.ndarray:
-        q = q.reshape(-1, 3)
-        k = np.resize(np.repeat(np.arange(len(rows)), kin.n_spheres), len(q))
-        return np.linalg.norm(q - o[k], axis=1) - R_o
-
-    def clearance(X):
-        return (sdf(kin.sphere_centers(X).reshape(-1, 3)).reshape(len(X), -1) - kin.sphere_radius).min(axis=1)
+    sdf, clearance = ball_per_row(kin, o, R_o)
 
     assert (clearance(X0) < 0).all()
     exact = repair(kin, sdf, X0, P, N, margin_m=0.005)
