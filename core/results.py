@@ -70,6 +70,7 @@ EXTRA = [Row("wall time [s]", "wall_time_s", 0),
          Row("tool lift-offs", "lift_offs", 1),
          Row("components", "components", 1),
          Row("surface pieces (E/F-connected)", "surface_pieces", 1),
+         Row("points dropped (pieces < ll_graph.min_piece_points)", "dropped_points", 1),
          Row("contact path length [m]", "tool_path_length_contact_m", 1),
          Row("lift-off path length [m]", "liftoff_path_length_m", 1),
          Row("contact time [s]", "contact_time_s", 0),
@@ -82,7 +83,7 @@ RATIOS = [("sharp turns", "sharp_turns", "sharp_turns"), ("trajectory time", "tr
           ("contact path length (paper: tool path length)", "tool_path_length_contact_m", "tool_path_length_m"),
           ("contact time (paper: trajectory time)", "contact_time_s", "trajectory_time_s")]
 FIG5, FIG6 = "fig5_isoline_vs_uniform.png", "fig6_three_blades.png"
-INT_KEYS = {"sharp_turns", "covered_points", "lift_offs", "components", "surface_pieces"}
+INT_KEYS = {"sharp_turns", "covered_points", "lift_offs", "components", "surface_pieces", "dropped_points"}
 KEEP_MARKER = "<!-- text below this line is kept when `make results` regenerates this page -->"
 
 
@@ -281,6 +282,9 @@ def test2_checks(sweep: Sweep) -> list[tuple[bool, str]]:
         eq = "=" if c1 else "≠"
         sp = j.value("surface_pieces")
         sp_s = "" if sp is None or sp < 1 else f" (surface pieces − 1 = {sp - 1:g})"
+        dp = j.value("dropped_points")
+        if dp:
+            sp_s += f", {dp:g} point{'s' * (dp != 1)} dropped"
         out.append((c1 and c2 and c3, f"{at}: lift-offs {lo_s} {eq} components − 1 = {comp_s}{sp_s} {mark(c1)} · "
                                       f"verified {mark(c2)} · min distance {d_s} cm > 0 {mark(c3)}"))
     return out

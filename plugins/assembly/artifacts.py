@@ -29,10 +29,13 @@ class CSpacePath:
     ``point_ids[i]`` is the surface-sample index that configuration i covers, −1 for
     configurations between samples (interpolated or lift-off states). ``total_points`` is
     the number of surface samples the planner was asked to cover (for "covered / total");
-    ``n_components`` the number of surface components left after IK (the lower bound on
-    lift-offs is n_components − 1); ``n_surface_pieces`` the number of pieces of Ξ_LL joined
-    by surface-constrained (E/F) connections, the tighter bound (pieces − 1) given the
-    connections the planner found.
+    ``n_components`` the number of surface components of the points the tour is to cover
+    (N_conn after IK, paper III-B, recounted after the LL dropped pieces too small for a
+    touch-down; the lower bound on lift-offs is n_components − 1), ``n_components_after_ik``
+    the count before that drop; ``n_dropped_points`` the points the LL dropped
+    (``ll_graph.min_piece_points``); ``n_surface_pieces`` the number of pieces of Ξ_LL
+    joined by surface-constrained (E/F) connections, the tighter bound (pieces − 1) given
+    the connections the planner found.
     """
 
     xi: np.ndarray  # (N, n) float64 configurations [m | rad]
@@ -43,6 +46,8 @@ class CSpacePath:
     total_points: int = -1  # surface samples to cover (−1: unknown)
     n_components: int = -1  # N_conn after IK (paper III-B): lift-offs needed ≥ n_components − 1 (−1: unknown)
     n_surface_pieces: int = -1  # pieces of the LL graph's surface (E/F) edges: lift-offs needed ≥ this − 1
+    n_components_after_ik: int = -1  # N_conn after IK, before the LL's drop (−1: unknown)
+    n_dropped_points: int = 0  # points the LL left uncovered: pieces of < min_piece_points points
 
     def check(self) -> None:
         """Raise InputError if shapes, labels or segment numbering are inconsistent."""

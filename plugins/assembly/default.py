@@ -266,7 +266,10 @@ class DefaultAssembly(Stage):
         robot = inputs["robot"]
         cp, stats = assemble(inputs["ll"], inputs["tour"], ctx, self.params, robot, inputs["collision"])
         cp.total_points = int(len(inputs["samples"].points))  # for Table I's "covered / total"
-        cp.n_components = int(inputs["ik"].n_components)
+        ll_stats = inputs["ll"].stats
+        cp.n_components_after_ik = int(inputs["ik"].n_components)
+        cp.n_components = int(ll_stats.get("components", inputs["ik"].n_components))
+        cp.n_dropped_points = int(len(ll_stats.get("dropped_points", [])))
         cp.n_surface_pieces = int(inputs["ll"].stats.get("surface_pieces", -1))
         if stats["h_failed"]:
             ctx.note(f"assembly: {stats['h_failed']} H lift-off(s) could not be planned "

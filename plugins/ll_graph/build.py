@@ -38,7 +38,19 @@ walk holds, a repaired IK solution at the point is kept if valid. E/F are then c
 on the point edges the new nodes touch, with the same repair in f_S. The GTSP sets are
 the points, and the tour picks one node per point. ``stats["surface_pieces"]`` is the fewest
 E/F-connected pieces that hold every point: a tour needs at least that many minus one
-lift-offs.
+lift-offs. An island point that no walk from its neighbours reaches is tried from the
+main-piece nodes 2 point edges away (``island_seed_hops``).
+
+Pieces too small for a touch-down (``min_piece_points``, ours; 1 = the paper). Points the
+continuation cannot join stay pieces of their own. On our scenes they are single points
+at the blade roots, beside the hub: the tool axis turns 30–40° between them and their one
+or two neighbours, and every walk in leaves the mesh's τ_o cone or collides. Each such
+piece costs the tour two lift-offs (one at an end of the tour) for one tool disk of
+surface, and every touch-down risks the surface (paper I). So points whose every node lies
+in a piece of fewer than ``min_piece_points`` points are not covered, as points without
+IK are not (III-B). They are listed in ``stats["dropped_points"]``. ``stats["components"]``
+recounts N_conn on the points left, and covered / total counts the dropped points as
+not covered.
 
 Lift-offs between pieces (``piece_liftoff_pairs``, ours; 0 = the paper). The guide was
 planned before the continuation joined islands, so its lift-off cluster pairs (case G)
@@ -227,21 +239,87 @@ def _surface_cover(klass: np.ndarray, node_point: np.ndarray, table: FamilyTable
     return c, pts[island], np.isin(lab, mains)
 
 
-def _continuation_seeds(E: np.ndarray, islands: np.ndarray, node_point: np.ndarray, main: np.ndarray
-                        ) -> tuple[np.ndarray, np.ndarray]:
-    """(island points, seed nodes): every point edge from an island point to a main-piece node."""
-    isl = set(islands.tolist())
+def _continuation_seeds(E: np.ndarray, islands: np.ndarray, node_point: np.ndarray, main: np.ndarray,
+                        hops: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    """(island points, seed nodes): every main-piece node at a point exactly ``hops`` point
+    edges from an island point (hops = 1: its neighbours)."""
     by_point: dict[int, list[int]] = {}
     for m in np.flatnonzero(main).tolist():
         by_point.setdefault(int(node_point[m]), []).append(m)
-    pts, seeds = [], []
+    nbrs: dict[int, set[int]] = {}
     for i, j in E.tolist():
-        for a, b in ((i, j), (j, i)):
-            if a in isl:
-                for v in by_point.get(b, ()):
-                    pts.append(a)
-                    seeds.append(v)
+        nbrs.setdefault(i, set()).add(j)
+        nbrs.setdefault(j, set()).add(i)
+    pts, seeds = [], []
+    for a in islands.tolist():
+        seen, ring = {a}, {a}
+        for _ in range(hops):
+            ring = {b for q in ring for b in nbrs.get(q, ())} - seen
+            seen |= ring
+        for b in sorted(ring):
+            for v in by_point.get(b, ()):
+                pts.append(a)
+                seeds.append(v)
     return np.array(pts, dtype=np.int64), np.array(seeds, dtype=np.int64)
+
+
+def _island_walks(con: Any, E: np.ndarray, islands: np.ndarray, node_point: np.ndarray, main: np.ndarray,
+                  node_xi: np.ndarray, table: FamilyTable, max_hops: int, tilt: float
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[np.ndarray], np.ndarray]:
+    """(island points, seed nodes, walk ok, walk paths, walk lengths) of one continuation round.
+
+    Walks start at the main-piece nodes next to each island point; an island point that
+    none of them reaches is tried again from the nodes 2, …, ``max_hops`` point edges away
+    (a walk across the neighbour's spot can miss the pose where the neighbour's own step
+    fails, seen at Test 1a's blade root)."""
+    ips, seeds, oks, paths, lens = [], [], [], [], []
+    todo = np.asarray(islands, dtype=np.int64)
+    for hops in range(1, max_hops + 1):
+        ip, seed = _continuation_seeds(E, todo, node_point, main, hops)
+        if len(ip):
+            ok, walk, length = surface_walks(con, node_xi[seed], table.points[node_point[seed]],
+                                             table.normals[node_point[seed]], table.points[ip], table.normals[ip],
+                                             tilt=tilt)
+            ips.append(ip)
+            seeds.append(seed)
+            oks.append(ok)
+            paths.extend(walk)
+            lens.append(length)
+            todo = np.setdiff1d(todo, ip[ok])
+        if not len(todo):
+            break
+    if not ips:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0, bool), [], np.zeros(0)
+    return np.concatenate(ips), np.concatenate(seeds), np.concatenate(oks), paths, np.concatenate(lens)
+
+
+def small_pieces(klass: np.ndarray, node_point: np.ndarray, min_points: int) -> np.ndarray:
+    """Points whose every node lies in a surface piece (E/F-connected) of fewer than
+    ``min_points`` points: the tour could only reach them by a touch-down of their own."""
+    if min_points <= 1 or not len(node_point):
+        return np.zeros(0, dtype=np.int64)
+    lab, _, _ = _pieces(klass, node_point)
+    size = np.array([len(np.unique(node_point[lab == k])) for k in range(int(lab.max()) + 1)])
+    kept = np.unique(node_point[size[lab] >= min_points])
+    return np.setdiff1d(np.unique(node_point), kept)
+
+
+def components_of(table: FamilyTable, points: np.ndarray) -> int:
+    """N_conn of the clusters that hold ``points``, joined by the point edges between them
+    (paper III-B's G_c, recounted on a subset of the points)."""
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    keep = np.zeros(len(table.points), dtype=bool)
+    keep[points] = True
+    E = table.point_edges
+    E = E[keep[E[:, 0]] & keep[E[:, 1]]] if len(E) else E
+    cl = np.unique(table.cluster_of_point[points])
+    idx = np.full(int(table.cluster_of_point.max()) + 1, -1, dtype=np.int64)
+    idx[cl] = np.arange(len(cl))
+    a, b = idx[table.cluster_of_point[E[:, 0]]], idx[table.cluster_of_point[E[:, 1]]]
+    g = csr_matrix((np.ones(len(a)), (a, b)), shape=(len(cl), len(cl)))
+    return int(connected_components(g, directed=False)[0])
 
 
 def _grow(klass: np.ndarray, base: np.ndarray, M: int) -> tuple[np.ndarray, np.ndarray]:
@@ -268,6 +346,19 @@ def _new_point_pairs(E: np.ndarray, node_point: np.ndarray, start: int) -> tuple
                     ta.append(u)
                     tb.append(v)
     return np.array(ta, dtype=np.int64), np.array(tb, dtype=np.int64)
+
+
+def _keep_nodes(keep: np.ndarray, arrays: list[np.ndarray], klass: np.ndarray, base: np.ndarray,
+                f_pairs: list[tuple[int, int]], f_paths: list[np.ndarray]) -> tuple:
+    """The LL graph on the nodes ``keep`` (bool (M,)), in their order: (arrays, klass, base,
+    f_pairs, f_paths) with node ids renumbered and F paths at dropped nodes left out."""
+    new = np.cumsum(keep) - 1
+    pairs, paths = [], []
+    for (a, b), Q in zip(f_pairs, f_paths):
+        if keep[a] and keep[b]:
+            pairs.append((int(new[a]), int(new[b])))
+            paths.append(Q)
+    return [x[keep] for x in arrays], klass[np.ix_(keep, keep)], base[np.ix_(keep, keep)], pairs, paths
 
 
 def build_ll(table: FamilyTable, hl: Any, tour: Any, robot: Any, model: Any, p: Any, ctx: Any,
@@ -340,13 +431,12 @@ def build_ll(table: FamilyTable, hl: Any, tour: Any, robot: Any, model: Any, p: 
         con = tools(robot, model, rep_settings, surfaces)
     for r in range(p.island_rounds):
         _, islands, main = _surface_cover(klass, node_point, table)
-        ip, seed = _continuation_seeds(E, islands, node_point, main)
+        ip, seed, walk_ok, walks, walk_len = _island_walks(con, E, islands, node_point, main, node_xi, table,
+                                                           p.island_seed_hops, p.island_tilt)
         if not len(ip):
             break
         Pi, Ni = table.points[ip], table.normals[ip]
-        Pj, Nj = table.points[node_point[seed]], table.normals[node_point[seed]]
-        walk_ok, walks, walk_len = surface_walks(con, node_xi[seed], Pj, Nj, Pi, Ni, tilt=p.island_tilt)
-        X = walks[:, -1].copy()
+        X = np.array([w[-1] for w in walks])
         rest = np.flatnonzero(~walk_ok)  # no walk: a repaired IK solution, joined by E/F if it can be
         ok = walk_ok.copy()
         if len(rest):
@@ -378,9 +468,22 @@ def build_ll(table: FamilyTable, hl: Any, tour: Any, robot: Any, model: Any, p: 
                            "island_points_after": int(len(isl_r))})
         if len(isl_r) >= len(islands):  # none joined: another round would seed from the same nodes
             break
+    stats["island_rounds"] = island_log
+
+    # ---- pieces too small for a touch-down of their own are not covered (ours) -------------
+    dropped = small_pieces(klass, node_point, p.min_piece_points)
+    if len(dropped) == len(np.unique(node_point)):
+        raise InputError(f"ll_graph: every surface piece has fewer than min_piece_points = {p.min_piece_points} "
+                         "points, so no point is left to cover; lower ll_graph.min_piece_points (1 keeps all)")
+    if len(dropped):
+        (node_point, node_cluster, node_family, node_xi), klass, base, f_pairs, f_paths = _keep_nodes(
+            ~np.isin(node_point, dropped), [node_point, node_cluster, node_family, node_xi], klass, base,
+            f_pairs, f_paths)
+    stats["dropped_points"] = [int(q) for q in dropped]
+    stats["n_points"] = int(len(np.unique(node_point)))
+    stats["components"] = components_of(table, np.unique(node_point))
     stats["surface_pieces"], isl, _ = _surface_cover(klass, node_point, table)
     stats["island_points"] = int(len(isl))
-    stats["island_rounds"] = island_log
     M = len(node_point)
     stats["n_nodes"] = M
 
@@ -446,8 +549,11 @@ def build_ll(table: FamilyTable, hl: Any, tour: Any, robot: Any, model: Any, p: 
     rule = (f"for each of the {len(K_rrt)} guide lift-offs, the "
             + (f"{p.max_liftoff_pairs} point pairs" if p.max_liftoff_pairs > 0 else "all point pairs")
             + " between the two clusters with the smallest ‖ξ_i − ξ_j‖_A (not already E/F)")
-    inst = GTSPInstance(set_of_node=node_of_point[node_point], cost=W, open_path=True, name="ll",
-                        comment=f"LL-GTSP eq. (7): {M0} points, {M} nodes; beta = {p.beta}; B = {B.tolist()}")
+    pts_u, first = np.unique(node_point, return_index=True)
+    set_of_point = np.full(len(table.points), -1, dtype=np.int64)
+    set_of_point[pts_u[np.argsort(first)]] = np.arange(len(pts_u))  # sets in the order of their first node
+    inst = GTSPInstance(set_of_node=set_of_point[node_point], cost=W, open_path=True, name="ll",
+                        comment=f"LL-GTSP eq. (7): {len(pts_u)} points, {M} nodes; beta = {p.beta}; B = {B.tolist()}")
     ll = LLGraph(guide_clusters=G.astype(np.int64), guide_families=J.astype(np.int64), k_rrt=K_rrt,
                  node_point=node_point, node_cluster=node_cluster, node_family=node_family, node_xi=node_xi,
                  edge_class=klass, B=B, eps=float(p.eps), beta=float(p.beta), f_pairs=f_pairs_arr, f_path_xi=f_xi, f_path_offsets=f_off,

@@ -31,6 +31,12 @@ class LLParams(ConnectionParams):
                                              "(ours; 0 = the paper: the guide's family only)")
     island_tilt: float = param(0.1, ge=0.0, help="in the island walks, the collision repair may tilt the tool "
                                                  "axis within |σ_t·n + 1| ≤ this (< τ_o; 0 = axis exactly −n)")
+    island_seed_hops: int = param(2, ge=1, help="an island point that no walk from its neighbours reaches is tried "
+                                                "from main-piece nodes up to this many point edges away (1 = "
+                                                "neighbours only)")
+    min_piece_points: int = param(2, ge=1, help="surface pieces (E/F-connected) of fewer points are not covered: "
+                                                "each would cost a touch-down, two lift-offs, for a spot of one "
+                                                "tool disk (ours; 1 = cover every point, the paper)")
     piece_liftoff_pairs: int = param(4, ge=0, help="lift-off candidates planned between every two surface pieces "
                                                    "left after the island continuation (nearest pairs in "
                                                    "‖ξ_i − ξ_j‖_A; ours; 0 = the paper: guide lift-offs only)")
@@ -52,7 +58,7 @@ class HierarchicalLL(Stage):
 
     family = "ll_graph"
     name = "hierarchical"
-    version = "4"
+    version = "5"
     Params = LLParams
     inputs = {"hl_tour": GTSPTour, "hl": HLGraph, "ik": IKFamilies, "samples": Samples, "adjacency": Adjacency,
               "robot": RobotSpec, "collision": CollisionModel, "surfaces": SurfaceSet}
@@ -67,7 +73,9 @@ class HierarchicalLL(Stage):
                             surfaces=inputs["surfaces"])
         st = ll.stats
         ctx.note(f"LL-GTSP: {st['n_points']} points / {st['n_nodes']} nodes, {st['surface_pieces']} surface "
-                 f"pieces ({st['surface_pieces_guide_families']} with the guide's families only), guide lift-offs {st['guide_liftoffs']}; edges {st['edges']}; "
+                 f"pieces ({st['surface_pieces_guide_families']} with the guide's families only), "
+                 f"{len(st['dropped_points'])} points dropped {st['dropped_points']} (pieces < min_piece_points), "
+                 f"{st['components']} components, guide lift-offs {st['guide_liftoffs']}; edges {st['edges']}; "
                  f"{st['planner_calls']} RRT-Connect calls ({st['planner_failures']} failed)")
         return {"instance": inst, "ll": ll}
 

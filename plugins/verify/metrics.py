@@ -19,7 +19,9 @@ Keys of the dict :func:`table_metrics` returns (``metrics.json``, docs/outputs.m
 * ``covered_points`` / ``total_points`` (distinct non-negative ``point_ids`` on contact
   segments / ``CSpacePath.total_points``).
 * ``lift_offs`` (lift-off segments), ``contact_segments``, ``components``
-  (``CSpacePath.n_components``, N_conn after IK; −1 if unknown): a minimal plan has
+  (``CSpacePath.n_components``: N_conn of the points to cover, after IK and after the LL
+  dropped ``dropped_points`` points in pieces too small for a touch-down; −1 if unknown;
+  ``components_after_ik`` before that drop): a minimal plan has
   ``lift_offs == components − 1``; ``surface_pieces`` (``CSpacePath.n_surface_pieces``):
   the pieces of the LL graph joined by surface-constrained connections, for which the
   tour needs at least ``surface_pieces − 1`` lift-offs (> components where the robot's
@@ -149,5 +151,7 @@ def table_metrics(path: CSpacePath, tool_path_rows: np.ndarray, tool_fine: np.nd
         "lift_offs": int(sum(k == "liftoff" for k in kinds)),
         "contact_segments": int(sum(k == "contact" for k in kinds)),
         "components": int(getattr(path, "n_components", -1)),
+        "components_after_ik": int(getattr(path, "n_components_after_ik", -1)),
+        "dropped_points": int(getattr(path, "n_dropped_points", 0)),
         "surface_pieces": int(getattr(path, "n_surface_pieces", -1)),
     }

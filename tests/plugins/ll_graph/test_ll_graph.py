@@ -125,6 +125,59 @@ def test_continuation_seeds_pair_island_points_with_main_piece_neighbours():
     assert sorted(zip(pts.tolist(), seeds.tolist())) == [(2, 1), (3, 4)]
 
 
+def test_continuation_seeds_at_two_hops_skip_the_neighbours():
+    from propcover.plugins.ll_graph.build import _continuation_seeds
+
+    # a chain 0-1-2-3-4; island 4; main nodes at every point but 4
+    E = np.array([(0, 1), (1, 2), (2, 3), (3, 4)])
+    node_point = np.arange(5)
+    main = np.array([True, True, True, True, False])
+    assert _continuation_seeds(E, np.array([4]), node_point, main, hops=1)[1].tolist() == [3]
+    assert _continuation_seeds(E, np.array([4]), node_point, main, hops=2)[1].tolist() == [2]
+    assert _continuation_seeds(E, np.array([4]), node_point, main, hops=3)[1].tolist() == [1]
+    # a triangle 0-1-2: point 0 is one hop from 2, so it is no 2-hop seed of 2
+    E = np.array([(0, 1), (1, 2), (0, 2), (1, 3)])
+    pts, seeds = _continuation_seeds(E, np.array([2]), np.arange(4), np.array([True, True, False, True]), hops=2)
+    assert seeds.tolist() == [3]
+
+
+def test_small_pieces_drop_points_that_only_a_touch_down_reaches():
+    from propcover.plugins.ll_graph.build import small_pieces
+
+    # pieces {0, 1, 2}, {3} and {4}; point 4 also has node 5 in the first piece
+    node_point = np.array([0, 1, 2, 3, 4, 4])
+    K = _klass(6, [(0, 1), (1, 2), (2, 5)])
+    assert small_pieces(K, node_point, 2).tolist() == [3]
+    assert small_pieces(K, node_point, 1).tolist() == []
+    assert small_pieces(K, node_point, 4).tolist() == [3]  # {0, 1, 2, 5} holds points 0, 1, 2 and 4
+    assert small_pieces(K, node_point, 5).tolist() == [0, 1, 2, 3, 4]
+    # a piece of two nodes at two points is kept at min_points = 2
+    assert small_pieces(_klass(6, [(0, 1), (1, 2), (2, 5), (3, 4)]), node_point, 2).tolist() == []
+
+
+def test_components_are_recounted_on_the_points_left():
+    from propcover.plugins.ll_graph.build import components_of
+
+    # clusters 0-1-2 in a chain through points 1 and 3: dropping point 3 splits them
+    t = _table(5, [(0, 1), (1, 2), (2, 3), (3, 4)], [0, 0, 1, 2, 2], [1, 1, 1], [0, 0, 0])
+    t.points = np.zeros((5, 3))
+    assert components_of(t, np.arange(5)) == 1
+    assert components_of(t, np.array([0, 1, 2, 4])) == 2
+    assert components_of(t, np.array([0, 1, 2])) == 1  # cluster 2 has no point left
+
+
+def test_keep_nodes_renumbers_edges_and_f_paths():
+    from propcover.plugins.ll_graph.build import _keep_nodes
+
+    K = _klass(4, [(0, 1), (2, 3)])
+    base = np.arange(16.0).reshape(4, 4)
+    keep = np.array([True, False, True, True])
+    (pts,), K2, b2, pairs, paths = _keep_nodes(keep, [np.array([10, 11, 12, 13])], K, base,
+                                               [(0, 1), (2, 3)], [np.zeros((2, 1)), np.ones((2, 1))])
+    assert pts.tolist() == [10, 12, 13] and K2[1, 2] == LINEAR and K2[0, 1] == OTHER
+    assert b2[1, 2] == base[2, 3] and pairs == [(1, 2)] and paths[0][0, 0] == 1.0
+
+
 def test_piece_liftoff_pairs_join_every_two_cover_pieces_at_their_nearest_nodes():
     from propcover.plugins.ll_graph.build import _piece_liftoff_pairs
 
