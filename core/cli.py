@@ -142,10 +142,24 @@ def cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
+def exit_on_sigterm() -> None:
+    """Turn SIGTERM into SystemExit(143), so the runner's ``finally`` runs: the executor
+    shuts its worker processes down and run.json records the run as failed (a plain
+    SIGTERM left the process pool's workers running, idle, after the run was gone)."""
+    import signal
+
+    def _exit(signum: int, frame: object) -> None:
+        raise SystemExit(128 + signum)
+
+    signal.signal(signal.SIGTERM, _exit)
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] == "run":
         from propcover.core.app import hydra_main
+
+        exit_on_sigterm()
 
         try:
             return hydra_main(argv[1:])
