@@ -298,10 +298,9 @@ def small_pieces(klass: np.ndarray, node_point: np.ndarray, min_points: int) -> 
     ``min_points`` points: the tour could only reach them by a touch-down of their own."""
     if min_points <= 1 or not len(node_point):
         return np.zeros(0, dtype=np.int64)
-    lab, _, _ = _pieces(klass, node_point)
-    size = np.array([len(np.unique(node_point[lab == k])) for k in range(int(lab.max()) + 1)])
-    kept = np.unique(node_point[size[lab] >= min_points])
-    return np.setdiff1d(np.unique(node_point), kept)
+    _, cover, _ = _pieces(klass, node_point)  # point × piece incidence, rows = np.unique(node_point)
+    held = cover[:, cover.sum(axis=0) >= min_points].any(axis=1)
+    return np.unique(node_point)[~held]
 
 
 def components_of(table: FamilyTable, points: np.ndarray) -> int:
