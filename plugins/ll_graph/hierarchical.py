@@ -74,7 +74,7 @@ class HierarchicalLL(Stage):
         st = ll.stats
         ctx.note(f"LL-GTSP: {st['n_points']} points / {st['n_nodes']} nodes, {st['surface_pieces']} surface "
                  f"pieces ({st['surface_pieces_guide_families']} with the guide's families only), "
-                 f"{len(st['dropped_points'])} points dropped {st['dropped_points']} (pieces < min_piece_points), "
+                 f"{len(st['dropped_points'])} point(s) dropped {st['dropped_points']} (pieces < min_piece_points), "
                  f"{st['components']} components, guide lift-offs {st['guide_liftoffs']}; edges {st['edges']}; "
                  f"{st['planner_calls']} RRT-Connect calls ({st['planner_failures']} failed)")
         return {"instance": inst, "ll": ll}
