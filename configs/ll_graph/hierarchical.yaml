@@ -23,6 +23,7 @@ island_rounds: 8          # propagate the main piece's configurations into islan
 island_tilt: 0.1          # the walks' collision repair may tilt the tool axis within |σ·n + 1| ≤ 0.1 (< τ_o; 0 = exact axis)
 island_seed_hops: 2       # islands no neighbour's walk reaches are tried from main-piece nodes 2 point edges away
 min_piece_points: 2       # pieces of fewer points are not covered: each would cost two lift-offs (ours; 1 = paper)
+cover_nodes_only: true    # only the nodes of the fewest pieces holding every point go to the tour (ours; false = paper)
 piece_liftoff_pairs: 4    # lift-off candidates between every two surface pieces left (ours; 0 = paper)
 max_liftoff_pairs: 16     # planner calls per guide lift-off (nearest pairs in ‖ξ_i − ξ_j‖_A); 0 = all
 liftoff_retries: 1        # planner attempts with other seeds for a candidate whose first call failed (time-outs under load)

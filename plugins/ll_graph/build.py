@@ -58,6 +58,14 @@ need not connect the pieces that are left, and a tour that avoids case H (B_3) w
 take extra G lift-offs (seen: 7 lift-offs for 6 pieces, default scene at 30°). So G
 candidates are also planned between every two pieces of the fewest cover: the
 ``piece_liftoff_pairs`` node pairs with the smallest ‖ξ_u − ξ_v‖_A.
+
+Nodes of the fewest cover only (``cover_nodes_only``, ours; false = every node). A node
+outside the fewest cover's pieces sits at a point that a cover piece also holds, so a tour
+through it only adds a lift-off: no node of its piece is needed. LKH still took such
+detours (seen: 6 lift-offs for 6 pieces, Test 2 at −23.3°; 2 for 2, Test 1b at 30°), since
+in a 400-node instance one extra B_2 is a local optimum it does not leave. So those nodes
+are removed before the lift-off candidates are planned (``stats["pruned_nodes"]``); a
+tour on what is left can still reach the bound of (pieces − 1) lift-offs.
 """
 from __future__ import annotations
 
@@ -303,6 +311,12 @@ def small_pieces(klass: np.ndarray, node_point: np.ndarray, min_points: int) -> 
     return np.unique(node_point)[~held]
 
 
+def cover_nodes(klass: np.ndarray, node_point: np.ndarray) -> np.ndarray:
+    """The nodes (bool (M,)) that lie in the pieces of a fewest cover (``_pieces``)."""
+    lab, _, chosen = _pieces(klass, node_point)
+    return chosen[lab]
+
+
 def components_of(table: FamilyTable, points: np.ndarray) -> int:
     """N_conn of the clusters that hold ``points``, joined by the point edges between them
     (paper III-B's G_c, recounted on a subset of the points)."""
@@ -479,6 +493,15 @@ def build_ll(table: FamilyTable, hl: Any, tour: Any, robot: Any, model: Any, p: 
             ~np.isin(node_point, dropped), [node_point, node_cluster, node_family, node_xi], klass, base,
             f_pairs, f_paths)
     stats["dropped_points"] = [int(q) for q in dropped]
+
+    # ---- only the nodes of the fewest cover's pieces are offered to the tour (ours) ----------
+    stats["pruned_nodes"] = 0
+    if p.cover_nodes_only:
+        in_cover = cover_nodes(klass, node_point)
+        stats["pruned_nodes"] = int((~in_cover).sum())
+        if not in_cover.all():
+            (node_point, node_cluster, node_family, node_xi), klass, base, f_pairs, f_paths = _keep_nodes(
+                in_cover, [node_point, node_cluster, node_family, node_xi], klass, base, f_pairs, f_paths)
     stats["n_points"] = int(len(np.unique(node_point)))
     stats["components"] = components_of(table, np.unique(node_point))
     stats["surface_pieces"], isl, _ = _surface_cover(klass, node_point, table)

@@ -37,6 +37,9 @@ class LLParams(ConnectionParams):
     min_piece_points: int = param(2, ge=1, help="surface pieces (E/F-connected) of fewer points are not covered: "
                                                 "each would cost a touch-down, two lift-offs, for a spot of one "
                                                 "tool disk (ours; 1 = cover every point, the paper)")
+    cover_nodes_only: bool = param(True, help="offer the tour only the nodes of the fewest surface pieces that "
+                                              "hold every point: a node elsewhere can only add a lift-off "
+                                              "(ours; false = every node, the paper)")
     piece_liftoff_pairs: int = param(4, ge=0, help="lift-off candidates planned between every two surface pieces "
                                                    "left after the island continuation (nearest pairs in "
                                                    "‖ξ_i − ξ_j‖_A; ours; 0 = the paper: guide lift-offs only)")
@@ -58,7 +61,7 @@ class HierarchicalLL(Stage):
 
     family = "ll_graph"
     name = "hierarchical"
-    version = "5"
+    version = "6"
     Params = LLParams
     inputs = {"hl_tour": GTSPTour, "hl": HLGraph, "ik": IKFamilies, "samples": Samples, "adjacency": Adjacency,
               "robot": RobotSpec, "collision": CollisionModel, "surfaces": SurfaceSet}
@@ -75,6 +78,7 @@ class HierarchicalLL(Stage):
         ctx.note(f"LL-GTSP: {st['n_points']} points / {st['n_nodes']} nodes, {st['surface_pieces']} surface "
                  f"pieces ({st['surface_pieces_guide_families']} with the guide's families only), "
                  f"{len(st['dropped_points'])} point(s) dropped {st['dropped_points']} (pieces < min_piece_points), "
+                 f"{st['pruned_nodes']} node(s) outside the fewest cover removed, "
                  f"{st['components']} components, guide lift-offs {st['guide_liftoffs']}; edges {st['edges']}; "
                  f"{st['planner_calls']} RRT-Connect calls ({st['planner_failures']} failed)")
         return {"instance": inst, "ll": ll}

@@ -178,6 +178,27 @@ def test_keep_nodes_renumbers_edges_and_f_paths():
     assert b2[1, 2] == base[2, 3] and pairs == [(1, 2)] and paths[0][0, 0] == 1.0
 
 
+def test_cover_nodes_leave_out_pieces_that_only_repeat_points():
+    from propcover.plugins.ll_graph.build import cover_nodes
+
+    # pieces {0,1}, {2,3} and, at the same points 1 and 2, {4,5}: the cover is the first two
+    node_point = np.array([0, 1, 2, 3, 1, 2])
+    assert cover_nodes(_klass(6, [(0, 1), (2, 3), (4, 5)]), node_point).tolist() == [True] * 4 + [False] * 2
+    # when the third piece joins all four points, it alone is the cover
+    K = _klass(6, [(0, 1), (2, 3), (0, 4), (4, 5), (5, 3)])
+    assert cover_nodes(K, node_point).all()
+    # one node per point: every piece is needed
+    assert cover_nodes(_klass(4, [(0, 1)]), np.arange(4)).all()
+
+
+def test_every_tour_node_lies_in_a_cover_piece(ll_solved):
+    from propcover.plugins.ll_graph.build import cover_nodes
+
+    _, ll, _ = ll_solved
+    assert cover_nodes(ll.edge_class, ll.node_point).all()
+    assert ll.stats["pruned_nodes"] >= 0
+
+
 def test_piece_liftoff_pairs_join_every_two_cover_pieces_at_their_nearest_nodes():
     from propcover.plugins.ll_graph.build import _piece_liftoff_pairs
 
