@@ -9,3 +9,4 @@ precision: 100
 initial_period: 0      # 0 = LKH default
 compress_tiers: true
 polish: true
+rebound: 1             # another pass with the best tour as the bound when that scales the costs ≥ 2× finer

@@ -15,6 +15,14 @@ LKH is a heuristic: the ATSP tour is validated; if it is not cluster-contiguous 
 tour is repaired (sets in order of first visit, first node of each). Either way the node
 of every set is then re-optimised exactly for the set order on the float costs, and (by
 default) polished by move-opt, which can only lower the cost.
+
+Re-bounding (``rebound``). The integer scale depends on the upper-bound tour: its cost
+sets the clamp (edges dearer than it are forbidden) and the Noon–Bean shift. A first bound
+from the construction heuristic may take a case-(H) edge (B_3); then B_3 stays in the range
+to be resolved and the contact edges, 0.1 cost units apart, round to one or two integer
+steps (seen: resolution 1.23 units on the Test 1a LL instance, whose LKH tour then crossed
+isolines at 61 of 126 steps). So the best tour found becomes the bound of another LKH pass
+when that makes the scale at least 2× finer (there: resolution 0.008, 36 crossings).
 """
 from __future__ import annotations
 
@@ -41,6 +49,7 @@ class LKHOptions:
     initial_period: int = 0  # 0 = LKH default (n/2); smaller speeds up the ascent on big instances
     compress_tiers: bool = True
     polish: bool = True  # exact node DP + move-opt on the float costs after LKH
+    rebound: int = 1  # further passes with the best tour as the upper bound, while the scale gets ≥ 2× finer
 
 
 @dataclass
@@ -51,6 +60,7 @@ class LKHStats:
     lkh_seconds: float = 0.0
     scaling: str = ""
     lkh_cost: float = 0.0  # float cost of the tour read back from LKH, before polishing
+    passes: list = field(default_factory=list)  # per LKH pass: resolution [cost units] and tour cost
     extra: dict = field(default_factory=dict)
 
 
@@ -105,42 +115,67 @@ def read_back(cf: Closed, atsp_tour: np.ndarray) -> tuple[np.ndarray, bool]:
 
 def solve_noon_bean(cf: Closed, opts: LKHOptions, upper_bound: np.ndarray) -> tuple[np.ndarray, LKHStats]:
     """Best closed tour found by LKH on the Noon–Bean ATSP; ``upper_bound`` is a feasible tour of ``cf``."""
-    import elkai._elkai as lkh
-
     if opts.precision < 1:
         raise ConfigError(f"gtsp/lkh_noon_bean.precision = {opts.precision} must be ≥ 1")
+    if opts.rebound < 0:
+        raise ConfigError(f"gtsp/lkh_noon_bean.rebound = {opts.rebound} must be ≥ 0")
     stats = LKHStats()
     budget = lkh_budget(opts.precision)
     C = np.where(cf.forbidden, np.inf, cf.W)
-    q = quantize(C, cf.set_of_node, budget, compress_tiers=opts.compress_tiers, tour=upper_bound)
-    ub_edges = q.Q[upper_bound, np.roll(upper_bound, -1)]
+    bound = np.asarray(upper_bound, dtype=np.int64)
+    q = quantize(C, cf.set_of_node, budget, compress_tiers=opts.compress_tiers, tour=bound)
+    best, best_c = bound, cycle_cost(cf.W, bound)
+    for k in range(opts.rebound + 1):
+        seq = _lkh_pass(cf, opts, bound, q, budget, stats, first=k == 0)
+        c = cycle_cost(cf.W, seq)
+        stats.passes.append({"resolution": float(q.resolution), "cost": float(c)})
+        if c < best_c:
+            best, best_c = seq, c
+        if k == opts.rebound or best is bound:
+            break
+        q_next = quantize(C, cf.set_of_node, budget, compress_tiers=opts.compress_tiers, tour=best)
+        if q_next.scale < 2.0 * q.scale:  # no finer view of the costs: another pass would repeat this one
+            break
+        bound, q = best, q_next
+    return best, stats
+
+
+def _lkh_pass(cf: Closed, opts: LKHOptions, bound: np.ndarray, q: Quantized, budget: int, stats: LKHStats,
+              first: bool) -> np.ndarray:
+    """One LKH solve of the Noon–Bean ATSP quantised as ``q`` (bound tour ``bound``), read back,
+    re-optimised over the nodes of each set and polished; never worse than ``bound``."""
+    import elkai._elkai as lkh
+
+    ub_edges = q.Q[bound, np.roll(bound, -1)]
     ub_int = int(ub_edges[ub_edges < q.forbidden].sum())  # a bound tour through forbidden edges: its finite part
     A, _ = noon_bean_matrix(cf, q, ub_int)
     if int(A.max()) > budget:  # never hand LKH a weight that aborts the process
         raise AssertionError(f"Noon–Bean weight {int(A.max())} exceeds the LKH budget {budget}")
     stats.atsp_nodes = int(A.shape[0])
-    stats.scaling = q.describe()
+    stats.scaling = q.describe() if first else f"{stats.scaling}; re-bound: {q.describe()}"
     if A.shape[0] < 3:
-        seq = upper_bound
+        seq = bound
     else:
         t0 = time.perf_counter()
         tour = np.asarray(lkh.solve_problem(_params_text(opts, A.shape[0]), _problem_text(A)), dtype=np.int64) - 1
-        stats.lkh_seconds = time.perf_counter() - t0
+        stats.lkh_seconds += time.perf_counter() - t0
         if len(tour) != A.shape[0] or not np.array_equal(np.sort(tour), np.arange(A.shape[0])):
             # not a tour of the ATSP at all: fall back to the upper-bound tour
             stats.extra["lkh_invalid"] = f"LKH returned {len(tour)} ids for {A.shape[0]} nodes"
-            stats.contiguous, stats.repaired = False, True
-            seq = upper_bound
+            contiguous, repaired = False, True
+            seq = bound
         else:
-            seq, stats.contiguous = read_back(cf, tour)
-            stats.repaired = not stats.contiguous
-    stats.lkh_cost = cycle_cost(cf.W, seq)
+            seq, contiguous = read_back(cf, tour)
+            repaired = not contiguous
+        stats.contiguous = stats.contiguous and contiguous
+        stats.repaired = stats.repaired or repaired
+    if first:
+        stats.lkh_cost = cycle_cost(cf.W, seq)
     seq, c = best_nodes_for_order(cf.W, cf.set_of_node[seq], cf.members)
     if opts.polish:
         from propcover.plugins.gtsp.glns import improve
 
         seq = improve(cf, seq, seed=opts.seed)
-    ub_c = cycle_cost(cf.W, upper_bound)
-    if cycle_cost(cf.W, seq) > ub_c:  # LKH did worse than the bound it was given
-        seq = upper_bound
-    return seq, stats
+    if cycle_cost(cf.W, seq) > cycle_cost(cf.W, bound):  # LKH did worse than the bound it was given
+        seq = bound
+    return seq

@@ -24,8 +24,14 @@ would round every contact edge to 0. The scheme, in order:
    tours; within a tier all differences are kept exactly (slope 1), only gaps shrink.
    This is the paper's construction rebuilt with the tightest constants.
 3. **Quantise**: q = rint(s·f(c)) with the largest s that fits the budget (for LKH:
-   s·(max f + f(upper-bound tour)) + 1 < budget, so that the Noon–Bean shift M = UB + 1
-   still fits; for a file: (m+1)·max q < forbidden). s ≥ 1 is rounded down to an integer,
+   s·(max(max f, UB) + UB) + m + 3 < budget with UB = f(upper-bound tour); for a file:
+   (m+1)·max q < forbidden). For LKH this does two things. The Noon–Bean shift M = s·UB + 1
+   still fits on every allowed arc. And a forbidden arc (weight = budget) costs at least
+   s·UB more than M, which is more than any tour can save on its other arcs (all ≥ 0, and
+   the bound tour's total is s·UB), so no tour through one beats the bound. With only
+   s·(max f + UB) < budget, a clamped instance (max f ≤ UB) left a forbidden arc a mere
+   s·max f above M, and LKH returned tours through case-(H) edges that the fall-back to
+   the bound tour then hid. s ≥ 1 is rounded down to an integer,
    so integer inputs stay exact. Within-tier resolution: ``resolution = 1/s`` original cost
    units per integer step (each edge rounded by at most half of it, a tour by m/2 of it).
 
@@ -120,7 +126,8 @@ def quantize(C: np.ndarray, set_of_node: np.ndarray, max_int: int, *, compress_t
     """Integer costs for ``C`` (inf = forbidden) within ``max_int`` (see the module docstring).
 
     ``tour``: nodes of a feasible closed tour (an upper bound); when given, the budget is
-    ``s·(max + UB) + 1 < max_int`` (room for the Noon–Bean shift), else ``(m+1)·max < max_int``.
+    ``s·(max(max, UB) + UB) + m + 3 < max_int`` (room for the Noon–Bean shift, and forbidden
+    arcs dearer than any saving), else ``(m+1)·max < max_int``.
     ``closed_edges``: edges of a closed tour (default: number of sets).
     """
     son = np.asarray(set_of_node)
@@ -156,7 +163,7 @@ def quantize(C: np.ndarray, set_of_node: np.ndarray, max_int: int, *, compress_t
     if tour is not None:
         t = np.asarray(tour, dtype=np.int64)
         ub = float(x[t, np.roll(t, -1)].sum())
-        denom = fmax + ub
+        denom = max(fmax, ub) + ub  # see 3. in the module doc: forbidden − M ≥ s·UB
         avail = max_int - 3.0 - m_edges  # rounding: the tour's integer cost exceeds s·UB by ≤ m/2
     else:
         denom = fmax * (m_edges + 1)

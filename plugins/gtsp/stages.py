@@ -32,6 +32,8 @@ class LKHNoonBeanParams:
     initial_period: int = param(0, ge=0, help="LKH INITIAL_PERIOD of the ascent; 0 = LKH default")
     compress_tiers: bool = param(True, help="shrink the gaps between cost tiers before integer scaling")
     polish: bool = param(True, help="exact node DP + move-opt on the float costs after LKH")
+    rebound: int = param(1, ge=0, help="further LKH passes with the best tour so far as the upper bound, each "
+                                       "while it makes the integer scale ≥ 2× finer (0 = one pass)")
 
     def validate(self, where: str) -> None:
         from propcover.core.errors import ConfigError

@@ -151,3 +151,74 @@ def test_noon_bean_weights_fit_lkh_with_many_rounded_edges(seed):
     assert q.scale < 1
     A, _ = noon_bean_matrix(cf, q, _int_cost(q.Q, ub))
     assert A.max() <= BUDGET
+
+
+def boustrophedon(rows: int, cols: int) -> np.ndarray:
+    """Closed tour of a rows × cols grid (rows even): row 0 left to right, rows 1.. snaking
+    over columns cols−1 … 1, then up column 0. Node id = row · cols + column."""
+    cyc = [(0, c) for c in range(cols)]
+    for r in range(1, rows):
+        cyc += [(r, c) for c in (range(cols - 1, 0, -1) if r % 2 else range(1, cols))]
+    cyc += [(r, 0) for r in range(rows - 1, 0, -1)]
+    return np.array([r * cols + c for r, c in cyc])
+
+
+def grid_instance(rows: int = 6, cols: int = 5, seed: int = 0) -> tuple[GTSPInstance, float]:
+    """A blade-like LL instance: grid points, contact edges (E) to the 8 neighbours costing
+    0.1·distance + 0.35·|row change| (the isoline term), a few lift-off edges (G) at
+    B_2 + ℓ with ℓ up to 4e4, and B_3 (H) elsewhere. Returns it and its optimal cost: a
+    closed boustrophedon, the shortest closed tour (every tour pays 0.1 per step and
+    changes rows at least 2·(rows − 1) times)."""
+    rng = np.random.default_rng(seed)
+    xy = np.array([(r, c) for r in range(rows) for c in range(cols)], float)
+    n = len(xy)
+    d = np.linalg.norm(xy[:, None] - xy[None], axis=2)
+    E = (d > 0) & (d < 1.5)
+    W = np.zeros((n, n))
+    W[E] = (0.1 * d + 0.35 * np.abs(xy[:, None, 0] - xy[None, :, 0]))[E]
+    G = ~E & (rng.random((n, n)) < 0.05)
+    G = (G | G.T) & ~np.eye(n, dtype=bool)
+    ell = rng.uniform(0, 4e4, (n, n))
+    W[G] = n * W[E].max() + 1e-3 + ((ell + ell.T) / 2)[G]
+    H = ~E & ~G & ~np.eye(n, dtype=bool)
+    W[H] = n * W[G].max() + 1e-3
+    assert rows % 2 == 0  # a closed boustrophedon exists
+    optimum = 0.1 * n + 0.35 * 2 * (rows - 1)
+    return GTSPInstance(set_of_node=np.arange(n), cost=W, name="grid"), optimum
+
+
+def test_a_forbidden_arc_never_beats_the_bound_tour():
+    """With a clamped bound (no edge above UB), a forbidden arc must still cost more than
+    any tour can save: forbidden − M ≥ s·UB (M = the Noon–Bean shift)."""
+    inst, optimum = grid_instance()
+    cf = closed_form(inst)
+    ub = boustrophedon(6, 5)  # E edges only: nothing above its cost may be used
+    assert float(inst.cost[ub, np.roll(ub, -1)].sum()) == pytest.approx(optimum)
+    C = np.where(cf.forbidden, np.inf, cf.W)
+    q = quantize(C, cf.set_of_node, BUDGET, tour=ub)
+    assert q.clamped > 0
+    ub_int = _int_cost(q.Q, ub)
+    A, _ = noon_bean_matrix(cf, q, ub_int)
+    M = ub_int + 1
+    assert q.forbidden - M >= ub_int - inst.n_sets  # a forbidden arc outweighs every saving (rounding: m)
+    allowed = A[(A < q.forbidden) & (cf.set_of_node[:, None] != cf.set_of_node[None, :])]
+    assert allowed.max() < q.forbidden and allowed.min() >= M
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_rebound_finds_the_contact_tier_optimum_from_a_bad_bound(seed):
+    """A first bound through B_3 edges leaves the contact edges below one integer step; the
+    re-bound pass, bounded by the first pass's tour, resolves them and finds the optimum."""
+    from propcover.plugins.gtsp.common import cycle_cost
+    from propcover.plugins.gtsp.noon_bean import LKHOptions, solve_noon_bean
+
+    inst, optimum = grid_instance()
+    cf = closed_form(inst)
+    bad = np.random.default_rng(seed).permutation(inst.n_nodes)
+    one, st1 = solve_noon_bean(cf, LKHOptions(polish=False, rebound=0, seed=seed), bad)
+    assert st1.passes[0]["resolution"] > 0.35  # coarser than the isoline term itself
+    two, st2 = solve_noon_bean(cf, LKHOptions(polish=False, rebound=1, seed=seed), bad)
+    assert len(st2.passes) == 2 and st2.passes[1]["resolution"] < 1e-3
+    assert cycle_cost(cf.W, two) == pytest.approx(optimum)
+    assert cycle_cost(cf.W, one) > optimum + 0.1  # the single coarse pass did not get there
+    assert cycle_cost(cf.W, two) <= cycle_cost(cf.W, one)
