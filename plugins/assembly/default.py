@@ -270,7 +270,7 @@ class DefaultAssembly(Stage):
         cp.n_components_after_ik = int(inputs["ik"].n_components)
         cp.n_components = int(ll_stats.get("components", inputs["ik"].n_components))
         cp.n_dropped_points = int(len(ll_stats.get("dropped_points", [])))
-        cp.n_surface_pieces = int(inputs["ll"].stats.get("surface_pieces", -1))
+        cp.n_surface_pieces = int(ll_stats.get("surface_pieces", -1))
         if stats["h_failed"]:
             ctx.note(f"assembly: {stats['h_failed']} H lift-off(s) could not be planned "
                      f"({stats['planner_failure_reasons']}); kept the longest connected part, "

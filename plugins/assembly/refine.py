@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from propcover.plugins.connector.parallel import _plan_chunk, chunks, tools
+from propcover.plugins.connector.parallel import plan_chunk, chunks, tools
 
 
 def _refine_chunk(item: tuple) -> list[tuple[np.ndarray, dict]]:
@@ -23,7 +23,7 @@ def _refine_chunk(item: tuple) -> list[tuple[np.ndarray, dict]]:
     out = []
     for Q0, seeds in jobs:
         Q0 = np.asarray(Q0, float)
-        plans = _plan_chunk((robot, model, planner_name, planner_params, [(Q0[0], Q0[-1], s) for s in seeds]))
+        plans = plan_chunk((robot, model, planner_name, planner_params, [(Q0[0], Q0[-1], s) for s in seeds]))
         cands = [Q0] + [Q for ok, Q, _, _ in plans if ok and len(Q) >= 2]
         best, best_cost, accepted = Q0, np.inf, 0
         for k, Q in enumerate(cands):

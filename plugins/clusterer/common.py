@@ -9,7 +9,6 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-import networkx as nx
 import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
@@ -17,6 +16,7 @@ from scipy.sparse.csgraph import connected_components
 from propcover.core.errors import PropcoverError
 from propcover.plugins.clusterer.artifacts import Clusters
 from propcover.plugins.connectivity.artifacts import Adjacency
+from propcover.plugins.connectivity.components import cluster_graph
 from propcover.plugins.sampler.artifacts import Samples
 
 
@@ -90,18 +90,7 @@ def finish(s: Samples, adj: Adjacency, raw_labels: np.ndarray, raw_exemplars: np
         held = [m for m in members.tolist() if m in raw_ex]
         exemplars[c] = held[0] if held else _medoid(members, S, s.points)
     n_raw = len(np.unique(raw_labels))
-    # exemplar adjacency E_C and components κ of G_C
-    if len(e):
-        ce = np.sort(labels[e], axis=1)
-        ce = np.unique(ce[ce[:, 0] != ce[:, 1]], axis=0).astype(np.int64).reshape(-1, 2)
-    else:
-        ce = np.zeros((0, 2), np.int64)
-    G = nx.Graph()
-    G.add_nodes_from(range(n_c))
-    G.add_edges_from(map(tuple, ce.tolist()))
-    kappa = np.empty(n_c, np.int64)
-    for k, comp in enumerate(sorted(nx.connected_components(G), key=min)):
-        kappa[list(comp)] = k
+    ce, kappa = cluster_graph(labels, e, n_c)  # exemplar adjacency E_C and components κ of G_C
     clusters = Clusters(labels=labels, exemplars=exemplars, exemplar_edges=ce, kappa=kappa,
                         n_components=int(kappa.max() + 1) if n_c else 0,
                         points=np.asarray(s.points, np.float64))

@@ -32,6 +32,7 @@ from propcover.core.params import param
 from propcover.core.registry import register
 from propcover.core.stage import Stage
 from propcover.plugins.connectivity.artifacts import Adjacency
+from propcover.plugins.connectivity.components import components
 from propcover.plugins.sampler.artifacts import Samples
 
 
@@ -78,17 +79,6 @@ def triangle_edges(tri: np.ndarray) -> np.ndarray:
     return np.unique(e, axis=0)
 
 
-def _components(n: int, edges: np.ndarray) -> np.ndarray:
-    """Component label per point, numbered by smallest member."""
-    g = nx.Graph()
-    g.add_nodes_from(range(n))
-    g.add_edges_from(map(tuple, edges.tolist()))
-    comp = np.empty(n, np.int64)
-    for k, c in enumerate(sorted(nx.connected_components(g), key=min)):
-        comp[list(c)] = k
-    return comp
-
-
 def patch_small_pieces(points: np.ndarray, normals: np.ndarray, edges: np.ndarray, max_len: float,
                        max_piece: int, k: int) -> np.ndarray:
     """Edges from every point of a piece of at most ``max_piece`` points to its ``k`` nearest
@@ -99,7 +89,7 @@ def patch_small_pieces(points: np.ndarray, normals: np.ndarray, edges: np.ndarra
     triangle-like neighbourhood such a point would have had.
     """
     n = len(points)
-    comp = _components(n, edges)
+    comp = components(n, edges)
     size = np.bincount(comp)
     small = np.flatnonzero(size[comp] <= max_piece)
     if len(small) == 0 or len(small) == n:
@@ -129,7 +119,7 @@ def bridges(points: np.ndarray, normals: np.ndarray, edges: np.ndarray, max_len:
     """Edges joining the components of (points, edges): repeatedly link the component pair
     with the shortest point pair (≤ max_len, normals within ``max_angle_deg``, same-side
     pairs first), like Kruskal on components."""
-    comp = _components(len(points), edges)
+    comp = components(len(points), edges)
     if comp.max(initial=0) == 0:
         return np.zeros((0, 2), np.int64)
     pairs = cKDTree(points).query_pairs(max_len, output_type="ndarray")
@@ -159,6 +149,7 @@ class BallPivoting(Stage):
     Params = BallPivotingParams
     inputs = {"samples": Samples}
     outputs = {"adjacency": Adjacency}
+    code_deps = ("propcover.plugins.connectivity.components",)
 
     def run(self, inputs, ctx):
         s: Samples = inputs["samples"]

@@ -114,7 +114,7 @@ def connect_pairs(ctx: Any, robot: Any, model: Any, settings: ConnectorSettings,
 
 
 # --------------------------------------------------------------------------- lift-off planner
-def _plan_chunk(item: tuple) -> list[tuple[bool, np.ndarray, float, str]]:
+def plan_chunk(item: tuple) -> list[tuple[bool, np.ndarray, float, str]]:
     """Run the lift-off planner on a chunk of (ξ_a, ξ_b, seed) -> [(ok, path, length, reason)]."""
     robot, model, planner_name, planner_params, jobs = item
     from propcover.plugins.liftoff import make_planner
@@ -140,7 +140,7 @@ def plan_liftoffs(ctx: Any, robot: Any, model: Any, planner_name: str, planner_p
     """
     jobs = [(XA[k], XB[k], int(seeds[k])) for k in range(len(XA))]
     items = [(robot, model, planner_name, dict(planner_params), jobs[a:b]) for a, b in chunks(len(jobs), CHUNK_PLANS)]
-    res = ctx.map(_plan_chunk, items, desc=desc)
+    res = ctx.map(plan_chunk, items, desc=desc)
     out = [r for chunk in res for r in chunk]
     if A is not None:
         from propcover.plugins.connector.geometry import path_length

@@ -18,7 +18,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import networkx as nx
 import numpy as np
 
 from propcover.core.artifacts import content_digest
@@ -29,6 +28,7 @@ from propcover.core.stage import Stage
 from propcover.plugins.clusterer.artifacts import Clusters
 from propcover.plugins.collision.artifacts import CollisionModel
 from propcover.plugins.connectivity.artifacts import Adjacency
+from propcover.plugins.connectivity.components import cluster_graph
 from propcover.plugins.ik.artifacts import REASONS, IKFamilies
 from propcover.plugins.ik.propagate import IKSetup, neighbour_families, solve_cluster
 from propcover.plugins.sampler.artifacts import Samples
@@ -80,7 +80,8 @@ class _IKStage(Stage):
     code_deps = ("propcover.plugins.ik.propagate", "propcover.plugins.ik.problem", "propcover.plugins.ik.solvers",
                  "propcover.plugins.ik.artifacts", "propcover.plugins.robot.kinematics",
                  "propcover.plugins.robot.casadi_fk", "propcover.plugins.robot.chain",
-                 "propcover.plugins.collision.checker", "propcover.plugins.collision.geometry")
+                 "propcover.plugins.collision.checker", "propcover.plugins.collision.geometry",
+                 "propcover.plugins.connectivity.components")
 
     def solver_opts(self) -> dict:
         raise NotImplementedError
@@ -191,7 +192,7 @@ def seed_from_neighbours(results: list, ex_edges: np.ndarray, setup: IKSetup, ro
 
 
 def assemble(results: list, N: int, edges: np.ndarray, n: int, tau_p: float, tau_o: float) -> IKFamilies:
-    """Merge per-cluster results into one IKFamilies; recompute E_C and κ (networkx)."""
+    """Merge per-cluster results into one IKFamilies; recompute E_C and κ (``connectivity.components``)."""
     configs, point, cluster, family, dO = [], [], [], [], []
     exemplars, n_fam, source = [], [], []
     labels = np.full(N, -1, np.int64)
@@ -218,16 +219,7 @@ def assemble(results: list, N: int, edges: np.ndarray, n: int, tau_p: float, tau
             family.append(np.repeat(np.arange(M), L))
             cluster.append(np.full(M * L, c))
     C = len(exemplars)
-    e = edges[(labels[edges[:, 0]] >= 0) & (labels[edges[:, 1]] >= 0)] if len(edges) else edges
-    le = np.sort(labels[e], axis=1) if len(e) else np.zeros((0, 2), np.int64)
-    le = le[le[:, 0] != le[:, 1]]
-    ex_edges = np.unique(le, axis=0) if len(le) else np.zeros((0, 2), np.int64)
-    g = nx.Graph()
-    g.add_nodes_from(range(C))
-    g.add_edges_from(map(tuple, ex_edges.tolist()))
-    kappa = np.full(C, -1, np.int64)
-    for k, comp in enumerate(sorted((sorted(c) for c in nx.connected_components(g)), key=lambda c: c[0])):
-        kappa[comp] = k
+    ex_edges, kappa = cluster_graph(labels, edges, C)
     order = np.argsort(removed, kind="stable")
     cat = lambda xs, shape, dt: np.concatenate(xs).astype(dt) if xs else np.zeros(shape, dt)  # noqa: E731
     return IKFamilies(

@@ -77,6 +77,7 @@ import numpy as np
 from propcover.core.errors import InputError
 from propcover.plugins.connector.classes import (LIFTOFF, LIFTOFFS, LINEAR, LL_NAMES, NONE, OTHER, PIECEWISE, TRANSIT,
                                                  assemble_weights, class_counts, surface_transit, transit_chain)
+from propcover.plugins.connectivity.components import n_components
 from propcover.plugins.connector.families import FamilyTable
 from propcover.plugins.connector.geometry import a_norm, a_weights
 from propcover.plugins.connector.parallel import connect_pairs, plan_liftoffs_retrying, tools
@@ -320,19 +321,9 @@ def cover_nodes(klass: np.ndarray, node_point: np.ndarray) -> np.ndarray:
 def components_of(table: FamilyTable, points: np.ndarray) -> int:
     """N_conn of the clusters that hold ``points``, joined by the point edges between them
     (paper III-B's G_c, recounted on a subset of the points)."""
-    from scipy.sparse import csr_matrix
-    from scipy.sparse.csgraph import connected_components
-
-    keep = np.zeros(len(table.points), dtype=bool)
-    keep[points] = True
-    E = table.point_edges
-    E = E[keep[E[:, 0]] & keep[E[:, 1]]] if len(E) else E
-    cl = np.unique(table.cluster_of_point[points])
-    idx = np.full(int(table.cluster_of_point.max()) + 1, -1, dtype=np.int64)
-    idx[cl] = np.arange(len(cl))
-    a, b = idx[table.cluster_of_point[E[:, 0]]], idx[table.cluster_of_point[E[:, 1]]]
-    g = csr_matrix((np.ones(len(a)), (a, b)), shape=(len(cl), len(cl)))
-    return int(connected_components(g, directed=False)[0])
+    labels = np.full(len(table.points), -1, dtype=np.int64)
+    labels[points] = table.cluster_of_point[points]
+    return n_components(labels, table.point_edges)
 
 
 def _grow(klass: np.ndarray, base: np.ndarray, M: int) -> tuple[np.ndarray, np.ndarray]:
@@ -434,8 +425,9 @@ def build_ll(table: FamilyTable, hl: Any, tour: Any, robot: Any, model: Any, p: 
     if p.exemplar_edges:
         stats["exemplar_edges"] = _exemplar_edges(hl, hl_nodes, node_of_point, node_xi, klass, base, f_pairs,
                                                   f_paths, A, beta_phi)
-    stats["surface_pieces_guide_families"], isl, _ = _surface_cover(klass, node_point, table)
-    stats["island_points_guide_families"] = int(len(isl))
+    cover = _surface_cover(klass, node_point, table)  # (pieces, island points, main-piece nodes)
+    stats["surface_pieces_guide_families"] = cover[0]
+    stats["island_points_guide_families"] = int(len(cover[1]))
 
     # ---- island continuation (ours; see the module doc) ------------------------------------
     island_log: list[dict] = []
@@ -443,7 +435,7 @@ def build_ll(table: FamilyTable, hl: Any, tour: Any, robot: Any, model: Any, p: 
         rep_settings = dataclasses.replace(settings, ik_repair=True)
         con = tools(robot, model, rep_settings, surfaces)
     for r in range(p.island_rounds):
-        _, islands, main = _surface_cover(klass, node_point, table)
+        _, islands, main = cover
         ip, seed, walk_ok, walks, walk_len = _island_walks(con, E, islands, node_point, main, node_xi, table,
                                                            p.island_seed_hops, p.island_tilt)
         if not len(ip):
@@ -475,7 +467,8 @@ def build_ll(table: FamilyTable, hl: Any, tour: Any, robot: Any, model: Any, p: 
         ta, tb = _new_point_pairs(E, node_point, start)
         todo = klass[ta, tb] == OTHER
         n_checks, _ = connect(ta[todo], tb[todo], f"LL island continuation, round {r + 1}", rep_settings)
-        c_r, isl_r, _ = _surface_cover(klass, node_point, table)
+        cover = _surface_cover(klass, node_point, table)
+        c_r, isl_r, _ = cover
         island_log.append({"round": r + 1, "island_points": int(len(islands)), "seeds": int(len(ip)),
                            "walks": int(walk_ok.sum()), "nodes_added": int(ok.sum()), "checks": n_checks, "surface_pieces": int(c_r),
                            "island_points_after": int(len(isl_r))})

@@ -66,7 +66,8 @@ class HierarchicalLL(Stage):
     inputs = {"hl_tour": GTSPTour, "hl": HLGraph, "ik": IKFamilies, "samples": Samples, "adjacency": Adjacency,
               "robot": RobotSpec, "collision": CollisionModel, "surfaces": SurfaceSet}
     outputs = {"instance": GTSPInstance, "ll": LLGraph}
-    code_deps = (*CONNECTOR_CODE_DEPS, "propcover.plugins.ll_graph.build", "propcover.plugins.ll_graph.continuation")
+    code_deps = (*CONNECTOR_CODE_DEPS, "propcover.plugins.ll_graph.build", "propcover.plugins.ll_graph.continuation",
+                 "propcover.plugins.connectivity.components")
     description = "LL-GTSP of eq. (7) (f_lin, f_S, isoline term, RRT-Connect lift-offs of the guide)"
 
     def run(self, inputs, ctx):
