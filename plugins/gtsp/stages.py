@@ -91,6 +91,10 @@ class _GTSPStage(Stage):
             msg += " (time limit reached: result depends on timing)"
         if res.stats.get("repaired"):
             msg += " (LKH tour was not cluster-contiguous: repaired)"
+        passes = res.stats.get("passes") or []
+        if passes:  # the integer resolution of each LKH pass (see noon_bean's re-bounding)
+            msg += ("; LKH pass resolution " + " → ".join(f"{q['resolution']:.3g}" for q in passes)
+                    + " cost units per integer step")
         ctx.note(msg)
         return {"tour": res.tour}
 
