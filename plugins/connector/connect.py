@@ -202,7 +202,8 @@ class Connector:
             np.logical_and.at(seg_ok, seg, good)
             idx = np.flatnonzero(seg_ok[seg])
             if idx.size:
-                dist, err = self.surface.orientation_error(p[idx], sig[idx], edge_tol_m=s.edge_tol_m)
+                dist, err = self.surface.orientation_error(p[idx], sig[idx], edge_tol_m=s.edge_tol_m,
+                                                            decide=(s.tau_p_m, s.tau_o))
                 good[idx] &= (dist <= s.tau_p_m) & (err <= s.tau_o)
         ok = np.ones(B, dtype=bool)
         np.logical_and.at(ok, seg, good)

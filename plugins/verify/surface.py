@@ -8,11 +8,21 @@ therefore ask for the closest point on the face the tool presses: among the tria
 whose face normal opposes the tool axis (n_f·σ_t < 0). The tolerances τ_p, τ_o are
 unchanged; only the point they are measured against is the right one.
 
-The restricted query is exact: candidate triangles come from a KD-tree over triangle
-centroids within radius R = d + r_max (r_max the largest centroid-to-vertex distance),
-which contains every triangle with a point closer than d; R grows until the best facing
-triangle is closer than R − r_max (so nothing closer was left out) or ``max_distance_m``.
-Distances to the candidates are exact point-triangle distances (vectorised numpy).
+The restricted query, in two steps:
+1. Open3D's ``RaycastingScene.compute_closest_points`` (a BVH, float32) gives the nearest
+   triangle over *all* faces. Where that triangle faces the tool (n_f·σ_t < 0) it is also
+   the nearest facing one (the minimum over a set is the minimum over any subset holding
+   its argmin); its closest point and distance are recomputed in float64. This is the
+   answer for most contact states (all but ~8 % near the rims); 23× faster than step 2
+   alone (20,000 states on three blades: 0.51 s against 11.6 s, ``bench/bench_surface.py``).
+   The triangle is chosen to float32 precision (~1e-7 m at 1 m), far below any tolerance.
+2. Elsewhere (near a thin edge, where the nearest face is the far one), and with
+   ``exact=True`` for every point: candidate triangles come from a KD-tree over triangle
+   centroids within radius R = d + r_max (r_max the largest centroid-to-vertex distance),
+   which contains every triangle with a point closer than d; R grows until the best facing
+   triangle is closer than R − r_max (so nothing closer was left out) or ``max_distance_m``.
+   Distances to the candidates are exact point-triangle distances (vectorised numpy).
+
 The normal at the closest point is the barycentric interpolation of the triangle's three
 *corner normals*: at each corner, the area-weighted mean of the normals of the faces
 around that vertex that are within ``crease_angle_deg`` of this face. Plain vertex normals
@@ -122,6 +132,30 @@ class SurfaceDistance:
         self.r_max = float(np.max(np.linalg.norm(self.tri - centroid[:, None], axis=2))) if len(self.tri) else 0.0
         self._tree = cKDTree(centroid)
         self.max_distance_m = float(max_distance_m)
+        self._offsets = np.concatenate([[0], np.cumsum([len(F) for F in surfaces.faces])]).astype(np.int64)
+        self._scene = None  # Open3D RaycastingScene over every triangle, built on first use (not picklable)
+        self._surfaces = surfaces
+
+    def __getstate__(self) -> dict:
+        state = dict(self.__dict__)
+        state["_scene"] = None
+        return state
+
+    def _nearest_any(self, P: np.ndarray) -> np.ndarray:
+        """Global index of the nearest triangle over all faces, per point (step 1 of the module doc)."""
+        import open3d as o3d
+
+        if self._scene is None:
+            scene = o3d.t.geometry.RaycastingScene()
+            for V, F in zip(self._surfaces.vertices, self._surfaces.faces):
+                m = o3d.t.geometry.TriangleMesh()
+                m.vertex.positions = o3d.core.Tensor(np.ascontiguousarray(V, dtype=np.float32))
+                m.triangle.indices = o3d.core.Tensor(np.ascontiguousarray(F, dtype=np.int32))
+                scene.add_triangles(m)
+            self._scene = scene
+        r = self._scene.compute_closest_points(o3d.core.Tensor(np.ascontiguousarray(P, dtype=np.float32)))
+        gid = r["geometry_ids"].numpy().astype(np.int64)
+        return self._offsets[gid] + r["primitive_ids"].numpy().astype(np.int64)
 
     def _pairs(self, P: np.ndarray, radius: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(point index, triangle index) of every triangle with centroid within radius_k of P_k."""
@@ -131,17 +165,19 @@ class SurfaceDistance:
         ti = np.fromiter((t for x in lists for t in x), dtype=np.int64, count=int(cnt.sum()))
         return pi, ti
 
-    def query(self, points: np.ndarray, press_dir: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    def query(self, points: np.ndarray, press_dir: np.ndarray | None = None,
+              exact: bool = False) -> tuple[np.ndarray, np.ndarray]:
         """(distance (K,), unit normal at the closest point (K, 3)) for ``points`` (K, 3).
 
         With ``press_dir`` (K, 3) (the tool axes σ_t), only triangles whose face normal
         opposes press_dir_k count for point k. A point with no such triangle within
         ``max_distance_m`` gets distance inf and normal 0 (it fails any contact check).
+        ``exact``: the KD-tree search (step 2 of the module doc) for every point.
         """
-        dist, normal, _ = self.closest(points, press_dir)
+        dist, normal, _ = self.closest(points, press_dir, exact=exact)
         return dist, normal
 
-    def closest(self, points: np.ndarray, press_dir: np.ndarray | None = None
+    def closest(self, points: np.ndarray, press_dir: np.ndarray | None = None, exact: bool = False
                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(distance (K,), normal (K, 3), closest point (K, 3)) as :meth:`query` (NaN where none)."""
         P = np.asarray(points, dtype=np.float64).reshape(-1, 3)
@@ -152,10 +188,24 @@ class SurfaceDistance:
         if K == 0 or len(self.tri) == 0:
             return dist, normal, where
         D = None if press_dir is None else np.asarray(press_dir, dtype=np.float64).reshape(-1, 3)
-        # start from the unrestricted nearest centroid (an upper bound on the unrestricted distance)
-        d_c, _ = self._tree.query(P)
-        radius = d_c + self.r_max + 1e-9
         todo = np.arange(K)
+        if not exact:
+            # step 1: the nearest triangle over all faces, kept where it faces the tool
+            t0 = self._nearest_any(P)
+            keep = np.ones(K, dtype=bool) if D is None else np.einsum("kd,kd->k", self.face_normal[t0], D) < 0.0
+            k = np.flatnonzero(keep)
+            X, w = closest_on_triangles(P[k], self.tri[t0[k], 0], self.tri[t0[k], 1], self.tri[t0[k], 2])
+            dist[k] = np.linalg.norm(P[k] - X, axis=1)
+            where[k] = X
+            n = np.einsum("kj,kjd->kd", w, self.corner_normal[t0[k]])
+            normal[k] = n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
+            todo = np.flatnonzero(~keep)
+            if todo.size == 0:
+                return dist, normal, where
+        # step 2: start from the unrestricted nearest centroid (an upper bound on the unrestricted distance)
+        d_c, _ = self._tree.query(P[todo])
+        radius = np.full(K, np.inf)
+        radius[todo] = d_c + self.r_max + 1e-9
         while todo.size:
             pi, ti = self._pairs(P[todo], radius[todo])
             if D is not None:
@@ -184,19 +234,26 @@ class SurfaceDistance:
             todo = todo[rest]
         return dist, normal, where
 
-    def orientation_error(self, points: np.ndarray, sigma_t: np.ndarray,
-                          edge_tol_m: float = 2e-4) -> tuple[np.ndarray, np.ndarray]:
+    def orientation_error(self, points: np.ndarray, sigma_t: np.ndarray, edge_tol_m: float = 2e-4,
+                          decide: tuple[float, float] | None = None) -> tuple[np.ndarray, np.ndarray]:
         """(distance to the pressed face (K,), |σ_t·n + 1| (K,)) with n from the normal cone (module doc).
 
         The cone at point k is spanned by the interpolated normals, at their closest points,
         of every triangle (either side) within distance_k + ``edge_tol_m``; n is the unit
         non-negative combination of them nearest to −σ_t (non-negative least squares).
+
+        ``decide`` = (τ_p, τ_o): only the verdict dist ≤ τ_p and err ≤ τ_o is wanted, so the
+        cone is searched only where it can change it (dist ≤ τ_p and the face normal's err
+        > τ_o; the cone's err is never above it). Elsewhere err is the face normal's.
         """
         P = np.asarray(points, dtype=np.float64).reshape(-1, 3)
         sig = np.asarray(sigma_t, dtype=np.float64).reshape(-1, 3)
         dist, normal = self.query(P, press_dir=sig)
         err = np.abs(np.einsum("kd,kd->k", sig, normal) + 1.0)
-        idx = np.flatnonzero(np.isfinite(dist) & (err > 1e-9))
+        want = np.isfinite(dist) & (err > 1e-9)
+        if decide is not None:
+            want &= (dist <= decide[0]) & (err > decide[1])
+        idx = np.flatnonzero(want)
         if idx.size == 0:
             return dist, err
         pi, ti = self._pairs(P[idx], dist[idx] + edge_tol_m + self.r_max + 1e-9)

@@ -94,3 +94,46 @@ def test_on_the_rim_the_normal_cone_of_both_faces_counts():
     assert abs(err_face[0] - (1 - np.sqrt(0.5))) < 1e-2  # fails τ_o = 0.2
     _, err_out = sd.orientation_error(p, -side)  # pointing away from the rim: not in the cone
     assert err_out[0] > 0.99  # at best perpendicular to the cone: fails τ_o
+
+
+def contact_states(s: SurfaceSet, K: int = 3000, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """Tool states around the mesh: a surface point ± 1.5 mm along its normal (inside the thin
+    lens near the rim, so the nearest face is often the far one), σ_t ≈ −n tilted by ~0.3 rad."""
+    m = trimesh.Trimesh(s.vertices[0], s.faces[0], process=False)
+    pts, fi = trimesh.sample.sample_surface(m, K, seed=seed)
+    rng = np.random.default_rng(seed)
+    n = np.asarray(m.face_normals[fi])
+    P = pts + n * rng.uniform(-0.0015, 0.0015, (K, 1))
+    sig = -n + rng.normal(0.0, 0.3, n.shape)
+    return P, sig / np.linalg.norm(sig, axis=1, keepdims=True)
+
+
+def test_the_open3d_first_closest_point_equals_the_exact_search():
+    s = lens()
+    sd = SurfaceDistance(s)
+    P, sig = contact_states(s)
+    d, n, X = sd.closest(P, press_dir=sig)
+    d_ex, n_ex, X_ex = sd.closest(P, press_dir=sig, exact=True)
+    nearest_any = sd._nearest_any(P)
+    far_face = np.einsum("kd,kd->k", sd.face_normal[nearest_any], sig) >= 0
+    assert 0.05 < far_face.mean() < 0.95  # both steps of the search are exercised
+    assert np.abs(d - d_ex).max() < 1e-7 and np.abs(X - X_ex).max() < 1e-7
+    # without press_dir: the plain nearest face
+    d_any, _, _ = sd.closest(P)
+    assert np.abs(d_any - sd.closest(P, exact=True)[0]).max() < 1e-7
+    assert np.all(d_any <= d + 1e-12)
+
+
+def test_decide_gives_the_full_cone_verdict():
+    s = lens()
+    sd = SurfaceDistance(s)
+    P, sig = contact_states(s, seed=3)
+    P = np.vstack([P, [[0.15, 0.0, 0.0]]])  # the rim, pressed edge-on: only the cone passes
+    sig = np.vstack([sig, [[-1.0, 0.0, 0.0]]])
+    tau = (0.001, 0.2)
+    d_full, e_full = sd.orientation_error(P, sig)
+    d_dec, e_dec = sd.orientation_error(P, sig, decide=tau)
+    v_full = (d_full <= tau[0]) & (e_full <= tau[1])
+    assert 0.1 < v_full.mean() < 0.9 and v_full[-1]
+    assert np.array_equal(v_full, (d_dec <= tau[0]) & (e_dec <= tau[1]))
+    assert np.all(e_dec >= e_full - 1e-12)  # the face normal's error bounds the cone's
