@@ -267,7 +267,7 @@ class DefaultVerify(Stage):
                       np.concatenate([tool_n[ci], kin.tool_pose(traj.xi[kc_idx])[1].reshape(-1, 3)]))
             # distance to the face the tool presses; orientation against its normal (its normal
             # cone on a sharp edge), never the far face of a thin blade (see surface.py)
-            dist, orient = surf.orientation_error(pc, nc, edge_tol_m=p.edge_tol_m)
+            dist, orient = surf.orientation_error(pc, nc, edge_tol_m=p.edge_tol_m, max_only=True)
             kd, ko = int(np.argmax(dist)), int(np.argmax(orient))
             checks.append(_check("contact_position", dist[kd] <= p.tau_p_m, float(dist[kd]), p.tau_p_m, Tc[kd],
                                  "contact", "m", len(Xc), "‖k_t(ξ) − closest point on the pressed face (face normal "

@@ -235,16 +235,21 @@ class SurfaceDistance:
         return dist, normal, where
 
     def orientation_error(self, points: np.ndarray, sigma_t: np.ndarray, edge_tol_m: float = 2e-4,
-                          decide: tuple[float, float] | None = None) -> tuple[np.ndarray, np.ndarray]:
+                          decide: tuple[float, float] | None = None,
+                          max_only: bool = False) -> tuple[np.ndarray, np.ndarray]:
         """(distance to the pressed face (K,), |σ_t·n + 1| (K,)) with n from the normal cone (module doc).
 
         The cone at point k is spanned by the interpolated normals, at their closest points,
         of every triangle (either side) within distance_k + ``edge_tol_m``; n is the unit
-        non-negative combination of them nearest to −σ_t (non-negative least squares).
+        non-negative combination of them nearest to −σ_t (non-negative least squares). The
+        cone's err is never above the face normal's, which the search starts from.
 
+        Two ways to search fewer cones, where the caller needs less than every value:
         ``decide`` = (τ_p, τ_o): only the verdict dist ≤ τ_p and err ≤ τ_o is wanted, so the
         cone is searched only where it can change it (dist ≤ τ_p and the face normal's err
-        > τ_o; the cone's err is never above it). Elsewhere err is the face normal's.
+        > τ_o). ``max_only``: only the largest err and where it is (the verifier): cones are
+        searched in falling order of the face normal's err until that bound is below the
+        largest exact err found. In both, err elsewhere is the face normal's.
         """
         P = np.asarray(points, dtype=np.float64).reshape(-1, 3)
         sig = np.asarray(sigma_t, dtype=np.float64).reshape(-1, 3)
@@ -254,8 +259,25 @@ class SurfaceDistance:
         if decide is not None:
             want &= (dist <= decide[0]) & (err > decide[1])
         idx = np.flatnonzero(want)
-        if idx.size == 0:
+        if not max_only:
+            self._cone_error(P, sig, dist, err, idx, edge_tol_m)
             return dist, err
+        idx = idx[np.argsort(-err[idx], kind="stable")]
+        found = float(err[~want].max()) if (~want).any() else 0.0  # exact already
+        start, batch = 0, 64
+        while start < idx.size and err[idx[start]] > found:
+            part = idx[start:start + batch]
+            self._cone_error(P, sig, dist, err, part, edge_tol_m)
+            found = max(found, float(err[part].max()))
+            start += len(part)
+            batch *= 2
+        return dist, err
+
+    def _cone_error(self, P: np.ndarray, sig: np.ndarray, dist: np.ndarray, err: np.ndarray, idx: np.ndarray,
+                    edge_tol_m: float) -> None:
+        """Lower ``err[idx]`` in place to the normal cone's error (see :meth:`orientation_error`)."""
+        if idx.size == 0:
+            return
         pi, ti = self._pairs(P[idx], dist[idx] + edge_tol_m + self.r_max + 1e-9)
         X, w = closest_on_triangles(P[idx[pi]], self.tri[ti, 0], self.tri[ti, 1], self.tri[ti, 2])
         near = np.linalg.norm(P[idx[pi]] - X, axis=1) <= dist[idx[pi]] + edge_tol_m
@@ -274,4 +296,3 @@ class SurfaceDistance:
             if np.linalg.norm(c) > 1e-12:
                 c /= np.linalg.norm(c)
                 err[idx[j]] = min(err[idx[j]], abs(float(sig[idx[j]] @ c) + 1.0))
-        return dist, err

@@ -137,3 +137,19 @@ def test_decide_gives_the_full_cone_verdict():
     assert 0.1 < v_full.mean() < 0.9 and v_full[-1]
     assert np.array_equal(v_full, (d_dec <= tau[0]) & (e_dec <= tau[1]))
     assert np.all(e_dec >= e_full - 1e-12)  # the face normal's error bounds the cone's
+
+
+def test_max_only_finds_the_exact_largest_error_and_where_it_is():
+    s = lens()
+    sd = SurfaceDistance(s)
+    P, sig = contact_states(s, seed=5)
+    P = np.vstack([P, [[0.15, 0.0, 0.0]]])  # the rim, pressed edge-on: the cone lowers 1 to 0
+    sig = np.vstack([sig, [[-1.0, 0.0, 0.0]]])
+    _, e_full = sd.orientation_error(P, sig)
+    _, e_max = sd.orientation_error(P, sig, max_only=True)
+    assert np.argmax(e_max) == np.argmax(e_full) and e_max.max() == e_full.max()
+    assert np.all(e_max >= e_full - 1e-12) and np.all(e_max <= e_full.max())
+    d, n = sd.query(P, press_dir=sig)
+    e_face = np.abs(np.einsum("kd,kd->k", sig, n) + 1.0)
+    assert e_face[-1] > e_full.max() > e_full[-1]  # the largest bound is not the largest error
+    assert (e_max < e_face).sum() < len(P) // 4  # and most cones were never searched
