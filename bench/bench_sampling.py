@@ -8,8 +8,6 @@ with point, edge, cluster and component counts. Serial, one process; best of ``R
 """
 from __future__ import annotations
 
-import time
-
 import numpy as np
 
 from propcover.core.testing import run_stage
@@ -18,6 +16,7 @@ from propcover.plugins.clusterer.kmeans import KMeansClusterer
 from propcover.plugins.connectivity.ball_pivoting import BallPivoting
 from propcover.plugins.sampler.isoline import IsolineSampler
 from propcover.plugins.sampler.uniform import UniformSampler
+from timing import best_wall
 
 REPEAT = 2
 
@@ -33,15 +32,6 @@ def scene():
         return synthetic_propeller(3), f"synthetic 3-blade propeller (bseries_rudder unavailable: {exc})"
 
 
-def timed(fn):
-    best, out = np.inf, None
-    for _ in range(REPEAT):
-        t = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t)
-    return out, best
-
-
 def main() -> None:
     surfaces, label = scene()
     print(f"## Sampling, connectivity, clustering (paper III-A) on {label}\n")
@@ -50,10 +40,10 @@ def main() -> None:
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     for h in (0.05, 0.035):
         for sampler in (IsolineSampler, UniformSampler):
-            s, ts = timed(lambda: run_stage(sampler, {"spacing_m": h}, {"surfaces": surfaces})["samples"])
-            a, ta = timed(lambda: run_stage(BallPivoting, {}, {"samples": s})["adjacency"])
+            s, ts = best_wall(lambda: run_stage(sampler, {"spacing_m": h}, {"surfaces": surfaces})["samples"], REPEAT)
+            a, ta = best_wall(lambda: run_stage(BallPivoting, {}, {"samples": s})["adjacency"], REPEAT)
             for clusterer, params in ((AffinityPropagationClusterer, {}), (KMeansClusterer, {})):
-                c, tc = timed(lambda: run_stage(clusterer, params, {"samples": s, "adjacency": a})["clusters"])
+                c, tc = best_wall(lambda: run_stage(clusterer, params, {"samples": s, "adjacency": a})["clusters"], REPEAT)
                 per = "/".join(str(int(k)) for k in np.bincount(s.surface_id, minlength=len(surfaces.names)))
                 print(f"| {sampler.name} | {h} | {len(s)} ({per}) | {ts:.2f} | {len(a.edges)} | {len(a.isolated)} "
                       f"| {ta:.3f} | {clusterer.name} | {len(c.exemplars)} | {c.n_components} | {tc:.3f} |")

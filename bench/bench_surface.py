@@ -13,25 +13,14 @@ Prints a Markdown table: wall time per call (best of 3) and the agreement with t
 """
 from __future__ import annotations
 
-import time
-
 import numpy as np
 
 from propcover.core.registry import REGISTRY
 from propcover.core.testing import run_stage
 from propcover.plugins.verify.surface import SurfaceDistance
+from timing import best_wall
 
 TAU_P_M, TAU_O = 0.005, 0.2  # the paper's τ_p, τ_o
-
-
-def best(fn, repeat: int = 3) -> tuple[float, object]:
-    """(best wall time [s] of ``repeat`` calls, last result)."""
-    t_best, out = np.inf, None
-    for _ in range(repeat):
-        t = time.perf_counter()
-        out = fn()
-        t_best = min(t_best, time.perf_counter() - t)
-    return t_best, out
 
 
 def main(K: int = 20_000) -> None:
@@ -48,10 +37,10 @@ def main(K: int = 20_000) -> None:
     sig /= np.linalg.norm(sig, axis=1, keepdims=True)
     sd.closest(P[:10], press_dir=sig[:10])  # build the Open3D scene outside the timing
 
-    t_ex, (d_ex, n_ex, _) = best(lambda: sd.closest(P, press_dir=sig, exact=True), repeat=1)
-    t_fast, (d_f, n_f, _) = best(lambda: sd.closest(P, press_dir=sig))
-    t_full, (dd, ee) = best(lambda: sd.orientation_error(P, sig), repeat=1)
-    t_dec, (dd2, ee2) = best(lambda: sd.orientation_error(P, sig, decide=(TAU_P_M, TAU_O)))
+    (d_ex, n_ex, _), t_ex = best_wall(lambda: sd.closest(P, press_dir=sig, exact=True), 1)
+    (d_f, n_f, _), t_fast = best_wall(lambda: sd.closest(P, press_dir=sig), 3)
+    (dd, ee), t_full = best_wall(lambda: sd.orientation_error(P, sig), 1)
+    (dd2, ee2), t_dec = best_wall(lambda: sd.orientation_error(P, sig, decide=(TAU_P_M, TAU_O)), 3)
     v_full = (dd <= TAU_P_M) & (ee <= TAU_O)
     v_dec = (dd2 <= TAU_P_M) & (ee2 <= TAU_O)
     print(f"{K:,} contact-like states on {len(sd.tri):,} blade triangles (scene/bseries_rudder)\n")

@@ -79,7 +79,8 @@ def is_watertight(vertices: np.ndarray, faces: np.ndarray) -> bool:
     return bool(trimesh.Trimesh(np.asarray(vertices, float), np.asarray(faces, np.int64), process=True).is_watertight)
 
 
-def _o3d_mesh(vertices: np.ndarray, faces: np.ndarray):
+def o3d_mesh(vertices: np.ndarray, faces: np.ndarray):
+    """An Open3D tensor TriangleMesh (float32 positions, int32 indices) for a RaycastingScene."""
     import open3d as o3d
 
     m = o3d.t.geometry.TriangleMesh()
@@ -100,10 +101,10 @@ class MeshSDF:
         self.all = o3d.t.geometry.RaycastingScene()
         self.closed = []  # (scene, bbox min, bbox max) of each watertight mesh
         for v, f, w in zip(vertices, faces, watertight):
-            self.all.add_triangles(_o3d_mesh(v, f))
+            self.all.add_triangles(o3d_mesh(v, f))
             if w:
                 s = o3d.t.geometry.RaycastingScene()
-                s.add_triangles(_o3d_mesh(v, f))
+                s.add_triangles(o3d_mesh(v, f))
                 v = np.asarray(v, float)
                 self.closed.append((s, v.min(axis=0) - 1e-6, v.max(axis=0) + 1e-6))
         self.empty = len(vertices) == 0

@@ -121,7 +121,7 @@ class DefaultVerify(Stage):
               "surfaces": SurfaceSet}
     outputs = {"report": VerifyReport}
     code_deps = ("propcover.plugins.verify.checks", "propcover.plugins.verify.metrics", "propcover.plugins.verify.surface",
-                 "propcover.plugins.verify.artifacts")
+                 "propcover.plugins.verify.artifacts", "propcover.plugins.collision.geometry")
     description = "never trusts the planner: fine resampling, limits, d_O (SDF + fcl), no-go, contact, Table I"
 
     def run(self, inputs: dict[str, Any], ctx: Any) -> dict[str, Any]:

@@ -132,9 +132,7 @@ class SurfaceDistance:
         self.r_max = float(np.max(np.linalg.norm(self.tri - centroid[:, None], axis=2))) if len(self.tri) else 0.0
         self._tree = cKDTree(centroid)
         self.max_distance_m = float(max_distance_m)
-        self._offsets = np.concatenate([[0], np.cumsum([len(F) for F in surfaces.faces])]).astype(np.int64)
-        self._scene = None  # Open3D RaycastingScene over every triangle, built on first use (not picklable)
-        self._surfaces = surfaces
+        self._scene = None  # Open3D RaycastingScene over self.tri, built on first use (not picklable)
 
     def __getstate__(self) -> dict:
         state = dict(self.__dict__)
@@ -145,17 +143,18 @@ class SurfaceDistance:
         """Global index of the nearest triangle over all faces, per point (step 1 of the module doc)."""
         import open3d as o3d
 
-        if self._scene is None:
-            scene = o3d.t.geometry.RaycastingScene()
-            for V, F in zip(self._surfaces.vertices, self._surfaces.faces):
-                m = o3d.t.geometry.TriangleMesh()
-                m.vertex.positions = o3d.core.Tensor(np.ascontiguousarray(V, dtype=np.float32))
-                m.triangle.indices = o3d.core.Tensor(np.ascontiguousarray(F, dtype=np.int32))
-                scene.add_triangles(m)
-            self._scene = scene
+        from propcover.plugins.collision.geometry import o3d_mesh
+
+        if self._scene is None:  # one triangle soup in the order of self.tri: primitive id = triangle index
+            self._scene = o3d.t.geometry.RaycastingScene()
+            self._scene.add_triangles(o3d_mesh(self.tri.reshape(-1, 3), np.arange(3 * len(self.tri)).reshape(-1, 3)))
         r = self._scene.compute_closest_points(o3d.core.Tensor(np.ascontiguousarray(P, dtype=np.float32)))
-        gid = r["geometry_ids"].numpy().astype(np.int64)
-        return self._offsets[gid] + r["primitive_ids"].numpy().astype(np.int64)
+        return r["primitive_ids"].numpy().astype(np.int64)
+
+    def _normal_at(self, w: np.ndarray, ti: np.ndarray) -> np.ndarray:
+        """Unit normals at barycentric weights ``w`` (K, 3) on triangles ``ti``: their corner normals interpolated."""
+        n = np.einsum("kj,kjd->kd", w, self.corner_normal[ti])
+        return n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
 
     def _pairs(self, P: np.ndarray, radius: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(point index, triangle index) of every triangle with centroid within radius_k of P_k."""
@@ -197,8 +196,7 @@ class SurfaceDistance:
             X, w = closest_on_triangles(P[k], self.tri[t0[k], 0], self.tri[t0[k], 1], self.tri[t0[k], 2])
             dist[k] = np.linalg.norm(P[k] - X, axis=1)
             where[k] = X
-            n = np.einsum("kj,kjd->kd", w, self.corner_normal[t0[k]])
-            normal[k] = n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
+            normal[k] = self._normal_at(w, t0[k])
             todo = np.flatnonzero(~keep)
             if todo.size == 0:
                 return dist, normal, where
@@ -222,8 +220,7 @@ class SurfaceDistance:
             k = todo[pi[win]]
             dist[k] = d[win]
             where[k] = X[win]
-            n = np.einsum("kj,kjd->kd", w[win], self.corner_normal[ti[win]])
-            normal[k] = n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
+            normal[k] = self._normal_at(w[win], ti[win])
             # certified when every triangle closer than best lies inside the searched radius
             settled = best <= radius[todo] - self.r_max
             give_up = radius[todo] - self.r_max >= self.max_distance_m
@@ -282,8 +279,7 @@ class SurfaceDistance:
         X, w = closest_on_triangles(P[idx[pi]], self.tri[ti, 0], self.tri[ti, 1], self.tri[ti, 2])
         near = np.linalg.norm(P[idx[pi]] - X, axis=1) <= dist[idx[pi]] + edge_tol_m
         pi, ti, w = pi[near], ti[near], w[near]
-        n = np.einsum("kj,kjd->kd", w, self.corner_normal[ti])
-        n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
+        n = self._normal_at(w, ti)
         order = np.argsort(pi, kind="stable")
         pi, n = pi[order], n[order]
         bounds = np.searchsorted(pi, np.arange(idx.size + 1))
