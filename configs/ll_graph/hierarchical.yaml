@@ -22,6 +22,7 @@ exemplar_edges: true      # the HL A/B connections between the guide's exemplars
 island_rounds: 8          # propagate the main piece's configurations into island points, with IK collision repair (ours; 0 = paper)
 island_tilt: 0.1          # the walks' collision repair may tilt the tool axis within |σ·n + 1| ≤ 0.1 (< τ_o; 0 = exact axis)
 island_seed_hops: 2       # islands no neighbour's walk reaches are tried from main-piece nodes 2 point edges away
+island_outward: true      # ... and walked out of, from their nodes into main-piece neighbours (ours; false = inward only)
 min_piece_points: 2       # pieces of fewer points are not covered: each would cost two lift-offs (ours; 1 = paper)
 cover_nodes_only: true    # only the nodes of the fewest pieces holding every point go to the tour (ours; false = paper)
 piece_liftoff_pairs: 4    # lift-off candidates between every two surface pieces left (ours; 0 = paper)

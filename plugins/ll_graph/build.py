@@ -39,7 +39,9 @@ on the point edges the new nodes touch, with the same repair in f_S. The GTSP se
 the points, and the tour picks one node per point. ``stats["surface_pieces"]`` is the fewest
 E/F-connected pieces that hold every point: a tour needs at least that many minus one
 lift-offs. An island point that no walk from its neighbours reaches is tried from the
-main-piece nodes 2 point edges away (``island_seed_hops``).
+main-piece nodes 2 point edges away (``island_seed_hops``), and then walked out of: from
+its own nodes into its neighbouring main-piece points (``island_outward``), where the new
+node joins the main piece if an E/F edge to a main node there holds.
 
 Pieces too small for a touch-down (``min_piece_points``, ours; 1 = the paper). Points the
 continuation cannot join stay pieces of their own. On our scenes they are single points
@@ -272,34 +274,68 @@ def _continuation_seeds(E: np.ndarray, islands: np.ndarray, node_point: np.ndarr
     return np.array(pts, dtype=np.int64), np.array(seeds, dtype=np.int64)
 
 
+def _outward_seeds(E: np.ndarray, islands: np.ndarray, node_point: np.ndarray, main: np.ndarray
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """(target points, seed nodes): every node at an island point, paired with each neighbouring
+    point that holds a main-piece node (the walk goes out of the island, into the main piece)."""
+    main_pts = set(node_point[main].tolist())
+    nbrs: dict[int, set[int]] = {}
+    for i, j in E.tolist():
+        nbrs.setdefault(i, set()).add(j)
+        nbrs.setdefault(j, set()).add(i)
+    pts, seeds = [], []
+    for a in islands.tolist():
+        for b in sorted(nbrs.get(a, set()) & main_pts):
+            for u in np.flatnonzero(node_point == a).tolist():
+                pts.append(b)
+                seeds.append(u)
+    return np.array(pts, dtype=np.int64), np.array(seeds, dtype=np.int64)
+
+
 def _island_walks(con: Any, E: np.ndarray, islands: np.ndarray, node_point: np.ndarray, main: np.ndarray,
-                  node_xi: np.ndarray, table: FamilyTable, max_hops: int, tilt: float
-                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[np.ndarray], np.ndarray]:
-    """(island points, seed nodes, walk ok, walk paths, walk lengths) of one continuation round.
+                  node_xi: np.ndarray, table: FamilyTable, max_hops: int, tilt: float, outward: bool = False
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[np.ndarray], np.ndarray, np.ndarray]:
+    """(target points, seed nodes, walk ok, walk paths, walk lengths, inward) of one continuation round.
 
     Walks start at the main-piece nodes next to each island point; an island point that
     none of them reaches is tried again from the nodes 2, …, ``max_hops`` point edges away
     (a walk across the neighbour's spot can miss the pose where the neighbour's own step
-    fails, seen at Test 1a's blade root)."""
-    ips, seeds, oks, paths, lens = [], [], [], [], []
+    fails, seen at Test 1a's blade root). With ``outward``, an island point that no inward
+    walk reaches is walked *out of*: from each of its nodes to each neighbouring main-piece
+    point (``inward`` False), where the new node may then join a main node by E/F. A walk is
+    not symmetric: its steps are seeded by the last one, so the start decides the branch
+    of f_IK (seen: Test 2 at −3.3°, no walk from the main piece into a two-point root island
+    held, and every walk from the island out to one of its neighbours did)."""
+    ips, seeds, oks, paths, lens, inward = [], [], [], [], [], []
+
+    def walk(ip: np.ndarray, seed: np.ndarray, into: bool) -> np.ndarray:
+        ok, w, length = surface_walks(con, node_xi[seed], table.points[node_point[seed]],
+                                      table.normals[node_point[seed]], table.points[ip], table.normals[ip], tilt=tilt)
+        ips.append(ip)
+        seeds.append(seed)
+        oks.append(ok)
+        paths.extend(w)
+        lens.append(length)
+        inward.append(np.full(len(ip), into))
+        return ok
+
     todo = np.asarray(islands, dtype=np.int64)
     for hops in range(1, max_hops + 1):
         ip, seed = _continuation_seeds(E, todo, node_point, main, hops)
         if len(ip):
-            ok, walk, length = surface_walks(con, node_xi[seed], table.points[node_point[seed]],
-                                             table.normals[node_point[seed]], table.points[ip], table.normals[ip],
-                                             tilt=tilt)
-            ips.append(ip)
-            seeds.append(seed)
-            oks.append(ok)
-            paths.extend(walk)
-            lens.append(length)
+            ok = walk(ip, seed, True)
             todo = np.setdiff1d(todo, ip[ok])
         if not len(todo):
             break
+    if outward and len(todo):
+        ip, seed = _outward_seeds(E, todo, node_point, main)
+        if len(ip):
+            walk(ip, seed, False)
     if not ips:
-        return np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0, bool), [], np.zeros(0)
-    return np.concatenate(ips), np.concatenate(seeds), np.concatenate(oks), paths, np.concatenate(lens)
+        return (np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0, bool), [], np.zeros(0),
+                np.zeros(0, bool))
+    return (np.concatenate(ips), np.concatenate(seeds), np.concatenate(oks), paths, np.concatenate(lens),
+            np.concatenate(inward))
 
 
 def small_pieces(klass: np.ndarray, node_point: np.ndarray, min_points: int) -> np.ndarray:
@@ -436,13 +472,14 @@ def build_ll(table: FamilyTable, hl: Any, tour: Any, robot: Any, model: Any, p: 
         con = tools(robot, model, rep_settings, surfaces)
     for r in range(p.island_rounds):
         _, islands, main = cover
-        ip, seed, walk_ok, walks, walk_len = _island_walks(con, E, islands, node_point, main, node_xi, table,
-                                                           p.island_seed_hops, p.island_tilt)
+        ip, seed, walk_ok, walks, walk_len, inward = _island_walks(con, E, islands, node_point, main, node_xi,
+                                                                   table, p.island_seed_hops, p.island_tilt,
+                                                                   p.island_outward)
         if not len(ip):
             break
         Pi, Ni = table.points[ip], table.normals[ip]
         X = np.array([w[-1] for w in walks])
-        rest = np.flatnonzero(~walk_ok)  # no walk: a repaired IK solution, joined by E/F if it can be
+        rest = np.flatnonzero(~walk_ok & inward)  # no walk in: a repaired IK solution, joined by E/F if it can be
         ok = walk_ok.copy()
         if len(rest):
             X[rest], ok[rest] = con.ik.solve(Pi[rest], Ni[rest], node_xi[seed[rest]])
@@ -470,7 +507,7 @@ def build_ll(table: FamilyTable, hl: Any, tour: Any, robot: Any, model: Any, p: 
         cover = _surface_cover(klass, node_point, table)
         c_r, isl_r, _ = cover
         island_log.append({"round": r + 1, "island_points": int(len(islands)), "seeds": int(len(ip)),
-                           "walks": int(walk_ok.sum()), "nodes_added": int(ok.sum()), "checks": n_checks, "surface_pieces": int(c_r),
+                           "walks": int(walk_ok.sum()), "outward_walks": int((walk_ok & ~inward).sum()), "nodes_added": int(ok.sum()), "checks": n_checks, "surface_pieces": int(c_r),
                            "island_points_after": int(len(isl_r))})
         if len(isl_r) >= len(islands):  # none joined: another round would seed from the same nodes
             break

@@ -34,6 +34,9 @@ class LLParams(ConnectionParams):
     island_seed_hops: int = param(2, ge=1, help="an island point that no walk from its neighbours reaches is tried "
                                                 "from main-piece nodes up to this many point edges away (1 = "
                                                 "neighbours only)")
+    island_outward: bool = param(True, help="an island point that no walk from the main piece reaches is walked "
+                                            "out of, from its nodes into its main-piece neighbours (ours; "
+                                            "false = inward walks only)")
     min_piece_points: int = param(2, ge=1, help="surface pieces (E/F-connected) of fewer points are not covered: "
                                                 "each would cost a touch-down, two lift-offs, for a spot of one "
                                                 "tool disk (ours; 1 = cover every point, the paper)")
@@ -61,7 +64,7 @@ class HierarchicalLL(Stage):
 
     family = "ll_graph"
     name = "hierarchical"
-    version = "6"
+    version = "7"
     Params = LLParams
     inputs = {"hl_tour": GTSPTour, "hl": HLGraph, "ik": IKFamilies, "samples": Samples, "adjacency": Adjacency,
               "robot": RobotSpec, "collision": CollisionModel, "surfaces": SurfaceSet}

@@ -141,6 +141,42 @@ def test_continuation_seeds_at_two_hops_skip_the_neighbours():
     assert seeds.tolist() == [3]
 
 
+def test_outward_seeds_pair_every_island_node_with_its_main_neighbour_points():
+    from propcover.plugins.ll_graph.build import _outward_seeds
+
+    # chain 0-1-2-3; points 2 and 3 are islands; point 2 has two nodes (2, 4), point 3 one
+    E = np.array([(0, 1), (1, 2), (2, 3)])
+    node_point = np.array([0, 1, 2, 3, 2])
+    main = np.array([True, True, False, False, False])
+    pts, seeds = _outward_seeds(E, np.array([2, 3]), node_point, main)
+    assert sorted(zip(pts.tolist(), seeds.tolist())) == [(1, 2), (1, 4)]  # point 3 has no main neighbour
+
+
+def test_island_walks_go_outward_only_where_no_inward_walk_holds(monkeypatch):
+    from types import SimpleNamespace
+
+    from propcover.plugins.ll_graph import build
+
+    def walks(con, XA, PA, NA, PB, NB, tilt=0.0):  # a walk holds iff it goes toward smaller x
+        ok = PA[:, 0] > PB[:, 0]
+        return ok, [np.stack([a, a]) for a in XA], np.ones(len(XA))
+
+    monkeypatch.setattr(build, "surface_walks", walks)
+    # chain 0-1-2-3 with main nodes at 0 and 3; island points 1 (reached from 0? no: 0 → 1 goes up)
+    # and 2 (reached from 3 → 2, down); so only point 1 is walked out of, into point 0
+    E = np.array([(0, 1), (1, 2), (2, 3)])
+    node_point = np.arange(4)
+    main = np.array([True, False, False, True])
+    table = SimpleNamespace(points=np.c_[np.arange(4.0), np.zeros((4, 2))], normals=np.tile([0.0, 0, 1], (4, 1)))
+    xi = np.eye(4)
+    ip, seed, ok, _, _, inward = build._island_walks(None, E, np.array([1, 2]), node_point, main, xi, table, 1, 0.0,
+                                                     outward=True)
+    got = sorted(zip(ip.tolist(), seed.tolist(), ok.tolist(), inward.tolist()))
+    assert got == [(0, 1, True, False), (1, 0, False, True), (2, 3, True, True)]
+    ip, _, _, _, _, inward = build._island_walks(None, E, np.array([1, 2]), node_point, main, xi, table, 1, 0.0)
+    assert inward.all() and sorted(ip.tolist()) == [1, 2]
+
+
 def test_small_pieces_drop_points_that_only_a_touch_down_reaches():
     from propcover.plugins.ll_graph.build import small_pieces
 
