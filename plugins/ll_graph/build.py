@@ -49,8 +49,9 @@ at the blade roots, beside the hub: the tool axis turns 30–40° between them a
 or two neighbours, and every walk in leaves the mesh's τ_o cone or collides. Each such
 piece costs the tour two lift-offs (one at an end of the tour) for one tool disk of
 surface, and every touch-down risks the surface (paper I). So points whose every node lies
-in a piece of fewer than ``min_piece_points`` points are not covered, as points without
-IK are not (III-B). They are listed in ``stats["dropped_points"]``. ``stats["components"]``
+in a piece of fewer than ``min_piece_points`` points of its own are not covered, as points
+without IK are not (III-B); a piece's own points are its island points (all its points for
+the main piece of its component), since the points a main piece holds are covered anyway. They are listed in ``stats["dropped_points"]``. ``stats["components"]``
 recounts N_conn on the points left, and covered / total counts the dropped points as
 not covered.
 
@@ -338,14 +339,26 @@ def _island_walks(con: Any, E: np.ndarray, islands: np.ndarray, node_point: np.n
             np.concatenate(inward))
 
 
-def small_pieces(klass: np.ndarray, node_point: np.ndarray, min_points: int) -> np.ndarray:
-    """Points whose every node lies in a surface piece (E/F-connected) of fewer than
-    ``min_points`` points: the tour could only reach them by a touch-down of their own."""
+def small_pieces(klass: np.ndarray, node_point: np.ndarray, min_points: int, table: FamilyTable) -> np.ndarray:
+    """Points whose every node lies in a surface piece (E/F-connected) that would cover fewer
+    than ``min_points`` points of its own: the tour could only reach them by a touch-down of
+    their own, for that little surface.
+
+    A piece's own points are all its points if it is the main piece of its surface component
+    (``_surface_cover``), else its island points (those no main piece holds). Points a main
+    piece holds are not a reason to touch down elsewhere: an outward walk (``_island_walks``)
+    that leaves an island point but joins no main node there puts that point's piece on a main
+    point too, and the piece still adds one point to the cover."""
     if min_points <= 1 or not len(node_point):
         return np.zeros(0, dtype=np.int64)
-    _, cover, _ = _pieces(klass, node_point)  # point × piece incidence, rows = np.unique(node_point)
-    held = cover[:, cover.sum(axis=0) >= min_points].any(axis=1)
-    return np.unique(node_point)[~held]
+    lab, cover, _ = _pieces(klass, node_point)  # point × piece incidence, rows = np.unique(node_point)
+    _, islands, main = _surface_cover(klass, node_point, table)
+    pts = np.unique(node_point)
+    is_main = np.zeros(cover.shape[1], dtype=bool)
+    is_main[np.unique(lab[main])] = True
+    own = np.where(is_main, cover.sum(axis=0), cover[np.isin(pts, islands)].sum(axis=0))
+    held = cover[:, own >= min_points].any(axis=1)
+    return pts[~held]
 
 
 def cover_nodes(klass: np.ndarray, node_point: np.ndarray) -> np.ndarray:
@@ -514,7 +527,7 @@ def build_ll(table: FamilyTable, hl: Any, tour: Any, robot: Any, model: Any, p: 
     stats["island_rounds"] = island_log
 
     # ---- pieces too small for a touch-down of their own are not covered (ours) -------------
-    dropped = small_pieces(klass, node_point, p.min_piece_points)
+    dropped = small_pieces(klass, node_point, p.min_piece_points, table)
     if len(dropped) == len(np.unique(node_point)):
         raise InputError(f"ll_graph: every surface piece has fewer than min_piece_points = {p.min_piece_points} "
                          "points, so no point is left to cover; lower ll_graph.min_piece_points (1 keeps all)")

@@ -180,15 +180,33 @@ def test_island_walks_go_outward_only_where_no_inward_walk_holds(monkeypatch):
 def test_small_pieces_drop_points_that_only_a_touch_down_reaches():
     from propcover.plugins.ll_graph.build import small_pieces
 
-    # pieces {0, 1, 2}, {3} and {4}; point 4 also has node 5 in the first piece
+    # one component; pieces {0, 1, 2}, {3} and {4}; point 4 also has node 5 in the first piece
+    t = _table(5, [(0, 1), (1, 2), (2, 3), (3, 4)], [0, 0, 0, 0, 0], [1], [0])
     node_point = np.array([0, 1, 2, 3, 4, 4])
     K = _klass(6, [(0, 1), (1, 2), (2, 5)])
-    assert small_pieces(K, node_point, 2).tolist() == [3]
-    assert small_pieces(K, node_point, 1).tolist() == []
-    assert small_pieces(K, node_point, 4).tolist() == [3]  # {0, 1, 2, 5} holds points 0, 1, 2 and 4
-    assert small_pieces(K, node_point, 5).tolist() == [0, 1, 2, 3, 4]
-    # a piece of two nodes at two points is kept at min_points = 2
-    assert small_pieces(_klass(6, [(0, 1), (1, 2), (2, 5), (3, 4)]), node_point, 2).tolist() == []
+    assert small_pieces(K, node_point, 2, t).tolist() == [3]
+    assert small_pieces(K, node_point, 1, t).tolist() == []
+    assert small_pieces(K, node_point, 4, t).tolist() == [3]  # {0, 1, 2, 5} holds points 0, 1, 2 and 4
+    assert small_pieces(K, node_point, 5, t).tolist() == [0, 1, 2, 3, 4]
+    # a piece of two nodes at two island points is kept at min_points = 2
+    node_point = np.array([0, 1, 2, 3, 4])
+    assert small_pieces(_klass(5, [(0, 1), (1, 2), (3, 4)]), node_point, 2, t).tolist() == []
+
+
+def test_small_pieces_count_only_the_points_no_main_piece_holds():
+    from propcover.plugins.ll_graph.build import small_pieces
+
+    # main piece {0, 1, 2} on points 0-1-2; island point 3 whose piece also reaches point 2
+    # (node 4, as an outward walk that joined no main node leaves it): one point of its own
+    t = _table(4, [(0, 1), (1, 2), (2, 3)], [0, 0, 0, 0], [1], [0])
+    node_point = np.array([0, 1, 2, 3, 2])
+    K = _klass(5, [(0, 1), (1, 2), (3, 4)])
+    assert small_pieces(K, node_point, 2, t).tolist() == [3]
+    # with a second island point 5 in that piece, it has two of its own and is kept
+    t = _table(5, [(0, 1), (1, 2), (2, 3), (3, 4)], [0, 0, 0, 0, 0], [1], [0])
+    node_point = np.array([0, 1, 2, 3, 2, 4])
+    K = _klass(6, [(0, 1), (1, 2), (3, 4), (3, 5)])
+    assert small_pieces(K, node_point, 2, t).tolist() == []
 
 
 def test_components_are_recounted_on_the_points_left():
