@@ -51,8 +51,9 @@ piece costs the tour two lift-offs (one at an end of the tour) for one tool disk
 surface, and every touch-down risks the surface (paper I). So points whose every node lies
 in a piece of fewer than ``min_piece_points`` points of its own are not covered, as points
 without IK are not (III-B); a piece's own points are its island points (all its points for
-the main piece of its component), since the points a main piece holds are covered anyway. They are listed in ``stats["dropped_points"]``. ``stats["components"]``
-recounts N_conn on the points left, and covered / total counts the dropped points as
+the main piece of its component), since the points a main piece holds are covered anyway.
+They are listed in ``stats["dropped_points"]``. ``stats["components"]`` recounts N_conn on
+the points left, and covered / total counts the dropped points as
 not covered.
 
 Lift-offs between pieces (``piece_liftoff_pairs``, ours; 0 = the paper). The guide was
@@ -227,7 +228,7 @@ def _piece_liftoff_pairs(klass: np.ndarray, node_point: np.ndarray, node_xi: np.
     return out
 
 
-def _surface_cover(klass: np.ndarray, node_point: np.ndarray, table: FamilyTable
+def _surface_cover(klass: np.ndarray, node_point: np.ndarray, table: FamilyTable, pieces: tuple | None = None
                    ) -> tuple[int, np.ndarray, np.ndarray]:
     """(surface pieces, island points, main-piece nodes (M,) bool) of Ξ_LL.
 
@@ -238,7 +239,7 @@ def _surface_cover(klass: np.ndarray, node_point: np.ndarray, table: FamilyTable
     of pieces). Island points: those outside the piece with the most points of their
     surface component (its main piece).
     """
-    lab, cover, chosen = _pieces(klass, node_point)
+    lab, cover, chosen = pieces if pieces is not None else _pieces(klass, node_point)  # ``pieces``: given
     c = int(chosen.sum())
     pts = np.unique(node_point)
     comp = table.kappa[table.cluster_of_point[pts]]
@@ -251,6 +252,15 @@ def _surface_cover(klass: np.ndarray, node_point: np.ndarray, table: FamilyTable
     return c, pts[island], np.isin(lab, mains)
 
 
+def _point_neighbours(E: np.ndarray) -> dict[int, set[int]]:
+    """Each point's neighbours over the point edges E."""
+    nbrs: dict[int, set[int]] = {}
+    for i, j in E.tolist():
+        nbrs.setdefault(i, set()).add(j)
+        nbrs.setdefault(j, set()).add(i)
+    return nbrs
+
+
 def _continuation_seeds(E: np.ndarray, islands: np.ndarray, node_point: np.ndarray, main: np.ndarray,
                         hops: int = 1) -> tuple[np.ndarray, np.ndarray]:
     """(island points, seed nodes): every main-piece node at a point exactly ``hops`` point
@@ -258,10 +268,7 @@ def _continuation_seeds(E: np.ndarray, islands: np.ndarray, node_point: np.ndarr
     by_point: dict[int, list[int]] = {}
     for m in np.flatnonzero(main).tolist():
         by_point.setdefault(int(node_point[m]), []).append(m)
-    nbrs: dict[int, set[int]] = {}
-    for i, j in E.tolist():
-        nbrs.setdefault(i, set()).add(j)
-        nbrs.setdefault(j, set()).add(i)
+    nbrs = _point_neighbours(E)
     pts, seeds = [], []
     for a in islands.tolist():
         seen, ring = {a}, {a}
@@ -280,16 +287,13 @@ def _outward_seeds(E: np.ndarray, islands: np.ndarray, node_point: np.ndarray, m
     """(target points, seed nodes): every node at an island point, paired with each neighbouring
     point that holds a main-piece node (the walk goes out of the island, into the main piece)."""
     main_pts = set(node_point[main].tolist())
-    nbrs: dict[int, set[int]] = {}
-    for i, j in E.tolist():
-        nbrs.setdefault(i, set()).add(j)
-        nbrs.setdefault(j, set()).add(i)
+    nbrs = _point_neighbours(E)
     pts, seeds = [], []
     for a in islands.tolist():
+        at_a = np.flatnonzero(node_point == a).tolist()
         for b in sorted(nbrs.get(a, set()) & main_pts):
-            for u in np.flatnonzero(node_point == a).tolist():
-                pts.append(b)
-                seeds.append(u)
+            pts.extend([b] * len(at_a))
+            seeds.extend(at_a)
     return np.array(pts, dtype=np.int64), np.array(seeds, dtype=np.int64)
 
 
@@ -351,8 +355,9 @@ def small_pieces(klass: np.ndarray, node_point: np.ndarray, min_points: int, tab
     point too, and the piece still adds one point to the cover."""
     if min_points <= 1 or not len(node_point):
         return np.zeros(0, dtype=np.int64)
-    lab, cover, _ = _pieces(klass, node_point)  # point × piece incidence, rows = np.unique(node_point)
-    _, islands, main = _surface_cover(klass, node_point, table)
+    pieces = _pieces(klass, node_point)
+    lab, cover, _ = pieces  # cover: point × piece incidence, rows = np.unique(node_point)
+    _, islands, main = _surface_cover(klass, node_point, table, pieces)
     pts = np.unique(node_point)
     is_main = np.zeros(cover.shape[1], dtype=bool)
     is_main[np.unique(lab[main])] = True
@@ -520,7 +525,8 @@ def build_ll(table: FamilyTable, hl: Any, tour: Any, robot: Any, model: Any, p: 
         cover = _surface_cover(klass, node_point, table)
         c_r, isl_r, _ = cover
         island_log.append({"round": r + 1, "island_points": int(len(islands)), "seeds": int(len(ip)),
-                           "walks": int(walk_ok.sum()), "outward_walks": int((walk_ok & ~inward).sum()), "nodes_added": int(ok.sum()), "checks": n_checks, "surface_pieces": int(c_r),
+                           "walks": int(walk_ok.sum()), "outward_walks": int((walk_ok & ~inward).sum()),
+                           "nodes_added": int(ok.sum()), "checks": n_checks, "surface_pieces": int(c_r),
                            "island_points_after": int(len(isl_r))})
         if len(isl_r) >= len(islands):  # none joined: another round would seed from the same nodes
             break
