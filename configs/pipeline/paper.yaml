@@ -4,7 +4,7 @@
 nodes:
   scene: {family: scene}
   robot: {family: robot}
-  collision: {family: collision, inputs: {obstacles: scene.obstacles, robot: robot.robot}}
+  collision: {family: collision, inputs: {obstacles: scene.obstacles, surfaces: scene.surfaces, robot: robot.robot}}
   # III-A: sampling, connectivity, clustering
   samples: {family: sampler, inputs: {surfaces: scene.surfaces}}
   connectivity: {family: connectivity, inputs: {samples: samples.samples}}

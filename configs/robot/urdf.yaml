@@ -17,5 +17,7 @@ home: []
 sphere_cell_m: 0.14
 exclude_links: []
 extra_spheres: []
+tool_cover_bulge_m: 0.003      # the tool link's spheres reach at most this far past its body toward the contact plane [m]
+tool_cover_sphere_radius_m: 0.025
 tool_radius_m: 0.05
 d_safe_m: 0.5

@@ -6,7 +6,9 @@ arm2_mount_xyz_m: [0.3555, -0.1, -0.06]
 arm2_folded_size_m: [0.124, 0.06, 0.1]
 l4_m: 0.2
 tool_radius_m: 0.05
-tool_face_gap_m: 0.01         # = τ_p + 5 mm: the tool body stays ≥ 5 mm off the blade in contact
+tool_face_gap_m: 0.01         # the compliant contact face in front of the tool body: τ_p + 5 mm, so the body stays ≥ 5 mm off a flat blade
+tool_cover_bulge_m: 0.003     # the tool's spheres reach ≤ 3 mm past its body (= gap − τ_p − 2 mm planning margin)
+tool_cover_sphere_radius_m: 0.025  # spheres of the one-sided disk cover (30 of them)
 d_safe_m: 0.5
 workspace_lower_m: [-2.5, -2.5, -2.5]
 workspace_upper_m: [2.5, 2.5, 2.5]

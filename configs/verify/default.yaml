@@ -6,10 +6,11 @@ tau_p_m: ${paper.tau_p_m}
 tau_o: ${paper.tau_o}
 crease_angle_deg: 60.0
 edge_tol_m: 0.0002
-d_min_m: 0.0
-fcl_band_m: 0.02
-fcl_min_samples: 256
-fcl_max_pairs: 200000
+d_min_m: 0.0              # every exported collision body keeps > this from every mesh [m]
+tool_margin_m: 0.001      # the tool body behind its contact face keeps ≥ this from every mesh [m]
+exact_max_step_m: 0.002   # exact check: tool/base steps between checked configurations [m]
+exact_max_joint_step_rad: 0.005
+exact_band_m: 0.05        # body–mesh pairs within this (bounding-sphere bound) are measured exactly [m]
 check_uniform: true
 playback_rate_hz: 5.0
 sharp_turn_deg: 30.0

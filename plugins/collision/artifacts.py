@@ -7,7 +7,7 @@ field f_SDF of eq. (3) sampled on a regular grid.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -22,6 +22,11 @@ class CollisionModel:
     Grid convention: node (i, j, k) sits at ``grid_origin + spacing_m * (i, j, k)``;
     ``grid[i, j, k]`` is the signed distance there [m] (< 0 inside an obstacle or a
     no-go region). For ``method == "fcl"`` the grid is empty, shape (0, 0, 0).
+
+    ``fine_grid`` (optional, ``sdf_grid`` only) samples the same f_SDF at ``fine_spacing_m``
+    over the surfaces' bounding box: inside it the checker's lookups come from it, with its
+    smaller error bound, so tool spheres a few millimetres off the blade are certified
+    without exact mesh queries.
 
     ``motion_step_m`` (Δ) is the largest displacement of any robot sphere centre between
     two checked configurations of a motion; ``motion_min_step_m`` is the finest Δ the
@@ -44,3 +49,11 @@ class CollisionModel:
     #: that the executed trajectory, which may leave the checked polyline by a little (the
     #: time parameterisation's spline), still meets d_O > 0 and (2e) — what the verifier checks
     planning_margin_m: float = 0.002
+    #: a finer f_SDF grid over the surfaces to clean (where the tool works in contact, a few
+    #: millimetres from the blade): same convention as ``grid``; shape (0, 0, 0) when off
+    fine_origin: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    fine_spacing_m: float = 0.0
+    fine_grid: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 0), np.float32))
+    fine_error_m: float = 0.0  # max |fine grid − exact| measured on validation points inside it [m]
+    #: which meshes are surfaces to clean (``surface:<name>``), obstacles for every robot body too
+    is_surface: list[bool] = field(default_factory=list)

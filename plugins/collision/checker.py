@@ -52,7 +52,7 @@ import numpy as np
 
 from propcover.core.errors import InputError
 from propcover.plugins.collision.artifacts import CollisionModel
-from propcover.plugins.collision.geometry import ExactSDF, GridSDF, MeshSDF, exact_signed_distance
+from propcover.plugins.collision.geometry import ExactSDF, MeshSDF, exact_signed_distance
 from propcover.plugins.scene.artifacts import RobotSpec
 
 LIPSCHITZ_SAMPLES = 256  # random configurations used to estimate L_i
@@ -78,6 +78,8 @@ class CollisionChecker:
 
     def __init__(self, model: CollisionModel, robot: RobotSpec, kinematics: Any = None,
                  exact_band_m: float | None = None) -> None:
+        from propcover.plugins.collision.model import layered_sdf
+
         if not isinstance(model, CollisionModel):
             raise InputError(f"CollisionChecker needs a CollisionModel, got {type(model).__name__}")
         self.model = model
@@ -88,15 +90,17 @@ class CollisionChecker:
         #: planning margin δ: valid states keep d_O > δ and clearance ≥ d_safe + δ (see CollisionModel)
         self.margin_m = float(getattr(model, "planning_margin_m", 0.0))
         self._kin = kinematics
-        self._grid = GridSDF(model.grid_origin, model.spacing_m, model.grid) if model.method == "sdf_grid" else None
+        self._grid = layered_sdf(model) if model.method == "sdf_grid" else None
         #: worst-case |grid − exact| [m] (0 without a grid): grid values are within this of the truth
         self.grid_error_bound_m = grid_error_bound(model)
         floor = self.grid_error_bound_m + EXACT_BAND_SLACK_M
         if exact_band_m is not None and not exact_band_m >= floor:
             raise InputError(f"exact_band_m = {exact_band_m} m is below the grid's worst-case error + slack "
                              f"{floor:.4g} m: grid values there could hide a collision")
-        #: spheres with grid clearance ≤ this [m] are answered exactly (inf without a grid: all exact)
+        #: spheres with coarse-grid clearance ≤ this [m] are answered exactly (inf without a grid: all
+        #: exact); inside the fine grid the band is its own error bound + slack (unless given)
         self.exact_band_m = (float(exact_band_m) if exact_band_m is not None else floor) if self._grid else np.inf
+        self._band_given = exact_band_m is not None
         if self._grid is not None:
             self._box_lo = np.asarray(model.grid_origin, float)
             self._box_hi = self._box_lo + model.spacing_m * (np.array(model.grid.shape) - 1)
@@ -131,6 +135,12 @@ class CollisionChecker:
         self.exact_queries += len(p)
         return exact_signed_distance(p, self._mesh, self.model.no_go)
 
+    def _grid_lookup(self, flat: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(grid f_SDF (K,) float32, its error bound (K,), the exact band (K,)) at points (K, 3)."""
+        g, err = self._grid(flat)
+        band = np.full(len(g), self.exact_band_m) if self._band_given else err + EXACT_BAND_SLACK_M
+        return g, err, band
+
     def _in_box(self, points: np.ndarray) -> np.ndarray:
         """True where points (K,3) lie inside the grid box (where grid values are two-sided)."""
         return np.all((points >= self._box_lo) & (points <= self._box_hi), axis=1)
@@ -142,9 +152,9 @@ class CollisionChecker:
 
     # ------------------------------------------------------------------ point queries
     def sdf(self, points: np.ndarray) -> np.ndarray:
-        """f_SDF [m] at ``points`` (K,3): trilinear on the grid, or exact for an fcl model."""
+        """f_SDF [m] at ``points`` (K,3): trilinear on the grids, or exact for an fcl model."""
         if self._grid is not None:
-            return self._grid(points)
+            return self._grid(points)[0]
         return self.exact_sdf(points)
 
     def exact_sdf(self, points: np.ndarray) -> np.ndarray:
@@ -170,16 +180,16 @@ class CollisionChecker:
         rr = np.broadcast_to(r.astype(np.float64), c.shape[:-1]).reshape(-1)
         if self._grid is None:
             return (self._near_sdf(flat) - rr).reshape(c.shape[:-1])
-        g = self._grid(flat).astype(np.float64) - rr
-        need = self._needs_exact(flat, g)
+        g, _, band = self._grid_lookup(flat)
+        g = g.astype(np.float64) - rr
+        need = self._needs_exact(flat, g, band)
         if need.any():
             g[need] = self._near_sdf(flat[need]) - rr[need]
         return g.reshape(c.shape[:-1])
 
-    def _needs_exact(self, flat: np.ndarray, g: np.ndarray) -> np.ndarray:
+    def _needs_exact(self, flat: np.ndarray, g: np.ndarray, band: np.ndarray) -> np.ndarray:
         """Spheres (flat) whose grid clearance ``g`` cannot be trusted: ≤ band, except deep
         inside obstacles within the grid box (g < −band there means certainly colliding)."""
-        band = self.exact_band_m
         need = g <= band
         deep = np.flatnonzero(g < -band)
         if len(deep):
@@ -205,17 +215,17 @@ class CollisionChecker:
         if self._grid is None:
             d = (self._near_sdf(flat).reshape(B, S) - self.radii).min(axis=1)
             return d, d
-        band, err = self.exact_band_m, self.grid_error_bound_m
-        g = self._grid(flat).reshape(B, S) - self.radii  # float32
+        g, err, band = (a.reshape(B, S) for a in self._grid_lookup(flat))
+        g = g - self.radii  # float32
         near = g <= band
         rows = np.flatnonzero(near.any(axis=1))
         if not len(rows):  # every sphere certainly clear: the grid answers
             d = g.min(axis=1).astype(np.float64)
-            return d, d - err
+            return d, (g - err).min(axis=1)
         d = np.where(near, np.inf, g).min(axis=1).astype(np.float64)  # far spheres only
-        lower = d - err
+        lower = np.where(near, np.inf, g - err).min(axis=1)
         gr = g[rows]
-        deep = gr < -band
+        deep = gr < -band[rows]
         drows = np.flatnonzero(deep.any(axis=1))
         if len(drows):  # a sphere deep inside an obstacle within the grid: certainly in collision
             dr, ds = np.nonzero(deep[drows])
@@ -224,7 +234,7 @@ class CollisionChecker:
             hit[drows[dr[sure]]] = True
             hit_rows = rows[hit]
             d[hit_rows] = g[hit_rows].min(axis=1)
-            lower[hit_rows] = d[hit_rows] - err
+            lower[hit_rows] = (g[hit_rows] - err[hit_rows]).min(axis=1)
             rows = rows[~hit]
         if len(rows):
             rs, ss = np.nonzero(near[rows])

@@ -20,6 +20,6 @@ class FclParams(MotionParams):
 @register
 class FclCollision(CollisionStage):
     name = "fcl"
-    version = "1"
+    version = "2"
     Params = FclParams
     description = "exact mesh distances with python-fcl (verification, cross-checks)"

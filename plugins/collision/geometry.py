@@ -234,6 +234,39 @@ class GridSDF:
         return val
 
 
+class LayeredSDF:
+    """f_SDF from a coarse grid and finer grids over parts of it, with a per-point error bound.
+
+    Each level is (GridSDF, its worst-case error [m], box lo, box hi). A point takes the value
+    of the finest level whose box contains it (levels are given finest first), and that
+    level's error bound; outside every fine box the coarse grid answers (a lower bound
+    beyond its own box, see :class:`GridSDF`).
+    """
+
+    def __init__(self, coarse: GridSDF, coarse_error_m: float,
+                 fine: list[tuple[GridSDF, float]] | None = None) -> None:
+        self.coarse, self.coarse_error_m = coarse, float(coarse_error_m)
+        self.fine = []
+        for g, e in fine or []:
+            lo = g.origin.astype(np.float64)
+            hi = lo + float(g.h) * (np.array(g.shape) - 1)
+            self.fine.append((g, float(e), lo, hi))
+
+    def __call__(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(f_SDF (K,) float32, error bound (K,) float64) at ``points`` (K, 3)."""
+        p = np.asarray(points).reshape(-1, 3)
+        val = self.coarse(p)
+        err = np.full(len(p), self.coarse_error_m)
+        todo = np.ones(len(p), dtype=bool)
+        for g, e, lo, hi in self.fine:
+            idx = np.flatnonzero(todo & np.all((p >= lo) & (p <= hi), axis=1))
+            if len(idx):
+                val[idx] = g(p[idx])
+                err[idx] = e
+                todo[idx] = False
+        return val, err
+
+
 def grid_nodes(origin: np.ndarray, spacing_m: float, shape: tuple[int, int, int], ix: slice) -> np.ndarray:
     """World positions (K,3) of the nodes in the x-slab ``ix`` (C order: x, y, z)."""
     xs = origin[0] + spacing_m * np.arange(shape[0])[ix]

@@ -18,13 +18,14 @@ from propcover.plugins.collision.artifacts import CollisionModel
 from propcover.plugins.collision.geometry import (
     ExactSDF,
     GridSDF,
+    LayeredSDF,
     MeshSDF,
     check_no_go,
     exact_signed_distance,
     grid_nodes,
     is_watertight,
 )
-from propcover.plugins.scene.artifacts import ObstacleSet, RobotSpec
+from propcover.plugins.scene.artifacts import ObstacleSet, RobotSpec, SurfaceSet
 
 CHUNK_NODES = 1_000_000  # nodes per Open3D call (bounded memory)
 
@@ -60,18 +61,20 @@ def grid_bounds(obstacles: ObstacleSet, bounds_min: Sequence[float], bounds_max:
 
 
 def build_grid(mesh: MeshSDF, no_go: Sequence[dict], lo: np.ndarray, hi: np.ndarray, spacing_m: float,
-               max_nodes: int, track: Any = None) -> tuple[np.ndarray, np.ndarray]:
+               max_nodes: int, track: Any = None, what: str = "SDF grid",
+               param: str = "spacing_m") -> tuple[np.ndarray, np.ndarray]:
     """f_SDF at the nodes of a regular grid covering [lo, hi]: (origin (3,), grid float32)."""
     shape = tuple(int(np.ceil((hi[k] - lo[k]) / spacing_m)) + 1 for k in range(3))
     total = shape[0] * shape[1] * shape[2]
     if total > max_nodes:
-        raise ConfigError(f"collision grid of {shape} = {total:,} nodes exceeds max_nodes = {max_nodes:,}: "
-                          f"raise spacing_m (now {spacing_m}) or shrink the bounds {lo.tolist()} .. {hi.tolist()}")
+        cap = "fine_max_nodes" if param == "fine_spacing_m" else "max_nodes"
+        raise ConfigError(f"collision {what} of {shape} = {total:,} nodes exceeds {cap} = {max_nodes:,}: "
+                          f"raise {param} (now {spacing_m}) or shrink the bounds {lo.tolist()} .. {hi.tolist()}")
     origin = np.asarray(lo, dtype=np.float64)
     grid = np.empty(shape, dtype=np.float32)
     slab = max(1, CHUNK_NODES // (shape[1] * shape[2]))
     starts = list(range(0, shape[0], slab))
-    it = track(starts, total=len(starts), desc="SDF grid") if track else starts
+    it = track(starts, total=len(starts), desc=what) if track else starts
     for s in it:
         ix = slice(s, min(s + slab, shape[0]))
         pts = grid_nodes(origin, spacing_m, shape, ix)
@@ -92,12 +95,36 @@ def validation_points(obstacles: ObstacleSet, lo: np.ndarray, hi: np.ndarray, co
     return np.clip(np.concatenate([uni, near]), lo, hi)
 
 
-def make_model(obstacles: ObstacleSet, method: str, p: Any, track: Any = None) -> CollisionModel:
-    """The CollisionModel for ``method`` ("sdf_grid" or "fcl") with params ``p``."""
+def with_surfaces(obstacles: ObstacleSet, surfaces: SurfaceSet | None) -> tuple[ObstacleSet, list[bool]]:
+    """The obstacles plus the surfaces to clean (``surface:<name>``; open meshes are thin
+    shells): no robot body may enter the blade it cleans, only its contact face (not a body)
+    touches it. Returns the set and which entries are surfaces."""
+    if surfaces is None or not surfaces.names:
+        return obstacles, [False] * len(obstacles.names)
+    names = list(obstacles.names) + [f"surface:{n}" for n in surfaces.names]
+    merged = ObstacleSet(names=names, vertices=list(obstacles.vertices) + list(surfaces.vertices),
+                         faces=list(obstacles.faces) + list(surfaces.faces), no_go=list(obstacles.no_go))
+    return merged, [False] * len(obstacles.names) + [True] * len(surfaces.names)
+
+
+def fine_box(surfaces: SurfaceSet, padding_m: float, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """The surfaces' bounding box padded by ``padding_m``, within [lo, hi] (None if empty)."""
+    allv = np.concatenate([np.asarray(v, float) for v in surfaces.vertices])
+    flo = np.maximum(allv.min(axis=0) - padding_m, lo)
+    fhi = np.minimum(allv.max(axis=0) + padding_m, hi)
+    return (flo, fhi) if np.all(fhi > flo) else None
+
+
+def make_model(obstacles: ObstacleSet, method: str, p: Any, track: Any = None,
+               surfaces: SurfaceSet | None = None) -> CollisionModel:
+    """The CollisionModel for ``method`` ("sdf_grid" or "fcl") with params ``p``; with
+    ``surfaces``, they are obstacles too and (sdf_grid, ``fine_spacing_m`` > 0) get a finer grid."""
     check_obstacles(obstacles)
+    obstacles, is_surface = with_surfaces(obstacles, surfaces)
     verts = [np.asarray(v, dtype=np.float64) for v in obstacles.vertices]
     faces = [np.asarray(f, dtype=np.int64) for f in obstacles.faces]
     closed = [is_watertight(v, f) for v, f in zip(verts, faces)]
+    fine: dict[str, Any] = {}
     if method == "sdf_grid":
         mesh = MeshSDF(verts, faces, closed, occupancy_rays=p.occupancy_rays)
         lo, hi = grid_bounds(obstacles, p.bounds_min, p.bounds_max, p.padding_m)
@@ -106,6 +133,18 @@ def make_model(obstacles: ObstacleSet, method: str, p: Any, track: Any = None) -
         top = origin + spacing * (np.array(grid.shape) - 1)
         q = validation_points(obstacles, origin, top, p.validation_points, 2 * spacing, p.seed)
         err = float(np.max(np.abs(GridSDF(origin, spacing, grid)(q) - exact_signed_distance(q, mesh, obstacles.no_go))))
+        box = fine_box(surfaces, p.fine_padding_m, origin, top) if surfaces is not None and surfaces.names and \
+            p.fine_spacing_m > 0 else None
+        if box is not None:
+            f_origin, f_grid = build_grid(mesh, obstacles.no_go, box[0], box[1], p.fine_spacing_m, p.fine_max_nodes,
+                                          track, what="fine SDF grid", param="fine_spacing_m")
+            f_top = f_origin + p.fine_spacing_m * (np.array(f_grid.shape) - 1)
+            fq = validation_points(obstacles, f_origin, f_top, p.validation_points, 2 * p.fine_spacing_m, p.seed + 1)
+            fq = fq[np.all((fq >= f_origin) & (fq <= f_top), axis=1)]
+            f_err = float(np.max(np.abs(GridSDF(f_origin, p.fine_spacing_m, f_grid)(fq)
+                                        - exact_signed_distance(fq, mesh, obstacles.no_go)))) if len(fq) else 0.0
+            fine = {"fine_origin": f_origin, "fine_spacing_m": float(p.fine_spacing_m), "fine_grid": f_grid,
+                    "fine_error_m": f_err}
     else:
         origin, grid, spacing, err = np.zeros(3), np.zeros((0, 0, 0), np.float32), 0.0, 0.0
     return CollisionModel(
@@ -122,6 +161,8 @@ def make_model(obstacles: ObstacleSet, method: str, p: Any, track: Any = None) -
         motion_step_m=float(p.motion_step_m),
         motion_min_step_m=float(p.motion_min_step_m),
         planning_margin_m=float(p.planning_margin_m),
+        is_surface=is_surface,
+        **fine,
     )
 
 
@@ -134,6 +175,9 @@ def notes_for(model: CollisionModel, robot: RobotSpec) -> list[str]:
     if model.method == "sdf_grid":
         notes.append(f"SDF grid {tuple(model.grid.shape)} at {model.spacing_m} m; max |grid − exact| on "
                      f"validation points {model.grid_error_m * 1000:.2f} mm")
+        if model.fine_grid.size:
+            notes.append(f"fine SDF grid {tuple(model.fine_grid.shape)} at {model.fine_spacing_m} m over the surfaces; "
+                         f"max |grid − exact| {model.fine_error_m * 1000:.2f} mm")
         if robot.floating_base:
             lo = model.grid_origin
             hi = lo + model.spacing_m * (np.array(model.grid.shape) - 1)
@@ -169,10 +213,23 @@ def sdf_slice(model: CollisionModel, sdf: Any, axis: int = 2, resolution: int = 
     return pts, np.asarray(sdf(pts), dtype=np.float64)
 
 
+def layered_sdf(model: CollisionModel) -> LayeredSDF:
+    """The model's grids as one lookup: the fine grid (if any) where it reaches, else the
+    coarse one, each with its worst-case error bound (see ``checker.grid_error_bound``)."""
+    from propcover.plugins.collision.checker import grid_error_bound
+
+    fine = []
+    if model.fine_grid.size:
+        e = max(float(model.fine_error_m), 0.5 * np.sqrt(3.0) * float(model.fine_spacing_m))
+        fine.append((GridSDF(model.fine_origin, model.fine_spacing_m, model.fine_grid), e))
+    return LayeredSDF(GridSDF(model.grid_origin, model.spacing_m, model.grid), grid_error_bound(model), fine)
+
+
 def lookup_for(model: CollisionModel) -> Any:
-    """A callable f_SDF(points): the grid's trilinear lookup, or exact for an fcl model."""
+    """A callable f_SDF(points): the grids' trilinear lookup, or exact for an fcl model."""
     if model.method == "sdf_grid":
-        return GridSDF(model.grid_origin, model.spacing_m, model.grid)
+        grids = layered_sdf(model)
+        return lambda points: grids(points)[0]
     return ExactSDF(model.vertices, model.faces, model.watertight, model.no_go)
 
 
@@ -181,7 +238,10 @@ def log_model(model: CollisionModel, rec: Any, path: str) -> None:
     import rerun as rr
 
     sdf = lookup_for(model)
-    for name, v, f in zip(model.obstacle_names, model.vertices, model.faces):
+    surface = model.is_surface or [False] * len(model.obstacle_names)
+    for name, v, f, is_s in zip(model.obstacle_names, model.vertices, model.faces, surface):
+        if is_s:
+            continue  # the scene stage logs the surfaces
         rec.log(f"{path}/obstacles/{name}", rr.Mesh3D(vertex_positions=v, triangle_indices=f,
                                                       albedo_factor=[0.6, 0.6, 0.6, 0.5]))
     boxes = [r for r in model.no_go if r["type"] == "box"]
@@ -213,16 +273,17 @@ class MotionParams:
 
 
 class CollisionStage(Stage):
-    """Base of the collision plugins (not registered): obstacles, robot → collision model."""
+    """Base of the collision plugins (not registered): obstacles, surfaces, robot → collision
+    model (the surfaces to clean are obstacles for every robot body too)."""
 
     family = "collision"
-    inputs = {"obstacles": ObstacleSet, "robot": RobotSpec}
+    inputs = {"obstacles": ObstacleSet, "surfaces": SurfaceSet, "robot": RobotSpec}
     outputs = {"collision": CollisionModel}
     code_deps = ("propcover.plugins.collision.geometry", "propcover.plugins.collision.model",
                  "propcover.plugins.collision.artifacts")
 
     def run(self, inputs: dict[str, Any], ctx: Any) -> dict[str, Any]:
-        model = make_model(inputs["obstacles"], self.name, self.params, track=ctx.track)
+        model = make_model(inputs["obstacles"], self.name, self.params, track=ctx.track, surfaces=inputs["surfaces"])
         for msg in notes_for(model, inputs["robot"]):
             ctx.note(msg)
         return {"collision": model}

@@ -19,6 +19,11 @@ class SdfGridParams(MotionParams):
     occupancy_rays: int = param(3, ge=1, help="rays per inside test (odd; majority vote against edge hits)")
     validation_points: int = param(4000, ge=1, help="random points on which the grid error is measured")
     seed: int = param(0, help="seed of the validation points")
+    fine_spacing_m: float = param(0.005, ge=0.0, help="spacing of the finer grid over the surfaces [m]; 0 = none "
+                                                     "(its error bound √3/2·h decides which tool spheres need an "
+                                                     "exact mesh query in contact)")
+    fine_padding_m: float = param(0.08, ge=0.0, help="the fine grid covers the surfaces' bounding box padded by this [m]")
+    fine_max_nodes: int = param(16_000_000, ge=8, help="refuse fine grids with more nodes than this (memory guard)")
 
     def validate(self, where: str) -> None:
         super().validate(where)
@@ -29,6 +34,6 @@ class SdfGridParams(MotionParams):
 @register
 class SdfGridCollision(CollisionStage):
     name = "sdf_grid"
-    version = "1"
+    version = "2"
     Params = SdfGridParams
     description = "precomputed signed distance field on a grid (Open3D), trilinear lookup"

@@ -1,20 +1,31 @@
 """Collision spheres P_R from URDF collision primitives (box, cylinder, sphere, mesh).
 
-Each primitive is replaced by spheres that *contain* it (conservative: the union of the
-spheres covers the primitive and bulges out by at most a few centimetres):
+Each primitive is replaced by spheres whose union *contains* it (conservative: the
+planner's sphere model is never smaller than the body the URDF declares, so clearance
+certified on the spheres holds for the URDF body; ``tests/plugins/robot`` checks the
+containment on sampled points of every primitive):
 * box: a grid of ceil(size / cell_m) spheres per axis, each the circumscribed sphere of
   its cell;
 * cylinder (axis = local z): ceil(length / (2·radius)) spheres along the axis, each the
   circumscribed sphere of its slab;
 * sphere: itself;
 * mesh: the covering spheres of its axis-aligned bounding box in the link frame.
+
+The tool link is different (``front``): its contact face must stay free, so no sphere may
+reach more than ``bulge_m`` beyond the primitives' front (the face side, +x of the tool
+frame). A cylinder whose axis lies along that direction gets a *one-sided* cover
+(:func:`cover_cylinder_one_sided`): rings of spheres centred behind its front face, each
+bulging at most ``bulge_m`` past it; any other primitive on that link must already stay
+within the limit, or the URDF is refused.
 Centres are returned in the frame of the link that owns the ``<collision>`` element.
 """
 from __future__ import annotations
 
 import math
 import xml.etree.ElementTree as ET
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -61,6 +72,100 @@ def cover_cylinder(radius: float, length: float) -> tuple[np.ndarray, np.ndarray
     return c, np.full(k, math.hypot(radius, h))
 
 
+def ring_cover(radius: float, rho: float) -> np.ndarray:
+    """Centres (K, 2) of circles of radius ``rho`` whose union covers the disk of ``radius``.
+
+    Rings from the rim inward. A ring of m centres at radius a covers the whole annulus
+    [r_lo, r_hi] where the point midway between two neighbouring centres (angular offset
+    π/m, the farthest from both) is within ρ: r² + a² − 2ra·cos(π/m) ≤ ρ². With r_hi set to
+    the radius still to cover, a = R cos φ − √(ρ² − R² sin² φ) and r_lo = 2a cos φ − R
+    (φ = π/m); each ring takes the m that covers the most area per circle. A last circle at
+    the centre covers r ≤ ρ. The covering is exact, not sampled.
+    """
+    if not (radius > 0 and rho > 0):
+        raise ValueError(f"ring_cover needs radius > 0 and rho > 0, got {radius}, {rho}")
+    out = []
+    R = float(radius)
+    while R > rho:
+        best = None
+        m_min = max(3, math.ceil(math.pi / math.asin(min(1.0, rho / R)) - 1e-9))
+        for m in range(m_min, m_min + 64):
+            phi = math.pi / m
+            disc = rho * rho - (R * math.sin(phi)) ** 2
+            if disc < 0:
+                continue
+            a = max(0.0, R * math.cos(phi) - math.sqrt(disc))
+            r_lo = max(0.0, 2 * a * math.cos(phi) - R)
+            score = (R * R - r_lo * r_lo) / m
+            if best is None or score > best[0] + 1e-15:
+                best = (score, m, a, r_lo)
+        _, m, a, r_lo = best
+        ang = 2 * math.pi * np.arange(m) / m + (math.pi / m if len(out) % 2 else 0.0)
+        out.append(np.c_[a * np.cos(ang), a * np.sin(ang)])
+        R = r_lo
+    if R > 0:
+        out.append(np.zeros((1, 2)))
+    return np.concatenate(out)
+
+
+def _one_sided_layers(circumradius: float, tiling: Any, length: float, bulge_m: float,
+                      max_sphere_radius_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """Spheres covering a prism of axis z (cross-section of ``circumradius``, covered by
+    circles of radius ρ at ``tiling(ρ)`` → (K, 2)) centred at the origin, none reaching more
+    than ``bulge_m`` beyond its +z face. See :func:`cover_cylinder_one_sided`."""
+    if not (circumradius > 0 and length > 0 and bulge_m > 0 and max_sphere_radius_m > bulge_m):
+        raise ValueError(f"one-sided cover needs sizes, length, bulge > 0 and max sphere radius > bulge; got "
+                         f"{circumradius}, {length}, {bulge_m}, {max_sphere_radius_m}")
+    b = float(bulge_m)
+    R = (circumradius * circumradius + b * b) / (2 * b)  # one sphere per layer, reaching the rim at the front
+    if R > max(max_sphere_radius_m, math.sqrt(2) * circumradius):  # no larger than the plain cover's spheres
+        R = float(max_sphere_radius_m)
+    c = R - b
+    rho = math.sqrt(b * (2 * R - b))
+    cross = tiling(rho) if rho < circumradius * (1 - 1e-12) else np.zeros((1, 2))
+    layers = max(1, math.ceil(length / (2 * c) - 1e-9))
+    # layer j covers depths d_j ± c; the first touches the front, the last the back face
+    d = c + (length - 2 * c) * np.arange(layers) / (layers - 1) if layers > 1 else np.array([c])
+    z = length / 2 - d
+    centres = np.concatenate([np.c_[cross, np.full(len(cross), zk)] for zk in z])
+    return centres, np.full(len(centres), R)
+
+
+def cover_cylinder_one_sided(radius: float, length: float, bulge_m: float,
+                             max_sphere_radius_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """Spheres covering a cylinder of axis z centred at the origin, none reaching more
+    than ``bulge_m`` beyond its +z face (the front).
+
+    A sphere of radius R centred a depth c = R − b behind the front face (b = bulge_m)
+    covers the front face within ρ = √(R² − c²) = √(b(2R − b)) of its axis, and, since
+    its cross-section only grows going back to depth 2c, the whole column of radius ρ from
+    depth 0 to 2c. So one layer is a :func:`ring_cover` of the cross-section with that ρ;
+    further layers (spaced ≤ 2c) cover down to the back face. R is the radius whose ρ
+    covers the cross-section with one sphere, unless that is larger than both
+    ``max_sphere_radius_m`` and √2·radius (the plain cover's largest): then R is the cap
+    and each layer a ring cover (a wide disk: many small spheres instead of one huge one).
+    """
+    return _one_sided_layers(radius, lambda rho: ring_cover(radius, rho), length, bulge_m, max_sphere_radius_m)
+
+
+def cover_box_one_sided(size: np.ndarray, bulge_m: float, max_sphere_radius_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """Spheres covering a box of full ``size`` centred at the origin, none reaching more
+    than ``bulge_m`` beyond its +z face: as :func:`cover_cylinder_one_sided`, with the
+    rectangle tiled by cells whose circumscribed circles have radius ≤ ρ."""
+    a, b, L = (float(v) for v in size)
+
+    def grid(rho: float) -> np.ndarray:
+        cell = math.sqrt(2) * rho
+        na, nb = max(1, math.ceil(a / cell - 1e-9)), max(1, math.ceil(b / cell - 1e-9))
+        while math.hypot(a / na, b / nb) / 2 > rho * (1 + 1e-12):
+            na, nb = (na + 1, nb) if a / na >= b / nb else (na, nb + 1)
+        xs = -a / 2 + a / na * (np.arange(na) + 0.5)
+        ys = -b / 2 + b / nb * (np.arange(nb) + 0.5)
+        return np.stack(np.meshgrid(xs, ys, indexing="ij"), axis=-1).reshape(-1, 2)
+
+    return _one_sided_layers(math.hypot(a, b) / 2, grid, L, bulge_m, max_sphere_radius_m)
+
+
 def _mesh_bounds(el: ET.Element, urdf_dir: Path | None, link: str) -> tuple[np.ndarray, np.ndarray]:
     import trimesh
 
@@ -84,16 +189,54 @@ def _mesh_bounds(el: ET.Element, urdf_dir: Path | None, link: str) -> tuple[np.n
     return v.min(axis=0), v.max(axis=0)
 
 
-def spheres_from_urdf(urdf: str, cell_m: float, exclude_links: tuple[str, ...] = (),
-                      urdf_dir: Path | None = None) -> tuple[list[str], np.ndarray, np.ndarray]:
-    """(frame names (S,), centres (S,3) in those frames, radii (S,)) covering all collision geometry."""
+@dataclass(frozen=True)
+class Primitive:
+    """One URDF ``<collision>`` primitive in its link's frame: points x = R·x_local + xyz.
+
+    ``kind`` "box" (``dims`` = size (3,)), "cylinder" (radius, length; axis = local z),
+    "sphere" (radius,) or "mesh" (the bounding box lo (3,), hi (3,) of its vertices).
+    """
+
+    link: str
+    kind: str
+    dims: tuple[float, ...]
+    R: np.ndarray
+    xyz: np.ndarray
+
+    def front(self, u: np.ndarray) -> float:
+        """max over the primitive of u·x (u a unit vector in the link frame) [m]."""
+        v = self.R.T @ u  # u in primitive coordinates
+        if self.kind == "box":
+            return float(self.xyz @ u + 0.5 * np.abs(v) @ np.asarray(self.dims))
+        if self.kind == "cylinder":
+            r, L = self.dims
+            return float(self.xyz @ u + 0.5 * L * abs(v[2]) + r * math.sqrt(max(0.0, 1 - v[2] ** 2)))
+        if self.kind == "sphere":
+            return float(self.xyz @ u + self.dims[0])
+        lo, hi = np.asarray(self.dims[:3]), np.asarray(self.dims[3:])
+        return float(self.xyz @ u + v @ (lo + hi) / 2 + 0.5 * np.abs(v) @ (hi - lo))
+
+
+@dataclass(frozen=True)
+class FrontLimit:
+    """The tool link's rule: its spheres reach at most ``bulge_m`` beyond the front of its
+    collision primitives along ``axis`` (link frame; the tool frame's +x, toward the
+    surface), so the contact face in front of them stays out of P_R."""
+
+    link: str
+    bulge_m: float
+    max_sphere_radius_m: float
+    axis: tuple[float, float, float] = (1.0, 0.0, 0.0)
+
+
+def collision_primitives(urdf: str, urdf_dir: Path | None = None,
+                         exclude_links: tuple[str, ...] = ()) -> list[Primitive]:
+    """Every ``<collision>`` primitive of the URDF (InputError on malformed or unsupported ones)."""
     try:
         root = ET.fromstring(urdf)
     except ET.ParseError as exc:
         raise InputError(f"URDF is not valid XML: {exc}") from None
-    frames: list[str] = []
-    centres: list[np.ndarray] = []
-    radii: list[np.ndarray] = []
+    out = []
     for link in root.findall("link"):
         name = link.get("name", "")
         if name in exclude_links:
@@ -107,20 +250,92 @@ def spheres_from_urdf(urdf: str, cell_m: float, exclude_links: tuple[str, ...] =
                 raise InputError(f"link {name!r}: a <collision> element has no geometry")
             g = geom[0]
             if g.tag == "box":
-                c, r = cover_box(_floats(g.get("size"), 3), cell_m)
+                dims = tuple(_floats(g.get("size"), 3))
             elif g.tag == "cylinder":
-                c, r = cover_cylinder(float(g.get("radius", "0")), float(g.get("length", "0")))
+                dims = (float(g.get("radius", "0")), float(g.get("length", "0")))
             elif g.tag == "sphere":
-                c, r = np.zeros((1, 3)), np.array([float(g.get("radius", "0"))])
+                dims = (float(g.get("radius", "0")),)
             elif g.tag == "mesh":
                 lo, hi = _mesh_bounds(g, urdf_dir, name)
-                c, r = cover_box(hi - lo, cell_m)
-                c = c + (lo + hi) / 2
+                dims = tuple(lo) + tuple(hi)
             else:
                 raise InputError(f"link {name!r}: unsupported collision geometry <{g.tag}>")
-            centres.append(c @ R.T + xyz)
+            if g.tag != "mesh" and not all(np.isfinite(d) and d > 0 for d in dims):
+                raise InputError(f"link {name!r}: <{g.tag}> needs positive finite dimensions, got {list(dims)}")
+            out.append(Primitive(name, g.tag, tuple(float(d) for d in dims), R, xyz))
+    return out
+
+
+def cover_primitive(p: Primitive, cell_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """Covering spheres (centres (K,3) in the link frame, radii (K,)) of one primitive."""
+    if p.kind == "box":
+        c, r = cover_box(np.asarray(p.dims), cell_m)
+    elif p.kind == "cylinder":
+        c, r = cover_cylinder(*p.dims)
+    elif p.kind == "sphere":
+        c, r = np.zeros((1, 3)), np.array([p.dims[0]])
+    else:
+        lo, hi = np.asarray(p.dims[:3]), np.asarray(p.dims[3:])
+        c, r = cover_box(hi - lo, cell_m)
+        c = c + (lo + hi) / 2
+    return c @ p.R.T + p.xyz, r
+
+
+def _cover_front_link(prims: list[Primitive], limit: FrontLimit, cell_m: float) -> tuple[list[np.ndarray], list[np.ndarray]]:
+    """Spheres of the tool link's primitives under ``limit`` (see the module doc)."""
+    u = np.asarray(limit.axis, float)
+    u = u / np.linalg.norm(u)
+    top = max(p.front(u) for p in prims) + limit.bulge_m
+    centres, radii = [], []
+    for p in prims:
+        v = p.R.T @ u  # u in primitive coordinates
+        axis = int(np.argmax(np.abs(v)))
+        aligned = abs(abs(float(v[axis])) - 1.0) < 1e-9
+        if p.kind == "cylinder" and aligned and axis == 2:
+            c, r = cover_cylinder_one_sided(p.dims[0], p.dims[1], top - p.front(u), limit.max_sphere_radius_m)
+        elif p.kind == "box" and aligned:
+            perm = [k for k in range(3) if k != axis] + [axis]  # the front axis last
+            c, r = cover_box_one_sided(np.asarray(p.dims)[perm], top - p.front(u), limit.max_sphere_radius_m)
+            c = c[:, np.argsort(perm)]
+        else:
+            c, r = None, None
+        if c is not None:
+            if v[axis] < 0:  # the front is the primitive's −axis face
+                c[:, axis] = -c[:, axis]
+            c = c @ p.R.T + p.xyz
+        else:
+            c, r = cover_primitive(p, cell_m)
+        over = float(np.max(c @ u + r) - top)
+        if over > 1e-9:
+            raise InputError(f"link {limit.link!r}: the sphere cover of its <{p.kind}> collision primitive reaches "
+                             f"{1000 * over:.1f} mm past the tool's contact-face limit (front of its collision "
+                             f"geometry + {1000 * limit.bulge_m:.1f} mm along tool x); use cylinders along tool x "
+                             f"(covered one-sided) or spheres for the tool body")
+        centres.append(c)
+        radii.append(r)
+    return centres, radii
+
+
+def spheres_from_urdf(urdf: str, cell_m: float, exclude_links: tuple[str, ...] = (),
+                      urdf_dir: Path | None = None, front: FrontLimit | None = None
+                      ) -> tuple[list[str], np.ndarray, np.ndarray]:
+    """(frame names (S,), centres (S,3) in those frames, radii (S,)) covering all collision
+    geometry; the primitives of ``front.link`` are covered under its contact-face rule."""
+    prims = collision_primitives(urdf, urdf_dir, exclude_links)
+    frames: list[str] = []
+    centres: list[np.ndarray] = []
+    radii: list[np.ndarray] = []
+    links = list(dict.fromkeys(p.link for p in prims))
+    for link in links:
+        own = [p for p in prims if p.link == link]
+        if front is not None and link == front.link:
+            cs, rs = _cover_front_link(own, front, cell_m)
+        else:
+            cs, rs = zip(*(cover_primitive(p, cell_m) for p in own))
+        for c, r in zip(cs, rs):
+            centres.append(c)
             radii.append(r)
-            frames += [name] * len(r)
+            frames += [link] * len(r)
     if not frames:
         return [], np.zeros((0, 3)), np.zeros(0)
     return frames, np.concatenate(centres), np.concatenate(radii)

@@ -5,9 +5,12 @@ the surface) and the vehicle frame F_v (whose x-axis and origin define the clear
 eq. (2e); for a fixed-base arm, typically its base link). With ``floating_base`` the URDF
 root link gets 6 free DOF (chart in ``chain.py``), limited by ``base_lower``/``base_upper``.
 Joint limits come from the URDF unless overridden. Collision spheres P_R cover the URDF
-``<collision>`` primitives (see ``spheres.py``); leave the tool's contact face out of the
-collision geometry (it touches the surface by design), or list its link in
-``exclude_links`` and give the tool body as ``extra_spheres``.
+``<collision>`` primitives (see ``spheres.py``), so the planner's clearance holds for the
+URDF body. Leave the tool's contact face out of the collision geometry (it touches the
+surface by design): the tool link's spheres reach at most ``tool_cover_bulge_m`` beyond
+its collision primitives toward the contact plane (tool x), which needs boxes or cylinders
+aligned with tool x, or spheres, on that link; or list the link in ``exclude_links`` and
+give the tool body as ``extra_spheres``.
 """
 from __future__ import annotations
 
@@ -22,7 +25,7 @@ from propcover.core.params import param
 from propcover.core.registry import register
 from propcover.plugins.robot.common import RobotStage
 from propcover.plugins.robot.chain import build_chain
-from propcover.plugins.robot.spheres import spheres_from_urdf
+from propcover.plugins.robot.spheres import FrontLimit, spheres_from_urdf
 from propcover.plugins.scene.artifacts import RobotSpec
 
 
@@ -49,6 +52,11 @@ class URDFParams:
     sphere_cell_m: float = param(0.14, gt=0.0, help="max cell edge of the sphere cover of boxes/meshes [m]")
     exclude_links: list[str] = param([], help="links whose collision geometry is not in P_R")
     extra_spheres: list[dict] = param([], help="more spheres: [{frame, center: [x,y,z], radius}] [m]")
+    tool_cover_bulge_m: float = param(0.003, gt=0.0,
+                                      help="the tool link's spheres reach at most this far beyond its collision "
+                                           "geometry toward the contact plane (tool x) [m]")
+    tool_cover_sphere_radius_m: float = param(0.025, gt=0.0,
+                                              help="largest sphere of the tool link's one-sided cover [m]")
     tool_radius_m: float = param(0.05, gt=0.0, help="r_t: radius of the cleaning disk [m]")
     d_safe_m: float = param(0.5, ge=0.0, help="vehicle-arm clearance of eq. (2e) [m]")
 
@@ -116,7 +124,11 @@ def build_urdf_spec(p: URDFParams) -> RobotSpec:
         home = np.r_[np.zeros(6) if p.floating_base else np.zeros(0), (lo + hi) / 2]
         if p.floating_base:
             home[:6] = np.clip(0.0, lower[:6], upper[:6])
-    frames, centres, radii = spheres_from_urdf(text, p.sphere_cell_m, tuple(p.exclude_links), path.parent)
+    if not p.tool_cover_sphere_radius_m > p.tool_cover_bulge_m:
+        raise ConfigError(f"robot/urdf.tool_cover_sphere_radius_m = {p.tool_cover_sphere_radius_m} must exceed "
+                          f"tool_cover_bulge_m = {p.tool_cover_bulge_m}")
+    front = FrontLimit(p.tool_frame, p.tool_cover_bulge_m, p.tool_cover_sphere_radius_m)
+    frames, centres, radii = spheres_from_urdf(text, p.sphere_cell_m, tuple(p.exclude_links), path.parent, front)
     for i, s in enumerate(p.extra_spheres):
         try:
             f, c, r = s["frame"], np.array(s["center"], dtype=float).reshape(3), float(s["radius"])
@@ -148,7 +160,7 @@ class URDFRobot(RobotStage):
     """A robot from the user's URDF file (fixed or floating base)."""
 
     name = "urdf"
-    version = "1"
+    version = "2"
     Params = URDFParams
     code_deps = ("propcover.plugins.robot.chain", "propcover.plugins.robot.spheres")
     description = "robot from a user URDF: tool/vehicle frames, limits, collision spheres"

@@ -24,17 +24,25 @@ d_safe = 0.5 m is feasible: it asks the tool face to be at least 2 cm in front o
 axis_e joint, i.e. in front of the whole vehicle body and the folded second arm, which
 is exactly the self-collision role footnote 1 of the paper gives it.
 
-Collision spheres P_R(ξ)
-------------------------
-Covering spheres of the URDF collision primitives (hull box, folded second arm, every arm
-link), plus the tool body: its motor housing and a ring of spheres on the back half of
-the disk. The contact face is left out by design (it touches the blade): no tool sphere
-comes closer than ``tool_face_gap_m`` to the plane of the cleaning surface. Its default,
-10 mm = τ_p (5 mm) + 5 mm, is chosen so that a contact configuration that meets the
-position tolerance τ_p (the tool up to 5 mm into the surface) still keeps the tool body
-≥ 5 mm off the blade, the paper's reported minimum distance (Table I: 0.5 ± 0.1 cm); a
-5 mm gap left the body touching the blade wherever the tool pressed within τ_p. The URDF's tool collision geometry stops at the same
-gap, so exact (fcl) and sphere checks see the same body.
+One body: the URDF's collision geometry
+---------------------------------------
+The exported URDF's ``<collision>`` primitives are the robot's body: hull box, folded
+second arm, every arm link, and the tool body (motor housing, and the disk from
+``tool_face_gap_m`` behind the contact plane to its back). The planner's collision spheres
+P_R(ξ) are computed *from those primitives* (``spheres.py``) and contain every one of them,
+so a clearance the planner certifies on the spheres holds for the URDF body that anyone
+can check with exact geometry (``scripts/check_exact_collision.py``, and the verifier's
+``collision_exact`` check).
+
+The contact face is left out by design: the front ``tool_face_gap_m`` of the disk (default
+10 mm = τ_p (5 mm) + 5 mm) is the compliant cleaning surface that touches the blade. A
+contact configuration may press the tool up to τ_p into the surface, and the rigid body
+behind the face then still keeps 5 mm off a flat blade (the paper's reported minimum
+distance, Table I: 0.5 ± 0.1 cm). The tool's spheres reach at most ``tool_cover_bulge_m``
+(3 mm = gap − τ_p − the collision family's 2 mm planning margin) beyond the body's front:
+a one-sided ring cover of the disk (30 spheres of 25 mm radius centred behind it), so a
+τ_p-deep press on a flat blade is still valid for the planner, while a tilted or
+curved-contact pose that would bring the disk's rim into the blade is not.
 """
 from __future__ import annotations
 
@@ -48,7 +56,7 @@ from propcover.core.params import param
 from propcover.core.registry import register
 from propcover.plugins.robot.common import RobotStage
 from propcover.plugins.robot.chain import build_chain
-from propcover.plugins.robot.spheres import spheres_from_urdf
+from propcover.plugins.robot.spheres import FrontLimit, spheres_from_urdf
 from propcover.plugins.scene.artifacts import RobotSpec
 
 TOOL_FRAME = "tool_link"
@@ -69,8 +77,15 @@ class UVMSParams:
                                             help="box of the folded second arm ahead of its base [m]")
     l4_m: float = param(0.20, gt=0.14, help="elbow joint to cleaning surface along the forearm, incl. tool [m]")
     tool_radius_m: float = param(0.05, gt=0.0, help="r_t: radius of the cleaning disk [m]")
-    tool_face_gap_m: float = param(0.01, ge=0.0, lt=0.02,
-                                   help="tool collision body stops this far behind the contact face [m]")
+    tool_face_gap_m: float = param(0.01, gt=0.0, lt=0.02,
+                                   help="the tool's collision body starts this far behind the contact plane: "
+                                        "the compliant contact face in front of it is not part of the body [m]")
+    tool_cover_bulge_m: float = param(0.003, gt=0.0,
+                                      help="the tool's collision spheres reach at most this far beyond its body "
+                                           "toward the contact plane (< tool_face_gap_m) [m]")
+    tool_cover_sphere_radius_m: float = param(0.025, gt=0.0,
+                                              help="radius of the spheres covering the tool disk (larger: fewer "
+                                                   "spheres that bulge more behind and beside the disk) [m]")
     d_safe_m: float = param(0.5, gt=0.0, help="vehicle-arm clearance of eq. (2e) [m]")
     workspace_lower_m: list[float] = param([-2.5, -2.5, -2.5], help="vehicle position lower bound η_p [m]")
     workspace_upper_m: list[float] = param([2.5, 2.5, 2.5], help="vehicle position upper bound η_p [m]")
@@ -107,6 +122,12 @@ class UVMSParams:
         if self.l4_m - _ELBOW_TO_TCP <= _DISK_THICKNESS:
             raise ConfigError(f"{where}.l4_m = {self.l4_m}: the tool would be shorter than its disk "
                               f"(needs l4 > {_ELBOW_TO_TCP + _DISK_THICKNESS:.5f} m)")
+        if not self.tool_cover_bulge_m < self.tool_face_gap_m:
+            raise ConfigError(f"{where}.tool_cover_bulge_m = {self.tool_cover_bulge_m} must be below "
+                              f"tool_face_gap_m = {self.tool_face_gap_m}: the spheres would reach the contact plane")
+        if not self.tool_cover_sphere_radius_m > self.tool_cover_bulge_m:
+            raise ConfigError(f"{where}.tool_cover_sphere_radius_m = {self.tool_cover_sphere_radius_m} must exceed "
+                              f"tool_cover_bulge_m = {self.tool_cover_bulge_m}")
         for i, (a, h, b) in enumerate(zip(self.arm_lower_rad, self.home_q_rad, self.arm_upper_rad)):
             if not a <= h <= b:
                 raise ConfigError(f"{where}.home_q_rad[{i}] = {h} is outside [{a}, {b}]")
@@ -186,28 +207,9 @@ def uvms_urdf(p: UVMSParams) -> str:
     return "".join(s)
 
 
-def tool_spheres(p: UVMSParams) -> tuple[np.ndarray, np.ndarray]:
-    """Tool-body spheres in F_t: housing along −x, and a ring on the back half of the disk.
-
-    Every sphere ends at least ``tool_face_gap_m`` behind the contact plane x = 0.
-    """
-    tool_off = p.l4_m - _ELBOW_TO_TCP
-    housing_len = tool_off - _DISK_THICKNESS
-    k = max(1, math.ceil(housing_len / 0.05))
-    h = housing_len / k / 2
-    r_h = math.hypot(0.025, h)
-    xs = -_DISK_THICKNESS - h * (2 * np.arange(k) + 1)
-    xs = np.minimum(xs, -p.tool_face_gap_m - r_h)  # keep the face gap
-    centres = [np.array([x, 0.0, 0.0]) for x in xs]
-    radii = [r_h] * k
-    r_s = min(0.015, p.tool_radius_m / 2)
-    ring = p.tool_radius_m - r_s
-    m = max(6, math.ceil(2 * math.pi * ring / (2 * r_s)))
-    x_ring = -p.tool_face_gap_m - r_s
-    for a in 2 * math.pi * np.arange(m) / m:
-        centres.append(np.array([x_ring, ring * math.cos(a), ring * math.sin(a)]))
-        radii.append(r_s)
-    return np.array(centres), np.array(radii)
+def tool_front_limit(p: UVMSParams) -> FrontLimit:
+    """The contact-face rule for the tool link's spheres (see the module doc)."""
+    return FrontLimit(TOOL_FRAME, p.tool_cover_bulge_m, p.tool_cover_sphere_radius_m)
 
 
 def build_uvms_spec(p: UVMSParams) -> RobotSpec:
@@ -216,9 +218,7 @@ def build_uvms_spec(p: UVMSParams) -> RobotSpec:
     chain = build_chain(urdf, floating_base=True)
     if chain.dof_names[6:] != ARM_JOINTS:
         raise AssertionError(f"unexpected joint order {chain.dof_names[6:]}")
-    frames, centres, radii = spheres_from_urdf(urdf, p.sphere_cell_m, exclude_links=(TOOL_FRAME,))
-    tc, tr = tool_spheres(p)
-    frames += [TOOL_FRAME] * len(tr)
+    frames, centres, radii = spheres_from_urdf(urdf, p.sphere_cell_m, front=tool_front_limit(p))
     n_arm = 4
     vel = [p.vehicle_lin_vel] * 3 + [p.vehicle_ang_vel] * 3 + [p.arm_vel] * n_arm
     acc = [p.vehicle_lin_acc] * 3 + [p.vehicle_ang_acc] * 3 + [p.arm_acc] * n_arm
@@ -229,7 +229,7 @@ def build_uvms_spec(p: UVMSParams) -> RobotSpec:
         urdf=urdf, tool_frame=TOOL_FRAME, vehicle_frame=VEHICLE_FRAME, floating_base=True,
         dof_names=chain.dof_names, pos_lower=np.array(lower, dtype=float), pos_upper=np.array(upper, dtype=float),
         vel_max=np.array(vel, dtype=float), acc_max=np.array(acc, dtype=float), home=np.array(home, dtype=float),
-        sphere_frame=frames, sphere_center=np.concatenate([centres, tc]), sphere_radius=np.concatenate([radii, tr]),
+        sphere_frame=frames, sphere_center=centres, sphere_radius=radii,
         tool_radius_m=float(p.tool_radius_m), d_safe_m=float(p.d_safe_m),
     )
 
@@ -239,7 +239,7 @@ class UVMSRobot(RobotStage):
     """The paper's UVMS (VideoRay Defender + Reach Alpha 5 + cleaning disk) as a RobotSpec."""
 
     name = "uvms"
-    version = "1"
+    version = "2"
     Params = UVMSParams
     code_deps = ("propcover.plugins.robot.chain", "propcover.plugins.robot.spheres")
     description = "generated URDF of the VideoRay Defender + Reach Alpha 5 UVMS with the cleaning tool"

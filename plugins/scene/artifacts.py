@@ -22,6 +22,11 @@ class SurfaceSet:
     faces: list[np.ndarray]  # (F_i, 3) int64
     root_vertices: list[np.ndarray]  # (R_i,) int64
 
+    @classmethod
+    def empty(cls) -> "SurfaceSet":
+        """No surfaces (e.g. a collision model of obstacles only)."""
+        return cls(names=[], vertices=[], faces=[], root_vertices=[])
+
 
 @artifact("obstacle_set")
 @dataclass

@@ -24,7 +24,8 @@ class VerifyReport:
     A report with ``passed = False`` is still produced (so it can be logged and inspected);
     :func:`propcover.plugins.verify.default.require_passed` raises VerificationError on it.
 
-    ``metrics`` are the paper's Table I quantities (see ``metrics.py``). The ``tool_*``
+    ``exact`` summarises the exact distances of the exported robot's collision bodies to the
+    scene's meshes (the closest pairs with their times). ``metrics`` are the paper's Table I quantities (see ``metrics.py``). The ``tool_*``
     arrays are the tool path sampled at the playback rate (for plots and rerun), and
     ``sphere_centers`` the robot's collision spheres at the same instants.
     """
@@ -32,8 +33,7 @@ class VerifyReport:
     passed: bool
     failed: list[str]
     checks: list[dict]
-    min_obstacle_distance_sdf_m: float
-    min_obstacle_distance_fcl_m: float
+    exact: dict  # the exact check of the URDF bodies (exact.ExactReport.to_json: closest pairs, samples)
     metrics: dict
     tool_t: np.ndarray  # (K,) [s]
     tool_p: np.ndarray  # (K, 3) k_t(ξ(t)) [m]

@@ -33,18 +33,43 @@ class FineSamples:
     interval: np.ndarray
 
 
-def hermite_eval(traj: Trajectory, interval: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Cubic Hermite ξ, ξ̇, ξ̈ at fraction ``s`` ∈ [0, 1] of knot interval ``interval``."""
+def hermite_arrays(t: np.ndarray, X: np.ndarray, V: np.ndarray, interval: np.ndarray,
+                   s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Cubic Hermite ξ, ξ̇, ξ̈ of knots (t (N,), ξ (N, n), ξ̇ (N, n)) at fraction ``s`` ∈ [0, 1]
+    of knot interval ``interval`` (both (K,))."""
     i = np.asarray(interval)
-    h = (traj.t[i + 1] - traj.t[i])[:, None]
+    h = (t[i + 1] - t[i])[:, None]
     s = np.asarray(s, dtype=float)[:, None]
-    p0, p1, v0, v1 = traj.xi[i], traj.xi[i + 1], traj.xi_dot[i], traj.xi_dot[i + 1]
+    p0, p1, v0, v1 = X[i], X[i + 1], V[i], V[i + 1]
     s2, s3 = s * s, s * s * s
     pos = (2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * h * v0 + (-2 * s3 + 3 * s2) * p1 + (s3 - s2) * h * v1
     vel = ((6 * s2 - 6 * s) * p0 + (3 * s2 - 4 * s + 1) * h * v0 + (-6 * s2 + 6 * s) * p1
            + (3 * s2 - 2 * s) * h * v1) / h
     acc = ((12 * s - 6) * p0 + (6 * s - 4) * h * v0 + (-12 * s + 6) * p1 + (6 * s - 2) * h * v1) / (h * h)
     return pos, vel, acc
+
+
+def hermite_max_step(t: np.ndarray, X: np.ndarray, V: np.ndarray) -> np.ndarray:
+    """(E, n): max over each knot interval of |dξ_j/ds| (s ∈ [0, 1] the interval's fraction),
+    i.e. the most DOF j moves per unit fraction: exact, from the quadratic dξ/ds (its ends
+    and its vertex)."""
+    h = np.diff(t)[:, None]
+    p0, p1, v0, v1 = X[:-1], X[1:], V[:-1], V[1:]
+    a = 2 * (p0 - p1) + h * (v0 + v1)  # ξ(s) = a s³ + b s² + c s + p0
+    b = 3 * (p1 - p0) - h * (2 * v0 + v1)
+    c = h * v0
+    d0, d1 = np.abs(c), np.abs(3 * a + 2 * b + c)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s_star = np.where(np.abs(a) > 1e-300, -b / (3 * a), -1.0)
+    inside = (s_star > 0) & (s_star < 1)
+    s_c = np.where(inside, s_star, 0.0)
+    dv = np.where(inside, np.abs(3 * a * s_c * s_c + 2 * b * s_c + c), 0.0)
+    return np.maximum(np.maximum(d0, d1), dv)
+
+
+def hermite_eval(traj: Trajectory, interval: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Cubic Hermite ξ, ξ̇, ξ̈ at fraction ``s`` ∈ [0, 1] of knot interval ``interval``."""
+    return hermite_arrays(traj.t, traj.xi, traj.xi_dot, interval, s)
 
 
 def fine_samples(traj: Trajectory, rate_hz: float) -> FineSamples:

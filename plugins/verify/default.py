@@ -11,16 +11,17 @@ Checks (``checks.py`` for the sampling rules), all on what the trajectory states
   consistency                        positions and velocities are reachable within the
                                      acceleration limits (trapezoid bound)
   time                               t starts at 0 and strictly increases
-  collision_sdf                      d_O > 0 (SDF of obstacles ∪ no-go, CollisionChecker.d_O)
-                                     at every fine and uniform sample
-  collision_fcl                      exact clearance > 0 (python-fcl, the exact SDF behind
-                                     CollisionChecker.min_distance) for every (sample, sphere)
-                                     pair whose SDF clearance is below ``fcl_band_m`` + the
-                                     grid's measured error, and the ``fcl_min_samples`` lowest
-                                     pairs; elsewhere the SDF value bounds it (exact on every
-                                     pair would cost minutes on a 20k-triangle propeller)
-  no_go                              every collision sphere outside every no-go region
-                                     (analytic box / half-space distance)
+  collision_exact                    the exported robot's URDF collision bodies (pinocchio
+                                     GeometryModel, coal shapes) keep an exact distance > d_min_m
+                                     (coal) from every obstacle mesh, on the Hermite interpolant
+                                     resampled to tool steps ≤ ``exact_max_step_m`` and joint
+                                     steps ≤ ``exact_max_joint_step_rad`` (``exact.py``)
+  surface_exact                      the same bodies keep > d_min_m from the surfaces being
+                                     cleaned (only the contact face, which is not a body, touches)
+  tool_body_margin                   the tool link's bodies (the tool behind its contact face)
+                                     keep ≥ ``tool_margin_m`` from every mesh
+  no_go                              the same bodies outside every no-go region (coal: box /
+                                     half-space solids)
   clearance                          eq. (2e) σ_v·(k_t − η_p) ≥ d_safe (floating base only)
   contact_position, contact_orientation
                                      on contact intervals: ‖k_t − closest pressed-face point‖ ≤ τ_p
@@ -28,6 +29,9 @@ Checks (``checks.py`` for the sampling rules), all on what the trajectory states
                                      closest point on the face the tool presses (face normal
                                      opposing σ_t), not a point on the far face of a thin
                                      blade edge (``surface.py``)
+
+The planner's own model (collision spheres against the SDF, ``CollisionChecker``) is not part
+of the verdict: its minimum is reported as ``min_sphere_distance_cm``.
 
 Metrics (``metrics.py``): the paper's Table I quantities plus lift-offs, components and the
 area fraction under the tool disk; ``verified`` is the report's verdict. Exports
@@ -54,6 +58,7 @@ from propcover.plugins.timeparam.artifacts import Trajectory
 from propcover.plugins.verify.artifacts import VerifyReport
 from propcover.plugins.verify.checks import (consistency_check, fine_samples, hermite_extrema, limit_check,
                                              position_check)
+from propcover.plugins.verify.exact import ExactChecker, ExactReport, Mesh, PairMin, RobotBodies, check_trajectory
 from propcover.plugins.verify.metrics import area_coverage, table_metrics
 from propcover.plugins.verify.surface import SurfaceDistance
 
@@ -71,11 +76,16 @@ class VerifyParams:
                                          "(keeps the two faces of a thin blade edge apart; 180 = plain vertex normals)")
     edge_tol_m: float = param(2e-4, ge=0.0, help="faces this close to the contact point span its normal cone "
                                                  "(a sharp edge) for the orientation check [m]")
-    d_min_m: float = param(0.0, help="required obstacle clearance: d_O > d_min_m [m] (paper: 0)")
-    fcl_band_m: float = param(0.02, ge=0.0,
-                              help="exact fcl distance for spheres whose SDF clearance is below this + grid error [m]")
-    fcl_min_samples: int = param(256, ge=1, help="exact fcl distance for at least this many lowest (sample, sphere) pairs")
-    fcl_max_pairs: int = param(200_000, ge=1, help="cap on exact (sample, sphere) distance queries")
+    d_min_m: float = param(0.0, help="required clearance of every exported collision body: distance > d_min_m [m] "
+                                     "(paper: 0)")
+    tool_margin_m: float = param(0.001, ge=0.0, help="required clearance of the tool body behind its contact face "
+                                                     "from every mesh [m]")
+    exact_max_step_m: float = param(0.002, gt=0.0, help="largest tool (and base) step between exactly checked "
+                                                        "configurations [m]")
+    exact_max_joint_step_rad: float = param(0.005, gt=0.0, help="largest joint step between exactly checked "
+                                                                "configurations [rad]")
+    exact_band_m: float = param(0.05, gt=0.0, help="body–mesh pairs whose bounding-sphere bound is below this are "
+                                                   "measured exactly (the minimum is exact when below it) [m]")
     check_uniform: bool = param(True, help="also check the uniformly resampled copy (the exported samples)")
     playback_rate_hz: float = param(5.0, gt=0.0, help="rate of the tool/sphere playback kept in the report [Hz]")
     sharp_turn_deg: float = param(30.0, gt=0.0, lt=180.0, help="sharp-turn threshold of Table I [deg]")
@@ -109,24 +119,81 @@ def require_passed(report: VerifyReport) -> None:
     raise VerificationError("trajectory failed verification: " + "; ".join(parts))
 
 
+def exact_report(robot: RobotSpec, model: CollisionModel, surfaces: SurfaceSet, traj: Trajectory,
+                 p: VerifyParams) -> ExactReport:
+    """Exact distances of the robot's URDF bodies to the obstacle and surface meshes and the
+    no-go regions, on the densely resampled trajectory (``exact.py``): the Hermite interpolant
+    of the knots and, with ``check_uniform``, of the exported uniform samples (trajectory.csv)."""
+    bodies = RobotBodies(robot.urdf, robot.dof_names, robot.floating_base, robot.tool_frame)
+    meshes = [Mesh(n, v, f, "obstacle", w) for n, v, f, w in zip(model.obstacle_names, model.vertices,
+                                                                  model.faces, model.watertight)]
+    meshes += [Mesh(n, v, f, "surface") for n, v, f in zip(surfaces.names, surfaces.vertices, surfaces.faces)]
+    checker = ExactChecker(bodies, meshes, model.no_go)
+    args = (p.exact_max_step_m, p.exact_max_joint_step_rad, p.exact_band_m)
+    rep = check_trajectory(checker, traj.t, traj.xi, traj.xi_dot, *args)
+    if p.check_uniform:
+        rep = rep.merged(check_trajectory(checker, traj.t_u, traj.xi_u, traj.xi_dot_u, *args))
+    return rep
+
+
+def _pair_check(name: str, pair: PairMin | None, limit: float, strict: bool, samples: int, rule: str) -> dict:
+    if pair is None:
+        return _check(name, True, np.inf, limit, None, "nothing within the band", "m", samples, rule)
+    ok = pair.distance_m > limit if strict else pair.distance_m >= limit
+    return _check(name, ok, pair.distance_m, limit, pair.time_s, f"{pair.body} ({pair.link}) to {pair.mesh}", "m",
+                  samples, rule)
+
+
+def exact_checks(rep: ExactReport, tool_link: str, p: VerifyParams) -> list[dict]:
+    """The verdict's collision checks from the exact report (closest pair named in ``where``)."""
+    res = (f"tool steps ≤ {1000 * rep.max_tool_step_m:g} mm, joint steps ≤ {1000 * rep.max_joint_step:g} mrad; "
+           f"{rep.pairs_measured} exact (coal) distances")
+    return [
+        _pair_check("collision_exact", rep.closest("obstacle"), p.d_min_m, True, rep.samples,
+                    f"every URDF collision body > d_min_m from every obstacle mesh ({res})"),
+        _pair_check("surface_exact", rep.closest("surface"), p.d_min_m, True, rep.samples,
+                    f"every URDF collision body > d_min_m from every surface being cleaned ({res})"),
+        _pair_check("tool_body_margin", next((q for q in rep.pairs if q.link == tool_link and q.role != "no_go"), None),
+                    p.tool_margin_m, False, rep.samples,
+                    f"the tool body behind its contact face ≥ tool_margin_m from every mesh ({res})"),
+        _pair_check("no_go", rep.closest("no_go"), 0.0, True, rep.samples,
+                    f"every URDF collision body outside every no-go region ({res})"),
+    ]
+
+
+def distance_metrics(rep: ExactReport, tool_link: str, min_sphere_m: float) -> dict:
+    """Exact minimum distances [cm] of the exported bodies (and the planner's sphere model's)."""
+    def cm(pair: PairMin | None) -> float:
+        return 100.0 * pair.distance_m if pair is not None else 100.0 * rep.band_m
+
+    return {
+        "min_obstacle_distance_cm": cm(rep.closest("obstacle")),
+        "min_surface_distance_cm": cm(rep.closest("surface")),
+        "min_tool_body_distance_cm": cm(next((q for q in rep.pairs if q.link == tool_link and q.role != "no_go"),
+                                             None)),
+        "min_sphere_distance_cm": 100.0 * float(min_sphere_m),
+    }
+
+
 @register
 class DefaultVerify(Stage):
     """Independent verification of limits, collisions, no-go regions and surface contact."""
 
     family = "verify"
     name = "default"
-    version = "4"
+    version = "5"
     Params = VerifyParams
     inputs = {"trajectory": Trajectory, "path": CSpacePath, "robot": RobotSpec, "collision": CollisionModel,
               "surfaces": SurfaceSet}
     outputs = {"report": VerifyReport}
     code_deps = ("propcover.plugins.verify.checks", "propcover.plugins.verify.metrics", "propcover.plugins.verify.surface",
-                 "propcover.plugins.verify.artifacts", "propcover.plugins.collision.geometry")
-    description = "never trusts the planner: fine resampling, limits, d_O (SDF + fcl), no-go, contact, Table I"
+                 "propcover.plugins.verify.artifacts", "propcover.plugins.verify.exact",
+                 "propcover.plugins.collision.geometry", "propcover.plugins.collision.checker",
+                 "propcover.plugins.robot.kinematics", "propcover.plugins.robot.chain")
+    description = "never trusts the planner: limits, exact distances of the URDF bodies, no-go, contact, Table I"
 
     def run(self, inputs: dict[str, Any], ctx: Any) -> dict[str, Any]:
         from propcover.plugins.collision.checker import CollisionChecker
-        from propcover.plugins.collision.geometry import nogo_signed_distance
         from propcover.plugins.robot.kinematics import Kinematics
 
         p = self.params
@@ -190,67 +257,19 @@ class DefaultVerify(Stage):
         source_name = ("hermite", "uniform")
         K = len(X)
         radii = np.asarray(robot.sphere_radius, dtype=float)
-        S = len(radii)
-        sphere_sdf = np.empty((K, S))  # f_SDF(centre) − radius per sample and sphere
-        nogo = np.full(K, np.inf)
+        d_sphere = np.full(K, np.inf)  # the planner's model: min over spheres of f_SDF − radius
         clear = np.full(K, np.inf)
         tool_p = np.empty((K, 3))
         tool_n = np.empty((K, 3))
         for a in range(0, K, p.chunk):
             b = min(a + p.chunk, K)
-            centers = kin.sphere_centers(X[a:b])
-            sphere_sdf[a:b] = ck.sphere_clearance(centers)
-            if model.no_go:
-                nogo[a:b] = (nogo_signed_distance(centers.reshape(-1, 3), model.no_go).reshape(centers.shape[:2])
-                             - radii[None, :]).min(axis=1)
+            d_sphere[a:b] = ck.d_O(X[a:b])
             tool_p[a:b], tool_n[a:b] = kin.tool_pose(X[a:b])
             if robot.floating_base:
                 clear[a:b] = kin.clearance(X[a:b])
-        d_sdf = sphere_sdf.min(axis=1)
-        k = int(np.argmin(d_sdf))
-        min_sdf = float(d_sdf[k])
-        checks.append(_check("collision_sdf", min_sdf > p.d_min_m, min_sdf, p.d_min_m, T[k], source_name[src[k]],
-                             "m", K, "d_O(ξ) = min over spheres of f_SDF(centre) − radius > d_min_m"))
-        # exact distances for the (sample, sphere) pairs the SDF cannot certify, and the lowest ones
-        band = float(p.fcl_band_m + max(float(model.grid_error_m), 0.0))
-        flat = sphere_sdf.ravel()
-        pairs = np.union1d(np.argsort(flat, kind="stable")[:min(p.fcl_min_samples, flat.size)],
-                           np.flatnonzero(flat < band))
-        err = max(float(model.grid_error_m), 0.0)
-        done = np.zeros(flat.size, dtype=bool)
-        exact = np.full(flat.size, np.inf)
-        while True:  # refine: any pair with SDF < best exact + error may still hold the exact minimum
-            todo = pairs[~done[pairs]][:max(p.fcl_max_pairs - int(done.sum()), 0)]
-            pk, ps = np.divmod(todo, S)
-            for a in range(0, len(todo), p.chunk):
-                sl = slice(a, a + p.chunk)
-                uk, inv = np.unique(pk[sl], return_inverse=True)
-                centers = kin.sphere_centers(X[uk])[inv, ps[sl]]
-                exact[todo[sl]] = ck.sphere_clearance(centers, radii[ps[sl]], exact=True)
-            done[todo] = True
-            best = float(exact.min())
-            pairs = np.flatnonzero((flat < best + err) & ~done)
-            if len(pairs) == 0 or done.sum() >= p.fcl_max_pairs:
-                break
-        capped = len(pairs) > 0
-        kf = int(np.argmin(exact))
-        pk, ps = np.divmod(np.flatnonzero(done), S)
-        min_fcl = float(exact[kf])
-        kfk, kfs = divmod(kf, S)
-        checks.append(_check("collision_fcl", min_fcl > p.d_min_m, min_fcl, p.d_min_m, T[kfk],
-                             f"{source_name[src[kfk]]}, sphere {kfs}", "m", int(done.sum()),
-                             f"exact sphere distance (python-fcl) − radius > d_min_m for the {int(done.sum())} "
-                             f"(sample, sphere) pairs with SDF clearance < {band:.4g} m (fcl_band_m + the grid's "
-                             f"measured error), the {p.fcl_min_samples} lowest, and every pair whose SDF is below "
-                             f"the exact minimum + the grid error"
-                             + (f" (capped at fcl_max_pairs = {p.fcl_max_pairs}: the minimum is an upper bound)"
-                                if capped else "")))
-        if model.no_go:
-            kn = int(np.argmin(nogo))
-            checks.append(_check("no_go", nogo[kn] > 0.0, float(nogo[kn]), 0.0, T[kn], source_name[src[kn]], "m", K,
-                                 "every collision sphere outside every no-go region (distance − radius > 0)"))
-        else:
-            checks.append(_check("no_go", True, 0.0, None, None, "no no-go regions", "m", 0, "no no-go regions"))
+        min_sphere = float(d_sphere.min())
+        exact = exact_report(robot, model, inputs["surfaces"], traj, p)
+        checks += exact_checks(exact, robot.tool_frame, p)
         if robot.floating_base:
             kc = int(np.argmin(clear))
             checks.append(_check("clearance", clear[kc] >= robot.d_safe_m - p.pos_tol, float(clear[kc]),
@@ -284,7 +303,8 @@ class DefaultVerify(Stage):
         fk_rows = kin.tool_pose(np.asarray(path.xi, float))[0].reshape(-1, 3)
         nf = len(fine.t)
         metrics = table_metrics(path, fk_rows, tool_p[:nf], fine.t, interval_contact[fine.interval[1:]],
-                                traj.duration_s, min_fcl, min_sdf, p.sharp_turn_deg, p.min_turn_step_m)
+                                traj.duration_s, p.sharp_turn_deg, p.min_turn_step_m)
+        metrics.update(distance_metrics(exact, robot.tool_frame, min_sphere))
         metrics["max_velocity_ratio"] = next(c["ratio"] for c in checks if c["name"] == "velocity")
         metrics["max_acceleration_ratio"] = next(c["ratio"] for c in checks if c["name"] == "acceleration")
         metrics["method"] = traj.method
@@ -302,13 +322,15 @@ class DefaultVerify(Stage):
         failed = [c["name"] for c in checks if not c["passed"]]
         metrics["verified"] = not failed
         report = VerifyReport(
-            passed=not failed, failed=failed, checks=checks, min_obstacle_distance_sdf_m=min_sdf,
-            min_obstacle_distance_fcl_m=min_fcl, metrics=metrics, tool_t=traj.t_u[pb].copy(),
+            passed=not failed, failed=failed, checks=checks, exact=exact.to_json(), metrics=metrics, tool_t=traj.t_u[pb].copy(),
             tool_p=np.asarray(pb_p).reshape(-1, 3), tool_axis=np.asarray(pb_n).reshape(-1, 3),
             tool_contact=traj.contact_u[pb].astype(np.int8), sphere_centers=kin.sphere_centers(traj.xi_u[pb]),
             sphere_radius=radii.copy())
         ctx.note("verification " + ("passed" if report.passed else f"FAILED: {', '.join(failed)}")
-                 + f"; min d_O {100 * min_fcl:.2f} cm (fcl), {100 * min_sdf:.2f} cm (SDF)")
+                 + f"; exact distance of the robot's bodies {metrics['min_obstacle_distance_cm']:.2f} cm "
+                 f"to obstacles, {metrics['min_surface_distance_cm']:.2f} cm to the surfaces, tool body "
+                 f"{metrics['min_tool_body_distance_cm']:.2f} cm ({exact.samples} configurations); "
+                 f"planner's spheres {100 * min_sphere:.2f} cm")
         return {"report": report}
 
     def check(self, outputs: dict[str, Any]) -> None:
@@ -332,8 +354,7 @@ class DefaultVerify(Stage):
         m.write_text(json.dumps(r.metrics, indent=2) + "\n")
         v = folder / "verification.json"
         v.write_text(json.dumps({"passed": r.passed, "failed": r.failed, "checks": r.checks,
-                                 "min_obstacle_distance_sdf_m": r.min_obstacle_distance_sdf_m,
-                                 "min_obstacle_distance_fcl_m": r.min_obstacle_distance_fcl_m}, indent=2) + "\n")
+                                 "exact": r.exact}, indent=2) + "\n")
         tp = folder / "tool_path.csv"
         rows = np.column_stack([r.tool_t, r.tool_p, r.tool_contact.astype(int)])
         np.savetxt(tp, rows, delimiter=",", header="t,x,y,z,contact", comments="",

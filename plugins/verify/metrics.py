@@ -5,8 +5,12 @@ Keys of the dict :func:`table_metrics` returns (``metrics.json``, docs/outputs.m
 * ``tool_path_length_m`` [m]: Σ ‖Δk_t‖ over the finely resampled trajectory;
   ``tool_path_length_contact_m`` and ``liftoff_path_length_m`` split it by the kind of the
   segment each step belongs to.
-* ``min_obstacle_distance_cm`` [cm]: min over samples of the exact d_O (python-fcl);
-  ``min_obstacle_distance_sdf_cm`` the SDF value of the same minimum.
+* distances (added by the stage from the exact check, ``exact.py``), all [cm]:
+  ``min_obstacle_distance_cm`` the exact minimum distance of the exported robot's URDF
+  collision bodies to the obstacle meshes (Table I); ``min_surface_distance_cm`` to the
+  surfaces being cleaned; ``min_tool_body_distance_cm`` of the tool body (behind its
+  contact face) to any mesh; ``min_sphere_distance_cm`` the planner's own model (collision
+  spheres against the SDF), for comparison.
 * ``sharp_turns`` (> ``sharp_turn_threshold_deg``, paper: 30°): on each contact segment
   separately, the tool positions k_t(ξ_i) of the path's configurations; a point is kept
   only if it is at least ``min_step_m`` (1 mm) from the previously kept one (sub-mm steps,
@@ -115,9 +119,10 @@ def area_coverage(surfaces: SurfaceSet, centres: np.ndarray, axes: np.ndarray, r
 
 
 def table_metrics(path: CSpacePath, tool_path_rows: np.ndarray, tool_fine: np.ndarray, fine_t: np.ndarray,
-                  fine_contact: np.ndarray, duration_s: float, min_d_fcl_m: float, min_d_sdf_m: float,
-                  sharp_turn_deg: float = 30.0, min_step_m: float = 1e-3) -> dict:
-    """Table I metrics as a JSON dict (see module doc; ``area_coverage`` is added by the stage).
+                  fine_contact: np.ndarray, duration_s: float, sharp_turn_deg: float = 30.0,
+                  min_step_m: float = 1e-3) -> dict:
+    """Table I metrics as a JSON dict (see module doc; ``area_coverage`` and the distances are
+    added by the stage).
 
     ``tool_path_rows`` (N, 3) are k_t at the path's rows; ``tool_fine`` (K, 3) at the fine
     samples, ``fine_t`` (K,) their times [s] and ``fine_contact`` (K−1,) the kind of each
@@ -139,8 +144,6 @@ def table_metrics(path: CSpacePath, tool_path_rows: np.ndarray, tool_fine: np.nd
         "tool_path_length_m": float(steps.sum()),
         "tool_path_length_contact_m": float(steps[c].sum()),
         "liftoff_path_length_m": float(steps[~c].sum()),
-        "min_obstacle_distance_cm": 100.0 * float(min_d_fcl_m),
-        "min_obstacle_distance_sdf_cm": 100.0 * float(min_d_sdf_m),
         "sharp_turns": turns,
         "sharp_turn_threshold_deg": float(sharp_turn_deg),
         "trajectory_time_s": float(duration_s),

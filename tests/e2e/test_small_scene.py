@@ -52,6 +52,42 @@ def test_small_scene_runs_and_verifies(small_run):
         assert (run / f).stat().st_size > 0, f
 
 
+SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "check_exact_collision.py"
+
+
+def test_exact_check_script_passes_on_the_exported_files(small_run):
+    """Anyone can check the plan with the files we hand out: scene/robot.urdf, scene/*.stl, trajectory.csv."""
+    root, p = small_run
+    assert p.returncode == 0, p.stderr[-3000:]
+    out = root / "exact.json"
+    c = subprocess.run([sys.executable, str(SCRIPT), str(root / "run"), "--json", str(out)], capture_output=True,
+                       text=True, timeout=900)
+    assert c.returncode == 0, c.stdout + c.stderr
+    doc = json.loads(out.read_text())
+    assert doc["passed"] and doc["samples"] > 5000
+    closest = doc["closest"][0]
+    assert closest["distance_m"] > 0.001  # every body, the tool body included, ≥ the 1 mm margin
+    # the verifier's exact minimum agrees with the script's on the same exported body
+    m = json.loads((root / "run" / "metrics.json").read_text())
+    assert 100 * closest["distance_m"] == pytest.approx(min(m["min_obstacle_distance_cm"], m["min_surface_distance_cm"]),
+                                                        abs=0.02)
+
+
+def test_an_enlarged_tool_disk_fails_the_exact_check_with_the_pair_named(small_run):
+    """The same verified trajectory, checked against a URDF whose disk is 2 cm wider: it hits the blade."""
+    root, p = small_run
+    assert p.returncode == 0, p.stderr[-3000:]
+    urdf = (root / "run" / "scene" / "robot.urdf").read_text()
+    disk = '<cylinder radius="0.05" length="0.01"/>'
+    assert urdf.count(disk) == 1
+    big = root / "big_disk.urdf"
+    big.write_text(urdf.replace(disk, '<cylinder radius="0.07" length="0.01"/>'))
+    c = subprocess.run([sys.executable, str(SCRIPT), str(root / "run"), "--urdf", str(big)], capture_output=True,
+                       text=True, timeout=900)
+    assert c.returncode == 1, c.stdout + c.stderr
+    assert "FAILED: tool_link_1 (tool_link) to " in c.stderr
+
+
 def test_second_run_is_all_hits(small_run):
     root, _ = small_run
     exe = Path(sys.executable).parent / "propcover"

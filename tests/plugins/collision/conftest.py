@@ -10,6 +10,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 
 from collision_scenes import GRID_PARAMS, box_scene  # noqa: E402
 
+from propcover.plugins.scene.artifacts import SurfaceSet  # noqa: E402
 from propcover.plugins.collision.fcl_exact import FclCollision  # noqa: E402
 from propcover.plugins.collision.sdf_grid import SdfGridCollision  # noqa: E402
 from propcover.core.testing import run_stage  # noqa: E402
@@ -26,11 +27,11 @@ def grid_model(scene):
     from collision_scenes import ball_robot
 
     return run_stage(SdfGridCollision, GRID_PARAMS,
-                     {"obstacles": scene, "robot": ball_robot()})["collision"]
+                     {"obstacles": scene, "surfaces": SurfaceSet.empty(), "robot": ball_robot()})["collision"]
 
 
 @pytest.fixture(scope="session")
 def fcl_model(scene):
     from collision_scenes import ball_robot
 
-    return run_stage(FclCollision, {}, {"obstacles": scene, "robot": ball_robot()})["collision"]
+    return run_stage(FclCollision, {}, {"obstacles": scene, "surfaces": SurfaceSet.empty(), "robot": ball_robot()})["collision"]

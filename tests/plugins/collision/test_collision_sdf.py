@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 from collision_scenes import GRID_PARAMS, NOGO_BOX, RUDDER_CENTER, RUDDER_EXTENTS, ball_robot, box_scene
 
+from propcover.plugins.scene.artifacts import SurfaceSet  # noqa: E402
 from propcover.core.errors import ConfigError, InputError
 from propcover.plugins.collision.fcl_exact import FclCollision
 from propcover.plugins.collision.sdf_grid import SdfGridCollision
@@ -93,24 +94,24 @@ def test_bad_inputs_are_reported(scene):
     bad = box_scene()
     bad.no_go = [{"name": "x", "type": "sphere"}]
     with pytest.raises(InputError, match="sphere"):
-        run_stage(stage, GRID_PARAMS, {"obstacles": bad, "robot": ball_robot()})
+        run_stage(stage, GRID_PARAMS, {"obstacles": bad, "surfaces": SurfaceSet.empty(), "robot": ball_robot()})
     bad = box_scene()
     bad.vertices[0] = bad.vertices[0].copy()
     bad.vertices[0][0, 0] = np.nan
     with pytest.raises(InputError, match="rudder"):
-        run_stage(stage, GRID_PARAMS, {"obstacles": bad, "robot": ball_robot()})
+        run_stage(stage, GRID_PARAMS, {"obstacles": bad, "surfaces": SurfaceSet.empty(), "robot": ball_robot()})
     with pytest.raises(ConfigError, match="max_nodes"):
-        run_stage(stage, {"spacing_m": 0.001, "max_nodes": 1000}, {"obstacles": scene, "robot": ball_robot()})
+        run_stage(stage, {"spacing_m": 0.001, "max_nodes": 1000}, {"obstacles": scene, "surfaces": SurfaceSet.empty(), "robot": ball_robot()})
     with pytest.raises(ConfigError, match="motion_min_step_m"):
-        run_stage(stage, {"motion_step_m": 0.01, "motion_min_step_m": 0.02}, {"obstacles": scene, "robot": ball_robot()})
+        run_stage(stage, {"motion_step_m": 0.01, "motion_min_step_m": 0.02}, {"obstacles": scene, "surfaces": SurfaceSet.empty(), "robot": ball_robot()})
     with pytest.raises(ConfigError, match="bounds"):
-        run_stage(stage, {"bounds_min": [0, 0, 0], "bounds_max": [1, -1, 1]}, {"obstacles": scene, "robot": ball_robot()})
+        run_stage(stage, {"bounds_min": [0, 0, 0], "bounds_max": [1, -1, 1]}, {"obstacles": scene, "surfaces": SurfaceSet.empty(), "robot": ball_robot()})
 
 
 def test_explicit_bounds(scene):
     m = run_stage(SdfGridCollision,
                   {"spacing_m": 0.05, "bounds_min": [-1, -1, -1], "bounds_max": [1, 1, 1], "validation_points": 100},
-                  {"obstacles": scene, "robot": ball_robot()})["collision"]
+                  {"obstacles": scene, "surfaces": SurfaceSet.empty(), "robot": ball_robot()})["collision"]
     assert m.grid.shape == (41, 41, 41)
     assert np.allclose(m.grid_origin, -1.0)
 
@@ -120,7 +121,7 @@ class TestSdfGridContract(StageContract):
     params = {"spacing_m": 0.04, "padding_m": 0.2, "validation_points": 200}
 
     def make_inputs(self):
-        return {"obstacles": box_scene(), "robot": ball_robot()}
+        return {"obstacles": box_scene(), "surfaces": SurfaceSet.empty(), "robot": ball_robot()}
 
 
 class TestFclContract(StageContract):
@@ -128,7 +129,7 @@ class TestFclContract(StageContract):
     params = {"motion_step_m": 0.01}
 
     def make_inputs(self):
-        return {"obstacles": box_scene(), "robot": ball_robot()}
+        return {"obstacles": box_scene(), "surfaces": SurfaceSet.empty(), "robot": ball_robot()}
 
 
 @pytest.mark.parametrize("which", ["grid_model", "fcl_model"])

@@ -156,7 +156,7 @@ def cylinder_scene(patches: tuple[tuple[float, float], ...] = ((-0.5, -0.05), (0
         obs = ObstacleSet(names=["box"], vertices=[np.asarray(box.vertices)], faces=[np.asarray(box.faces, np.int64)],
                           no_go=[])
     model = run_stage(SdfGridCollision, {"spacing_m": grid_m, "padding_m": 1.3, "validation_points": 200},
-                      {"obstacles": obs, "robot": robot})["collision"]
+                      {"obstacles": obs, "surfaces": SurfaceSet.empty(), "robot": robot})["collision"]
     from propcover.plugins.collision.checker import CollisionChecker
 
     d = CollisionChecker(model, robot, kinematics=kin).d_O(configs)

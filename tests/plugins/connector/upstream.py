@@ -23,7 +23,7 @@ def upstream(scene: str = "bseries_small", scene_overrides: dict | None = None, 
     cls, p = config("robot", "uvms")
     out.update(run_stage(cls, p, {}))
     cls, p = config("collision", "sdf_grid")
-    out.update(run_stage(cls, p, {"obstacles": out["obstacles"], "robot": out["robot"]}))
+    out.update(run_stage(cls, p, {"obstacles": out["obstacles"], "surfaces": out["surfaces"], "robot": out["robot"]}))
     cls, p = config("sampler", sampler)
     out.update(run_stage(cls, p, {"surfaces": out["surfaces"]}))
     cls, p = config("connectivity", "ball_pivoting")

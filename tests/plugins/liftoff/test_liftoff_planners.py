@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 import yaml
 
+from propcover.plugins.scene.artifacts import SurfaceSet  # noqa: E402
 from propcover.core.errors import ConfigError, RegistryError
 from propcover.plugins.liftoff import (
     LiftoffResult,
@@ -89,7 +90,7 @@ def test_unreachable_goal_is_a_recorded_failure(checker):
             walls.append({"name": f"wall{ax}{sgn}", "type": "box", "min": lo.tolist(), "max": hi.tolist()})
     caged = ObstacleSet(scene.names, scene.vertices, scene.faces, scene.no_go + walls)
     model = run_stage(SdfGridCollision, {"spacing_m": 0.02, "padding_m": 0.5, "validation_points": 100},
-                      {"obstacles": caged, "robot": checker.robot})["collision"]
+                      {"obstacles": caged, "surfaces": SurfaceSet.empty(), "robot": checker.robot})["collision"]
     ck = CollisionChecker(model, checker.robot)
     goal = np.array([*c, 0, 0, 0.0])
     assert ck.valid(goal)

@@ -12,7 +12,7 @@ from propcover.core.params import build_params
 from propcover.core.testing import StageContract, run_stage
 from propcover.plugins.robot.kinematics import Kinematics
 from propcover.plugins.robot.user_urdf import URDFRobot
-from propcover.plugins.robot.uvms import UVMSParams, UVMSRobot, build_uvms_spec, tool_spheres
+from propcover.plugins.robot.uvms import UVMSParams, UVMSRobot, build_uvms_spec
 
 DATA = Path(__file__).parent / "data"
 ARM = str(DATA / "testarm.urdf")
@@ -64,16 +64,117 @@ def test_uvms_d_safe_is_feasible():
     assert np.allclose(kin.clearance(X), c)
 
 
-def test_uvms_tool_spheres_keep_off_the_contact_face():
+def sample_primitive(p, n: int, rng) -> np.ndarray:
+    """Points (n + corners/rim, 3) in the link frame: uniform in the primitive's volume plus
+    its extreme points (box corners, cylinder rims), where a cover is tightest."""
+    if p.kind == "box":
+        s = np.asarray(p.dims)
+        local = rng.uniform(-0.5, 0.5, (n, 3)) * s
+        corners = np.array([[i, j, k] for i in (-.5, .5) for j in (-.5, .5) for k in (-.5, .5)]) * s
+        local = np.r_[local, corners]
+    elif p.kind == "cylinder":
+        r, L = p.dims
+        th = rng.uniform(0, 2 * np.pi, n)
+        rr = r * np.sqrt(rng.uniform(0, 1, n))
+        local = np.c_[rr * np.cos(th), rr * np.sin(th), rng.uniform(-L / 2, L / 2, n)]
+        ang = np.linspace(0, 2 * np.pi, 721)
+        rims = [np.c_[r * np.cos(ang), r * np.sin(ang), np.full(len(ang), z)] for z in (-L / 2, L / 2)]
+        local = np.r_[local, *rims]
+    elif p.kind == "sphere":
+        v = rng.normal(size=(n, 3))
+        local = v / np.linalg.norm(v, axis=1, keepdims=True) * p.dims[0] * rng.uniform(0, 1, (n, 1)) ** (1 / 3)
+    else:
+        lo, hi = np.asarray(p.dims[:3]), np.asarray(p.dims[3:])
+        local = rng.uniform(lo, hi, (n, 3))
+    return local @ p.R.T + p.xyz
+
+
+def assert_cover_contains_primitives(urdf: str, frames, centres, radii, exclude=(), n: int = 20000) -> int:
+    """Every sampled point of every URDF collision primitive lies in a sphere of its link."""
+    from propcover.plugins.robot.spheres import collision_primitives
+
+    rng = np.random.default_rng(7)
+    frames = np.asarray(frames)
+    prims = collision_primitives(urdf, exclude_links=tuple(exclude))
+    for p in prims:
+        pts = sample_primitive(p, n, rng)
+        own = frames == p.link
+        c, r = np.asarray(centres)[own], np.asarray(radii)[own]
+        gap = (np.linalg.norm(pts[:, None, :] - c[None], axis=2) - r[None]).min(axis=1)
+        worst = int(np.argmax(gap))
+        assert gap[worst] <= 1e-12, (f"link {p.link} <{p.kind} {p.dims}>: point {pts[worst]} is "
+                                     f"{gap[worst] * 1000:.3f} mm outside the sphere cover")
+    return len(prims)
+
+
+def test_uvms_spheres_contain_every_exported_collision_primitive():
+    """One body: the planner's spheres contain the URDF's collision geometry, tool disk included."""
     p = UVMSParams()
-    c, r = tool_spheres(p)
-    assert np.all(c[:, 0] + r <= -p.tool_face_gap_m + 1e-12)
-    # the ring reaches the disk rim
-    assert np.max(np.hypot(c[:, 1], c[:, 2]) + r) >= p.tool_radius_m - 1e-12
     spec = build_uvms_spec(p)
-    assert spec.sphere_frame.count("tool_link") == len(r)
+    assert assert_cover_contains_primitives(spec.urdf, spec.sphere_frame, spec.sphere_center,
+                                            spec.sphere_radius) == 9
+    # the tool's disk is in the URDF collision geometry from the face gap to its back
+    from propcover.plugins.robot.spheres import collision_primitives
+
+    tool = [q for q in collision_primitives(spec.urdf) if q.link == "tool_link"]
+    u = np.array([1.0, 0.0, 0.0])
+    assert max(q.front(u) for q in tool) == pytest.approx(-p.tool_face_gap_m, abs=1e-8)
+    assert any(q.kind == "cylinder" and q.dims[0] == pytest.approx(p.tool_radius_m) for q in tool)
+    # no tool sphere reaches past the body by more than the bulge: the contact face stays free
+    idx = [i for i, f in enumerate(spec.sphere_frame) if f == "tool_link"]
+    c, r = spec.sphere_center[idx], spec.sphere_radius[idx]
+    assert np.max(c[:, 0] + r) <= -p.tool_face_gap_m + p.tool_cover_bulge_m + 1e-8
     for link in ("base_link", "arm2_home", "alpha_base_link", "m2_link", "m1_link"):
         assert link in spec.sphere_frame
+
+
+def test_cover_fails_when_a_sphere_is_missing():
+    """The containment check can fail: drop one disk sphere and a point of the disk is uncovered."""
+    spec = build_uvms_spec(UVMSParams())
+    idx = [i for i, f in enumerate(spec.sphere_frame) if f == "tool_link"]
+    keep = np.ones(len(spec.sphere_radius), bool)
+    keep[idx[3]] = False
+    with pytest.raises(AssertionError, match="outside the sphere cover"):
+        assert_cover_contains_primitives(spec.urdf, np.asarray(spec.sphere_frame)[keep], spec.sphere_center[keep],
+                                         spec.sphere_radius[keep])
+
+
+@pytest.mark.parametrize("size", [(0.1, 0.02), (0.05, 0.01), (0.025, 0.0473), (0.02, 0.3)])
+@pytest.mark.parametrize("bulge", [0.002, 0.005])
+def test_one_sided_cylinder_cover_contains_it_and_bulges_at_most_b(size, bulge):
+    from propcover.plugins.robot.spheres import Primitive, cover_cylinder_one_sided
+
+    r, L = size
+    c, rad = cover_cylinder_one_sided(r, L, bulge, 0.025)
+    assert np.max(c[:, 2] + rad) <= L / 2 + bulge + 1e-12
+    prim = Primitive("x", "cylinder", (r, L), np.eye(3), np.zeros(3))
+    pts = sample_primitive(prim, 30000, np.random.default_rng(3))
+    assert ((np.linalg.norm(pts[:, None] - c[None], axis=2) - rad[None]).min(axis=1) <= 1e-12).all()
+
+
+def test_one_sided_box_cover_contains_it():
+    from propcover.plugins.robot.spheres import Primitive, cover_box_one_sided
+
+    size = np.array([0.06, 0.03, 0.02])
+    c, rad = cover_box_one_sided(size, 0.003, 0.02)
+    assert np.max(c[:, 2] + rad) <= 0.01 + 0.003 + 1e-12
+    pts = sample_primitive(Primitive("x", "box", tuple(size), np.eye(3), np.zeros(3)), 30000, np.random.default_rng(4))
+    assert ((np.linalg.norm(pts[:, None] - c[None], axis=2) - rad[None]).min(axis=1) <= 1e-12).all()
+
+
+def test_ring_cover_is_exact_on_the_disk():
+    from scipy.spatial import cKDTree
+
+    from propcover.plugins.robot.spheres import ring_cover
+
+    rng = np.random.default_rng(5)
+    for R, rho in ((0.05, 0.0114), (1.0, 0.3), (1.0, 0.05), (0.05, 0.06)):
+        C = ring_cover(R, rho)
+        th = rng.uniform(0, 2 * np.pi, 100000)
+        rr = R * np.sqrt(rng.uniform(0, 1, 100000))
+        P = np.r_[np.c_[rr * np.cos(th), rr * np.sin(th)], R * np.c_[np.cos(th), np.sin(th)]]
+        d, _ = cKDTree(C).query(P)
+        assert d.max() <= rho * (1 + 1e-9)
 
 
 def test_uvms_hull_is_covered_by_spheres():
@@ -108,6 +209,10 @@ def test_urdf_plugin_floating_and_fixed():
                                   "floating_base": False, "exclude_links": ["tip"],
                                   "extra_spheres": [{"frame": "tip", "center": [-0.02, 0, 0], "radius": 0.01}]}, {})
     assert len(fixed["robot"].dof_names) == 4 and "tip" in fixed["robot"].sphere_frame
+    # the user's collision geometry is contained by P_R too, the tool link covered one-sided
+    assert assert_cover_contains_primitives(spec.urdf, spec.sphere_frame, spec.sphere_center, spec.sphere_radius) >= 4
+    tip = [i for i, f in enumerate(spec.sphere_frame) if f == "tip"]
+    assert np.max(spec.sphere_center[tip, 0] + spec.sphere_radius[tip]) <= -0.02 + 0.003 + 1e-9
 
 
 def _urdf(params):

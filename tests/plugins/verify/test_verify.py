@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import copy
+import dataclasses
 import json
 
 import numpy as np
@@ -39,8 +40,14 @@ def test_planned_trajectories_pass(cls, path, robot, collision, surfaces):
     assert rep.passed, rep.failed
     require_passed(rep)  # does not raise
     assert check(rep, "velocity")["ratio"] > 0.99  # the limits are actually reached
-    assert 0 < rep.min_obstacle_distance_fcl_m < 1.0
-    assert rep.min_obstacle_distance_sdf_m <= rep.min_obstacle_distance_fcl_m + 0.05
+    m = rep.metrics
+    assert 0 < m["min_obstacle_distance_cm"] < 100.0
+    # the tool body behind its face stays the face gap (10 mm) off the plate it sweeps
+    assert m["min_surface_distance_cm"] == pytest.approx(1.0, abs=0.05)
+    assert check(rep, "surface_exact")["where"].startswith("tool_link") and "plate" in check(rep, "surface_exact")["where"]
+    # the planner's spheres contain the URDF bodies: their clearance is never larger (up to the grid's error)
+    assert m["min_sphere_distance_cm"] <= m["min_obstacle_distance_cm"] + 100 * collision.grid_error_m + 1e-6
+    assert rep.exact["samples"] > len(tr.t)
 
 
 def test_sample_moved_into_the_obstacle_is_caught(trajectory, path, robot, collision, surfaces):
@@ -49,9 +56,38 @@ def test_sample_moved_into_the_obstacle_is_caught(trajectory, path, robot, colli
     tr.xi[k, 0] -= 0.9  # the hull's back end enters the box
     rep = verify(tr, path, robot, collision, surfaces, check_uniform=False)
     assert not rep.passed
-    assert "collision_sdf" in rep.failed and "collision_fcl" in rep.failed
-    assert abs(check(rep, "collision_fcl")["time_s"] - tr.t[k]) < 1.0
-    with pytest.raises(VerificationError, match="collision_fcl"):
+    assert "collision_exact" in rep.failed
+    c = check(rep, "collision_exact")
+    assert abs(c["time_s"] - tr.t[k]) < 1.0 and c["value"] < 0
+    assert c["where"] == "base_link_0 (base_link) to box"  # the pair is named: the hull in the box
+    with pytest.raises(VerificationError, match="collision_exact"):
+        require_passed(rep)
+
+
+def enlarged_disk(robot, radius_m: float, front_m: float):
+    """The robot with its URDF's tool disk made larger and reaching ``front_m`` along tool x
+    (the planner's spheres unchanged: only the exported body differs)."""
+    import re
+
+    urdf, n = re.subn(r'<collision><origin xyz="-0.015 0 0" rpy="0 1.57079633 0"/><geometry>'
+                      r'<cylinder radius="0.05" length="0.01"/></geometry></collision>',
+                      f'<collision><origin xyz="{(front_m - 0.02) / 2:.6f} 0 0" rpy="0 1.57079633 0"/><geometry>'
+                      f'<cylinder radius="{radius_m}" length="{front_m + 0.02:.6f}"/></geometry></collision>',
+                      robot.urdf)
+    assert n == 1
+    return dataclasses.replace(robot, urdf=urdf)
+
+
+def test_an_enlarged_tool_disk_fails_the_exact_check_with_the_pair_named(trajectory, path, robot, collision,
+                                                                        surfaces):
+    """The same (verified) trajectory fails once the exported disk reaches past the contact plane."""
+    assert verify(trajectory, path, robot, collision, surfaces).passed
+    big = enlarged_disk(robot, 0.07, 0.003)  # 7 cm radius, front 3 mm in front of the contact plane
+    rep = verify(trajectory, path, big, collision, surfaces)
+    assert {"surface_exact", "tool_body_margin"} <= set(rep.failed)
+    c = check(rep, "surface_exact")
+    assert c["value"] == pytest.approx(-0.003, abs=5e-4) and c["where"] == "tool_link_1 (tool_link) to plate"
+    with pytest.raises(VerificationError, match="surface_exact: worst -0.00"):
         require_passed(rep)
 
 
@@ -104,7 +140,8 @@ def test_metrics(trajectory, path, robot, collision, surfaces):
     # the time split covers the trajectory; the lift-off (0.55 m) is not instantaneous
     assert m["contact_time_s"] + m["liftoff_time_s"] == pytest.approx(trajectory.duration_s, rel=1e-6)
     assert 0 < m["liftoff_time_s"] < m["trajectory_time_s"] and m["contact_time_s"] > 0
-    assert m["min_obstacle_distance_cm"] == pytest.approx(100 * rep.min_obstacle_distance_fcl_m)
+    closest = rep.exact["closest"][0]
+    assert min(m["min_obstacle_distance_cm"], m["min_surface_distance_cm"]) == pytest.approx(100 * closest["distance_m"])
     assert m["verified"] is True
     # two 0.5 m strokes 0.15 m apart with r_t = 0.05 m: 2·(2 r L + π r²) on the 2.5 m × 1.5 m plate
     r = robot.tool_radius_m
@@ -121,7 +158,8 @@ def test_export(trajectory, path, robot, collision, surfaces, tmp_path):
     assert np.allclose(csv[:, 1:4], rep.tool_p, atol=1e-6) and np.array_equal(csv[:, 4], rep.tool_contact)
     assert json.loads((tmp_path / "metrics.json").read_text())["verified"] is True
     doc = json.loads((tmp_path / "verification.json").read_text())
-    assert doc["passed"] and {c["name"] for c in doc["checks"]} >= {"velocity", "collision_fcl", "contact_position"}
+    assert doc["passed"] and {c["name"] for c in doc["checks"]} >= {"velocity", "collision_exact", "surface_exact",
+                                                                  "tool_body_margin", "no_go", "contact_position"}
 
 
 def test_sharp_turns_rule():

@@ -59,7 +59,7 @@ def surfaces(robot: RobotSpec) -> SurfaceSet:
 
 def collision(robot: RobotSpec):
     return run_stage(SdfGridCollision, {"spacing_m": 0.05, "padding_m": 1.0, "validation_points": 200},
-                     {"obstacles": obstacles(), "robot": robot})["collision"]
+                     {"obstacles": obstacles(), "surfaces": surfaces(robot), "robot": robot})["collision"]
 
 
 def sweep_path(robot: RobotSpec) -> CSpacePath:
