@@ -13,6 +13,7 @@ User errors print one line ``error: ...`` and exit non-zero; no traceback.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import shutil
 import subprocess
@@ -25,7 +26,7 @@ from pathlib import Path
 # the executor's processes instead. Set before numpy is imported; the user may override.
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-from propcover.core.errors import PropcoverError  # noqa: E402
+from propcover.core.errors import Interrupted, PropcoverError  # noqa: E402
 
 EPILOG = """examples:
   propcover run                                   the default pipeline on the embedded scene
@@ -42,20 +43,48 @@ def _cache_root(arg: str | None) -> Path:
     return Path(arg or os.environ.get("PROPCOVER_CACHE") or "cache")
 
 
+_AGE_UNITS = {"s": 1, "m": 60, "h": 3600, "d": 86400}
+_SIZE_UNITS = {"K": 1 << 10, "M": 1 << 20, "G": 1 << 30, "T": 1 << 40}  # as `cache ls` prints them
+
+
 def _parse_age(s: str) -> float:
-    units = {"s": 1, "m": 60, "h": 3600, "d": 86400}
+    """``--older-than``: seconds from e.g. ``7d``, ``12h``, ``30m``, ``90s`` or ``3600``; > 0."""
     try:
-        return float(s[:-1]) * units[s[-1]] if s[-1] in units else float(s)
-    except (ValueError, IndexError):
-        raise PropcoverError(f"--older-than {s!r}: use a number with s, m, h or d (e.g. 7d)") from None
+        value = float(s[:-1]) * _AGE_UNITS[s[-1]] if s and s[-1] in _AGE_UNITS else float(s)
+    except ValueError:
+        value = float("nan")
+    if not (math.isfinite(value) and value > 0):
+        raise PropcoverError(f"--older-than {s!r}: give a positive age, a number with s, m, h or d (e.g. 7d)")
+    return value
 
 
 def _parse_size(s: str) -> int:
-    units = {"K": 1 << 10, "M": 1 << 20, "G": 1 << 30, "T": 1 << 40}
+    """``--max-size``: bytes from e.g. ``5G``, ``500M``, ``64K`` (powers of 1024) or ``1000000``; ≥ 1."""
     try:
-        return int(float(s[:-1]) * units[s[-1].upper()]) if s[-1].upper() in units else int(s)
-    except (ValueError, IndexError):
-        raise PropcoverError(f"--max-size {s!r}: use bytes or a number with K, M, G (e.g. 5G)") from None
+        value = float(s[:-1]) * _SIZE_UNITS[s[-1].upper()] if s and s[-1].upper() in _SIZE_UNITS else float(s)
+    except ValueError:
+        value = float("nan")
+    if not (math.isfinite(value) and value >= 1):
+        raise PropcoverError(f"--max-size {s!r}: give a positive size, bytes or a number with K, M, G or T "
+                             "(e.g. 5G)")
+    return int(value)
+
+
+def human_size(n_bytes: float) -> str:
+    """``12.3 MB``: sizes in the units ``--max-size`` takes (K, M, G, T are powers of 1024)."""
+    if n_bytes < 1024:
+        return f"{int(n_bytes)} B"
+    for unit in ("KB", "MB", "GB", "TB"):
+        n_bytes /= 1024
+        if n_bytes < 1024 or unit == "TB":
+            break
+    return f"{n_bytes:.1f} {unit}"
+
+
+def _warn_foreign(paths: list[Path]) -> None:
+    for p in paths:
+        print(f"warning: skipping {p}: not a cache entry (entries are objects/xx/<64-hex key starting with xx>/)",
+              file=sys.stderr)
 
 
 def cmd_cache(args: argparse.Namespace) -> int:
@@ -63,30 +92,44 @@ def cmd_cache(args: argparse.Namespace) -> int:
 
     cache = Cache(_cache_root(args.root))
     if args.action == "ls":
-        keys = cache.keys()
-        total = 0
+        scan = cache.scan()
+        _warn_foreign(scan.foreign)
+        total, n = 0, 0
         print(f"{'key':<14} {'node':<14} {'stage':<34} {'size':>10}  last used")
-        for k in keys:
+        for k in scan.keys:
             e = cache.info(k)
+            if e is None:
+                continue  # removed meanwhile
             total += e.size_bytes
+            n += 1
             age = time.strftime("%Y-%m-%d %H:%M", time.localtime(e.last_used))
-            print(f"{k[:12]:<14} {e.node:<14} {e.stage:<34} {e.size_bytes:>10}  {age}")
-        print(f"{len(keys)} entries, {total / 1e6:.1f} MB in {cache.root}")
+            print(f"{k[:12]:<14} {e.node:<14} {e.stage:<34} {human_size(e.size_bytes):>10}  {age}")
+        print(f"{n} entries, {human_size(total)} in {cache.root}")
         return 0
     if args.action == "verify":
-        bad = cache.verify()
+        scan = cache.scan()
+        _warn_foreign(scan.foreign)
+        bad = [(k, why) for k in scan.keys if (why := cache.check(k)) is not None]
         for key, why in bad:
-            print(f"corrupt {key[:12]}: {why}")
-        print(f"{len(cache.keys())} entries checked, {len(bad)} corrupt" + (" (the next run recomputes them)" if bad else ""))
+            print(f"damaged {key[:12]}: {why}")
+        leftovers = cache.leftovers()
+        if leftovers:
+            print(f"{len(leftovers)} leftover folder(s) of killed writers or unfinished deletions in "
+                  f"{cache.root / 'tmp'} (`propcover cache gc` removes them)")
+        print(f"{len(scan.keys)} entries checked, {len(bad)} damaged" +
+              (" (the next run that needs them recomputes them)" if bad else ""))
         return 1 if bad else 0
     if args.action == "gc":
         if args.older_than is None and args.max_size is None:
             raise PropcoverError("cache gc needs --older-than AGE and/or --max-size SIZE")
-        removed = cache.gc(older_than_s=_parse_age(args.older_than) if args.older_than else None,
-                           max_bytes=_parse_size(args.max_size) if args.max_size else None,
-                           dry_run=args.dry_run)
+        older = _parse_age(args.older_than) if args.older_than is not None else None
+        size = _parse_size(args.max_size) if args.max_size is not None else None
+        res = cache.gc(older_than_s=older, max_bytes=size, dry_run=args.dry_run)
+        _warn_foreign(res.foreign)
         verb = "would remove" if args.dry_run else "removed"
-        print(f"{verb} {len(removed)} entries (entries in use by a running pipeline are kept)")
+        print(f"{verb} {len(res.removed)} entries ({human_size(res.removed_bytes)})"
+              + (f" and {res.leftovers} leftover folder(s) of killed writers" if res.leftovers else "")
+              + (f"; kept {len(res.in_use)} in use by a running pipeline" if res.in_use else ""))
         return 0
     raise AssertionError(args.action)
 
@@ -142,30 +185,37 @@ def cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
-def exit_on_sigterm() -> None:
-    """Turn SIGTERM into SystemExit(143), so the runner's ``finally`` runs: the executor
-    shuts its worker processes down and run.json records the run as failed (a plain
-    SIGTERM left the process pool's workers running, idle, after the run was gone)."""
+def install_signal_handlers() -> None:
+    """Turn SIGINT (Ctrl-C) and SIGTERM into :class:`Interrupted`, so the runner's ``finally``
+    runs: the executor stops its worker processes and run.json records the run as
+    interrupted with the signal's name (a plain SIGTERM left the process pool's workers
+    running, idle, after the run was gone). A second signal while the run cleans up is
+    ignored, so the cleanup finishes; ``kill -9`` still stops everything at once."""
     import signal
 
-    def _exit(signum: int, frame: object) -> None:
-        raise SystemExit(128 + signum)
+    def _interrupt(signum: int, frame: object) -> None:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        raise Interrupted(signal.Signals(signum).name, signum)
 
-    signal.signal(signal.SIGTERM, _exit)
+    signal.signal(signal.SIGTERM, _interrupt)
+    signal.signal(signal.SIGINT, _interrupt)
 
 
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] == "run":
-        from propcover.core.app import hydra_main
-
-        exit_on_sigterm()
-
+        install_signal_handlers()
         try:
+            from propcover.core.app import hydra_main
+
             return hydra_main(argv[1:])
         except PropcoverError as exc:
             print(f"error: {exc}", file=sys.stderr)
             return exc.exit_code
+        except KeyboardInterrupt as exc:  # Interrupted, or a Ctrl-C before the handlers were set
+            print("interrupted", file=sys.stderr)
+            return 128 + getattr(exc, "signum", 2)
 
     parser = argparse.ArgumentParser(
         prog="propcover", description="Coverage motion planning for UVMS propeller cleaning.",
@@ -177,8 +227,9 @@ def main(argv: list[str] | None = None) -> int:
     p = sub.add_parser("cache", help="inspect and clean the cache")
     p.add_argument("action", choices=["ls", "verify", "gc"])
     p.add_argument("--root", help="cache root (default: $PROPCOVER_CACHE or ./cache)")
-    p.add_argument("--older-than", help="gc: remove entries unused for this long (e.g. 7d, 12h)")
-    p.add_argument("--max-size", help="gc: then remove least recently used entries until the cache fits (e.g. 5G)")
+    p.add_argument("--older-than", help="gc: remove entries unused for this long (e.g. 7d, 12h, 30m, 90s; > 0)")
+    p.add_argument("--max-size", help="gc: then remove least recently used entries until the cache fits "
+                                      "(e.g. 5G, 500M; K, M, G, T are powers of 1024; > 0)")
     p.add_argument("--dry-run", action="store_true", help="gc: only say what would be removed")
     p = sub.add_parser("report", help="Table I (mean ± std of verified jobs), Test 1 ratios, Test 2 checks, "
                                       "Fig. 5/6 from sweep folders")

@@ -28,3 +28,14 @@ class VerificationError(PropcoverError):
     """A result failed independent verification; it must not be presented as a result."""
 
     exit_code = 3
+
+
+class Interrupted(KeyboardInterrupt):
+    """The run was stopped by a signal (SIGINT from Ctrl-C, or SIGTERM): not an error of the
+    input and not a bug. The CLI prints one line ``interrupted`` and exits 128 + the signal
+    number; run.json records ``"status": "interrupted"`` and the signal's name."""
+
+    def __init__(self, signal_name: str = "SIGINT", signum: int = 2) -> None:
+        super().__init__(signal_name)
+        self.signal_name = signal_name
+        self.signum = signum

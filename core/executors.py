@@ -10,6 +10,7 @@ from __future__ import annotations
 import concurrent.futures as cf
 import multiprocessing as mp
 import os
+import signal
 from collections.abc import Callable, Sequence
 from typing import Any, TypeVar
 
@@ -27,8 +28,8 @@ class Executor:
     def map(self, fn: Callable[[T], R], items: Sequence[T], desc: str = "", progress: Any = None) -> list[R]:
         raise NotImplementedError
 
-    def close(self) -> None:
-        pass
+    def close(self, terminate: bool = False) -> None:
+        """Release workers; ``terminate``: stop running items now (the run was interrupted)."""
 
 
 class SerialExecutor(Executor):
@@ -37,6 +38,12 @@ class SerialExecutor(Executor):
     def map(self, fn, items, desc="", progress=None):
         it = progress.track(items, total=len(items), desc=desc) if progress is not None else items
         return [fn(x) for x in it]
+
+
+def _ignore_sigint() -> None:
+    """Pool worker initializer: Ctrl-C reaches the whole process group, but only the main
+    process handles it (it stops the pool); a worker would print a traceback of its own."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 class ProcessExecutor(Executor):
@@ -49,7 +56,8 @@ class ProcessExecutor(Executor):
     def _get(self) -> cf.ProcessPoolExecutor:
         if self._pool is None:
             ctx = mp.get_context("forkserver")
-            self._pool = cf.ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx)
+            self._pool = cf.ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx,
+                                                initializer=_ignore_sigint)
         return self._pool
 
     def map(self, fn, items, desc="", progress=None):
@@ -59,17 +67,31 @@ class ProcessExecutor(Executor):
         futures = [pool.submit(fn, x) for x in items]
         if progress is not None:
             advance, close = progress.bar(desc, len(futures))
+            completed = False
             try:
                 for _ in cf.as_completed(futures):
                     advance(1)
+                completed = True
             finally:
-                close()
+                close(completed)
         return [f.result() for f in futures]
 
-    def close(self) -> None:
-        if self._pool is not None:
-            self._pool.shutdown(cancel_futures=True)
-            self._pool = None
+    def close(self, terminate: bool = False) -> None:
+        if self._pool is None:
+            return
+        pool, self._pool = self._pool, None
+        if terminate:
+            # Interrupted: do not wait for the running items. concurrent.futures has no public
+            # way to stop busy workers before Python 3.14, hence its process table.
+            procs = list(getattr(pool, "_processes", {}).values())
+            pool.shutdown(wait=False, cancel_futures=True)
+            for proc in procs:
+                if proc.is_alive():
+                    proc.terminate()
+            for proc in procs:
+                proc.join(timeout=10)
+            return
+        pool.shutdown(cancel_futures=True)
 
 
 class RayExecutor(Executor):

@@ -60,15 +60,16 @@ class Progress:
             self.console.print(f"  {desc}: {n} items in {time.perf_counter() - t0:.1f} s", markup=False)
 
     def bar(self, desc: str, total: int):
-        """A manual bar: returns (advance(k), close()) callables."""
+        """A manual bar: returns (advance(k), close(completed=True)) callables; the plain
+        display's summary line is printed only for a completed loop."""
         if self._rich is not None:
             task = self._rich.add_task(desc, total=total)
             rich = self._rich
-            return (lambda k=1: rich.advance(task, k)), (lambda: rich.remove_task(task))
+            return (lambda k=1: rich.advance(task, k)), (lambda completed=True: rich.remove_task(task))
         t0 = time.perf_counter()
 
-        def close() -> None:
-            if self.enabled and total > 1:
+        def close(completed: bool = True) -> None:
+            if completed and self.enabled and total > 1:
                 self.console.print(f"  {desc}: {total} items in {time.perf_counter() - t0:.1f} s", markup=False)
 
         return (lambda k=1: None), close

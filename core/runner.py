@@ -1,6 +1,11 @@
 """Run a validated pipeline: cache lookups, stage execution, checks, logs, exports, run.json.
 
-For each node in topological order the runner computes the cache key from the stage's
+Before anything is computed, a validation pass calls every node's ``Stage.validate`` (the
+checks of params and the files they name, e.g. mesh validity and URDF frames): bad input
+stops the run there, with nothing computed or cached. A node without inputs whose entry is
+already cached is not validated again (its files passed when it was computed).
+
+Then, for each node in topological order, the runner computes the cache key from the stage's
 identity, source digest, semantic params and the *content digests* of its inputs; a
 verified cache entry is a hit, anything else runs the stage and stores its outputs. Only
 when every node has succeeded and passed its ``check`` are the rerun recording and the
@@ -8,7 +13,8 @@ user-facing exports written, so a failed run leaves nothing that looks like a re
 
 ``run.json`` (schema 1)::
 
-    {"schema": 1, "status": "ok" | "failed", "error": str | null, "seconds": float,
+    {"schema": 1, "status": "ok" | "failed" | "interrupted", "error": str | null,
+     "signal": null | "SIGINT" | "SIGTERM", "seconds": float,
      "cache_root": str, "until": str | null, "order": [node, ...], "missing": {node: why},
      "nodes": {node: {"plugin": "family/name", "key": sha256, "hit": bool,
                       "reason": "hit" | "missing" | "corrupt" | "code" | "params: a, b" |
@@ -27,7 +33,6 @@ import hashlib
 import json
 import logging
 import time
-import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -67,6 +72,7 @@ class RunResult:
     seconds: float
     error: str | None = None
     exports: list[str] = field(default_factory=list)
+    signal: str | None = None  # "SIGINT" | "SIGTERM" when status is "interrupted"
 
 
 def file_digests(paths: list[Path]) -> dict[str, str]:
@@ -123,8 +129,9 @@ class Runner:
         values: dict[str, dict[str, Any]] = {}
         digests: dict[str, dict[str, str]] = {}
         records: dict[str, NodeRecord] = {}
-        status, error, exports = "ok", None, []
+        status, error, exports, signal_name = "ok", None, [], None
         try:
+            self.validate(order)
             with self.progress:
                 for name in order:
                     node = self.pipeline.nodes[name]
@@ -147,43 +154,82 @@ class Runner:
                     raise
                 if self.run_dir is not None:
                     exports = self._log_and_export(order, values, rrd=self.run_dir / "run.rrd")
+        except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM turned into Interrupted by the CLI
+            status, signal_name = "interrupted", getattr(exc, "signal_name", "SIGINT")
+            raise
         except BaseException as exc:  # user errors and bugs alike: the run is not a result
             status, error = "failed", str(exc) or type(exc).__name__
             raise
         finally:
             self.cache.release_all()
-            self.executor.close()
-            result = RunResult(status, records, values, self.run_dir, time.perf_counter() - t0, error, exports)
+            self.executor.close(terminate=status == "interrupted")
+            result = RunResult(status, records, values, self.run_dir, time.perf_counter() - t0, error, exports,
+                               signal_name)
             if self.run_dir is not None:
                 self._write_run_json(result, until)
                 if status == "ok":
                     self._merge_timings(result)
         return result
 
+    def validate(self, order: list[str]) -> None:
+        """The validation pass: every node's ``Stage.validate`` before any node is computed.
+
+        A node without inputs whose cache entry exists is skipped: its key covers its params
+        and its files' bytes, and the same checks passed when the entry was computed.
+        """
+        for name in order:
+            node = self.pipeline.nodes[name]
+            stage = node.stage_cls(node.params)
+            if not node.inputs:
+                key, _ = self._key(node, stage, {})
+                try:
+                    if self.cache.read_manifest(key) is not None:
+                        continue
+                except CorruptArtifact:
+                    pass  # damaged: validate, then the node is recomputed
+            try:
+                stage.validate()
+            except PropcoverError as exc:
+                raise type(exc)(f"{node.name} ({node.plugin}): {exc}") from exc
+
+    @staticmethod
+    def _key(node: Node, stage: Any, input_digests: dict[str, str]) -> tuple[str, dict[str, Any]]:
+        """The node's cache key and key document (see ``core/hashing.py``)."""
+        cls = node.stage_cls
+        digests = dict(input_digests)
+        digests.update(file_digests(stage.input_files()))
+        kw = dict(family=cls.family, name=cls.name, version=cls.version, code_digest=source_digest(cls),
+                  params=node.semantic_params(), input_digests=digests)
+        return cache_key(**kw), key_document(**kw)
+
     # ------------------------------------------------------------------------------
     def _run_node(self, node: Node, values: dict, digests: dict) -> NodeRecord:
         cls = node.stage_cls
         inputs = {port: values[up][up_port] for port, (up, up_port) in node.inputs.items()}
         input_digests = {port: digests[up][up_port] for port, (up, up_port) in node.inputs.items()}
-        input_digests.update(file_digests(cls(node.params).input_files()))
-        kw = dict(family=cls.family, name=cls.name, version=cls.version, code_digest=source_digest(cls),
-                  params=node.semantic_params(), input_digests=input_digests)
-        key = cache_key(**kw)
-        doc = key_document(**kw)
+        key, doc = self._key(node, cls(node.params), input_digests)
         t0 = time.perf_counter()
         self.cache.hold_in_use(key)
-        found, corrupt = self._lookup(node.name, key)
+        notes: list[str] = []
+        found = self._lookup(key)[0]
         if found is not None:
             outputs, manifest = found
             reason, hit, messages = "hit", True, list(manifest.get("messages", []))
         else:
             with self.cache.computing(key):
-                found, corrupt2 = self._lookup(node.name, key)  # another process may have finished it
+                # Another process may have finished it meanwhile; under the lock the lookup is
+                # authoritative, so a damaged entry is reported and removed only here (once).
+                found, damage = self._lookup(key)
                 if found is not None:
                     outputs, manifest = found
                     reason, hit, messages = "hit", True, list(manifest.get("messages", []))
                 else:
-                    reason = "corrupt" if (corrupt or corrupt2) else miss_reason(self.cache.last_key_doc(node.name), doc)
+                    if damage is not None:
+                        msg = f"cache entry of node {node.name!r} is damaged and is recomputed: {damage}"
+                        self.progress.print(f"warning: {msg}")
+                        notes.append(f"warning: {msg}")
+                        self.cache.delete(key)
+                    reason = "corrupt" if damage else miss_reason(self.cache.last_key_doc(node.name), doc)
                     ctx = StageContext(node=node.name, executor=self.executor, progress=self.progress)
                     try:
                         outputs = cls(node.params).run(inputs, ctx)
@@ -197,17 +243,15 @@ class Runner:
         self.cache.remember(node.name, doc)
         values[node.name] = outputs
         digests[node.name] = {port: e["digest"] for port, e in manifest["outputs"].items()}
-        return NodeRecord(node.plugin, key, hit, reason, time.perf_counter() - t0, digests[node.name], messages)
+        return NodeRecord(node.plugin, key, hit, reason, time.perf_counter() - t0, digests[node.name],
+                          notes + list(messages))
 
-    def _lookup(self, node: str, key: str) -> tuple[Any, bool]:
+    def _lookup(self, key: str) -> tuple[Any, str | None]:
+        """(entry or None, what is wrong with a damaged entry or None); never deletes."""
         try:
-            return self.cache.get(key), False
+            return self.cache.get(key), None
         except CorruptArtifact as exc:
-            msg = f"cache entry of node {node!r} is corrupt and will be recomputed: {exc}"
-            warnings.warn(msg, stacklevel=2)
-            self.progress.print(f"warning: {msg}")
-            self.cache.delete(key)
-            return None, True
+            return None, str(exc)
 
     @staticmethod
     def _check_ports(node: Node, outputs: Any) -> None:
@@ -260,6 +304,7 @@ class Runner:
             "schema": RUN_SCHEMA,
             "status": result.status,
             "error": result.error,
+            "signal": result.signal,
             "seconds": result.seconds,
             "cache_root": str(self.cache.root),
             "until": until,

@@ -9,6 +9,8 @@ A stage is a class with
   log(outputs, rec)        writes its outputs to a rerun recording (called on hits too)
   export(outputs, folder)  writes user-facing files into the run folder (hits too)
   check(outputs)           raises VerificationError to fail the run (verifier stages)
+  validate()               checks of the params and the files they name, run for every node
+                           before any node is computed (the runner's validation pass)
 
 Stages must be deterministic for fixed params and inputs (seeds belong in params).
 """
@@ -81,6 +83,16 @@ class Stage:
         place invalidates the entry even though the path (the param) is unchanged.
         """
         return []
+
+    def validate(self) -> None:
+        """Raise a ``PropcoverError`` if the params or the files they name are bad input.
+
+        The runner calls it for every node before it computes the first one, so a broken
+        mesh or URDF stops the run with nothing computed or cached. It must be cheap and need
+        no inputs (the upstream outputs do not exist yet); the same checks must also run in
+        ``run`` (a stage is usable without the runner). Params-only checks belong in the
+        params dataclass's ``validate(where)``; this hook is for what needs the files.
+        """
 
     def check(self, outputs: dict[str, Any]) -> None:
         """Raise ``VerificationError`` if ``outputs`` must not be presented as a result.

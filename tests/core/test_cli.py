@@ -112,7 +112,7 @@ def test_concurrent_runs_share_one_cache(tmp_path):
     for n in ("source", "square", "total"):
         assert sum(not d["nodes"][n]["hit"] for d in docs) == 1
     v = cli("cache", "verify", "--root", str(tmp_path / "cache"), cwd=tmp_path)
-    assert v.returncode == 0 and "0 corrupt" in v.stdout
+    assert v.returncode == 0 and "0 damaged" in v.stdout
 
 
 def test_multirun_shares_cache(tmp_path):
@@ -129,7 +129,8 @@ def test_cache_ls_and_gc(toy_cli, tmp_path):
     assert toy_cli().returncode == 0
     ls = cli("cache", "ls", "--root", str(tmp_path / "cache"), cwd=tmp_path)
     assert ls.returncode == 0 and "3 entries" in ls.stdout and "toy_square/square" in ls.stdout
-    gc = cli("cache", "gc", "--root", str(tmp_path / "cache"), "--older-than", "0s", cwd=tmp_path)
+    assert " MB " in ls.stdout or " KB " in ls.stdout  # human-readable sizes
+    gc = cli("cache", "gc", "--root", str(tmp_path / "cache"), "--max-size", "1", cwd=tmp_path)
     assert gc.returncode == 0 and "removed 3 entries" in gc.stdout
     bad = cli("cache", "gc", "--root", str(tmp_path / "cache"), "--older-than", "soon", cwd=tmp_path)
     assert bad.returncode == 2 and "error:" in bad.stderr

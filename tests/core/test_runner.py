@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import json
 import time
-import warnings
 from pathlib import Path
 
 import numpy as np
@@ -83,10 +82,10 @@ def test_corrupt_artifact_is_recomputed_with_warning(tmp_path):
     data = bytearray(f.read_bytes())
     data[len(data) // 2] ^= 0xFF
     f.write_bytes(bytes(data))
-    with warnings.catch_warnings(record=True) as w:
-        warnings.simplefilter("always")
-        res = run(tmp_path)
-    assert any("corrupt" in str(x.message) for x in w)
+    res = run(tmp_path)
+    assert [m for m in res.nodes["square"].messages if m.startswith("warning:")] == [
+        f"warning: cache entry of node 'square' is damaged and is recomputed: {f}: file hash does not match "
+        "the manifest"]
     assert not res.nodes["square"].hit and res.nodes["square"].reason == "corrupt"
     assert res.nodes["total"].hit  # recomputed output is identical
     assert res.nodes["square"].outputs == first.nodes["square"].outputs
@@ -99,9 +98,7 @@ def test_truncated_entry_is_recomputed(tmp_path):
     f = cache.entry_dir(first.nodes["source"].key) / "vector.npz"
     f.write_bytes(f.read_bytes()[:100])
     assert cache.verify() and cache.verify()[0][0] == first.nodes["source"].key
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        res = run(tmp_path)
+    res = run(tmp_path)
     assert res.nodes["source"].reason == "corrupt"
     assert cache.verify() == []
 
@@ -147,10 +144,10 @@ def test_gc_keeps_entries_in_use(tmp_path):
     assert len(keys) == 3
     holder = Cache(tmp_path / "cache")
     holder.hold_in_use(keys[0])  # another "process" (own file descriptor) is using it
-    removed = cache.gc(older_than_s=-1)
-    assert keys[0] not in removed and set(removed) == set(keys[1:])
+    res = cache.gc(max_bytes=1)
+    assert keys[0] not in res.removed and set(res.removed) == set(keys[1:]) and res.in_use == [keys[0]]
     holder.release_all()
-    assert cache.gc(older_than_s=-1) == [keys[0]]
+    assert cache.gc(max_bytes=1).removed == [keys[0]]
     assert cache.keys() == []
 
 
@@ -158,7 +155,7 @@ def test_gc_by_size_removes_least_recently_used(tmp_path):
     run(tmp_path)
     cache = Cache(tmp_path / "cache")
     sizes = {k: cache.info(k).size_bytes for k in cache.keys()}
-    removed = cache.gc(max_bytes=sum(sizes.values()) - 1)
+    removed = cache.gc(max_bytes=sum(sizes.values()) - 1).removed
     assert len(removed) >= 1
     assert sum(sizes[k] for k in cache.keys()) <= sum(sizes.values()) - 1
 

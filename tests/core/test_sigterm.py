@@ -11,7 +11,8 @@ from pathlib import Path
 
 SCRIPT = textwrap.dedent('''
     import os, sys, time
-    from propcover.core.cli import exit_on_sigterm
+    from propcover.core.cli import install_signal_handlers
+    from propcover.core.errors import Interrupted
     from propcover.core.executors import ProcessExecutor
 
     def work(x):
@@ -21,12 +22,16 @@ SCRIPT = textwrap.dedent('''
 
     if __name__ == "__main__":
         if sys.argv[2] == "handler":
-            exit_on_sigterm()
+            install_signal_handlers()
         ex = ProcessExecutor(2)
+        interrupted = False
         try:
             ex.map(work, list(range(400)))
+        except Interrupted as exc:
+            interrupted = True
+            sys.exit(128 + exc.signum)
         finally:
-            ex.close()
+            ex.close(terminate=interrupted)
 ''')
 
 

@@ -1,8 +1,11 @@
 """Test-only stages for the framework tests (never in plugins/): they do real numpy work."""
 from __future__ import annotations
 
+import os
 import time
 from dataclasses import dataclass
+from functools import partial
+from pathlib import Path
 
 import numpy as np
 
@@ -47,7 +50,10 @@ class ToySource(Stage):
         return {"vector": Vector(v, "random")}
 
 
-def _square_chunk(chunk: np.ndarray) -> np.ndarray:
+def _square_chunk(chunk: np.ndarray, work_s: float = 0.0, mark_dir: str = "") -> np.ndarray:
+    if mark_dir:  # tell a test which worker process is busy
+        Path(mark_dir, str(os.getpid())).touch()
+    _busy(work_s)
     return np.round(chunk * chunk, 6)
 
 
@@ -55,6 +61,8 @@ def _square_chunk(chunk: np.ndarray) -> np.ndarray:
 class SquareParams:
     work_s: float = param(0.0, ge=0.0)
     round_to: int = param(6, ge=0, le=12, help="decimals kept")
+    chunk_work_s: float = param(0.0, ge=0.0, help="extra busy time per chunk, in the executor's workers [s]")
+    mark_dir: str = param("", semantic=False, help="each chunk touches <mark_dir>/<pid> when it starts")
 
 
 @register
@@ -68,7 +76,8 @@ class ToySquare(Stage):
     def run(self, inputs, ctx):
         _busy(self.params.work_s)
         chunks = np.array_split(inputs["vector"].values, 8)
-        parts = ctx.map(_square_chunk, chunks, desc="squaring")
+        fn = partial(_square_chunk, work_s=self.params.chunk_work_s, mark_dir=self.params.mark_dir)
+        parts = ctx.map(fn, chunks, desc="squaring")
         return {"vector": Vector(np.round(np.concatenate(parts), self.params.round_to), "square")}
 
 
