@@ -10,6 +10,7 @@ from hydra.experimental.callback import Callback
 from omegaconf import DictConfig, OmegaConf
 
 from propcover.core.cache import Cache
+from propcover.core.config_guard import CONFIG_MODULE, check_app_config, check_command_line, interpolation_origins
 from propcover.core.dag import build_pipeline
 from propcover.core.errors import ConfigError, PropcoverError
 from propcover.core.executors import make_executor
@@ -17,7 +18,6 @@ from propcover.core.progress import Progress
 from propcover.core.registry import REGISTRY
 from propcover.core.runner import Runner, RunResult
 
-CONFIG_MODULE = "pkg://propcover.configs"
 ENV_CACHE = "PROPCOVER_CACHE"
 
 
@@ -36,10 +36,12 @@ def run_from_config(cfg: DictConfig, run_dir: Path | None, in_sweep: bool = Fals
     joblib launcher's worker processes cannot start a forkserver pool).
     """
     c = _container(cfg)
+    origins = interpolation_origins(OmegaConf.to_container(cfg, resolve=False))  # type: ignore[arg-type]
+    check_app_config(c, origins)
     REGISTRY.load()
     if "pipeline" not in c:
         raise ConfigError("no pipeline selected (use pipeline=<name>; see configs/pipeline/)")
-    pipeline = build_pipeline(c["pipeline"], c, skip_missing=bool(c.get("skip_missing", False)))
+    pipeline = build_pipeline(c["pipeline"], c, skip_missing=bool(c.get("skip_missing", False)), origins=origins)
     cache_cfg = c.get("cache") or {}
     root = cache_cfg.get("root") or os.environ.get(ENV_CACHE) or "cache"
     ex = c.get("executor") or {}
@@ -64,9 +66,15 @@ def run_from_config(cfg: DictConfig, run_dir: Path | None, in_sweep: bool = Fals
 
 
 def hydra_main(argv: list[str]) -> int:
-    """Run the Hydra app with ``argv`` as its command line (overrides, -m, --help, ...)."""
+    """Run the Hydra app with ``argv`` as its command line (overrides, -m, --help, ...).
+
+    The command line and the config it composes are checked first (``core/config_guard.py``):
+    Hydra would otherwise run the callbacks a config names before any check of ours.
+    """
     import hydra
     from hydra.core.hydra_config import HydraConfig
+
+    check_command_line(argv)
 
     status = {"code": 0}
 

@@ -24,6 +24,7 @@ from propcover.core.registry import REGISTRY, Registry
 from propcover.core.stage import Stage
 
 PLUGIN_KEY = "plugin"
+TARGET_KEY = "_target_"
 
 
 @dataclass
@@ -70,9 +71,11 @@ def _plugin_name(family: str, node: str, section: Any) -> str:
     if not isinstance(section, dict):
         raise ConfigError(f"node {node!r}: the config of family {family!r} is missing or not a mapping")
     name = section.get(PLUGIN_KEY)
-    target = section.get("_target_")
-    if name is None and target is not None:
-        name = target
+    if TARGET_KEY in section:
+        raise ConfigError(
+            f"node {node!r}: {family}.{TARGET_KEY} = {section[TARGET_KEY]!r}: a config may not name Python to run "
+            f"(`{TARGET_KEY}` is an import path Hydra would call); configs select plugins by their registered "
+            f"name, `{PLUGIN_KEY}: <name>` (see `propcover plugins`)")
     if name is None:
         raise ConfigError(f"node {node!r}: config for {family!r} names no plugin (set `{PLUGIN_KEY}: <name>`)")
     if not isinstance(name, str):
@@ -87,8 +90,12 @@ def _plugin_name(family: str, node: str, section: Any) -> str:
 
 
 def build_pipeline(spec: dict[str, Any], cfg: dict[str, Any], registry: Registry = REGISTRY,
-                   skip_missing: bool = False) -> Pipeline:
-    """Resolve and validate a pipeline declaration against the registry and the config."""
+                   skip_missing: bool = False, origins: dict[str, str] | None = None) -> Pipeline:
+    """Resolve and validate a pipeline declaration against the registry and the config.
+
+    ``origins`` maps interpolated keys to the keys the user set (``ik.tau_p_m`` →
+    ``paper.tau_p_m``, see ``config_guard.interpolation_origins``) so errors name those.
+    """
     raw_nodes = spec.get("nodes") if isinstance(spec, dict) else None
     if not isinstance(raw_nodes, dict) or not raw_nodes:
         raise PipelineError("the pipeline declares no nodes (expected `pipeline.nodes: {name: {family: ...}}`)")
@@ -109,8 +116,8 @@ def build_pipeline(spec: dict[str, Any], cfg: dict[str, Any], registry: Registry
             cls = registry.get(family, plugin)
         except PropcoverError as exc:
             raise type(exc)(f"node {name!r}: {exc}") from None
-        values = {k: v for k, v in section.items() if k not in (PLUGIN_KEY, "_target_")}
-        params = build_params(cls.Params, values, f"{key}")
+        values = {k: v for k, v in section.items() if k != PLUGIN_KEY}
+        params = build_params(cls.Params, values, f"{key}", origins=origins)
         inputs: dict[str, tuple[str, str]] = {}
         for port, src in (decl.get("inputs") or {}).items():
             if not isinstance(src, str) or src.count(".") != 1:

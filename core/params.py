@@ -7,13 +7,17 @@
 
 Non-semantic params (worker counts, progress display) are left out of the cache key.
 ``build_params`` turns a config mapping into the dataclass and reports unknown keys,
-wrong types and out-of-range values with the offending name and value.
+wrong types, non-finite numbers (inf, nan, also inside lists and mappings) and out-of-range
+values with the offending name and value; a value interpolated from another key
+(``ik.tau_p_m: ${paper.tau_p_m}``) is reported under the key the user set.
 """
 from __future__ import annotations
 
 import dataclasses
+import math
 import types
 import typing
+from collections.abc import Mapping
 from typing import Any
 
 from propcover.core.errors import ConfigError
@@ -84,6 +88,8 @@ def _check_type(name: str, value: Any, tp: Any) -> Any:
     if tp is float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ConfigError(f"{name}: expected a number, got {value!r}")
+        if not math.isfinite(value):
+            raise ConfigError(f"{name} = {value!r} is not a finite number")
         return float(value)
     if tp is int:
         if isinstance(value, bool) or not isinstance(value, int):
@@ -117,8 +123,29 @@ def _check_range(name: str, value: Any, meta: dict[str, Any]) -> None:
             raise ConfigError(f"{name} = {value!r} is out of range: it must be {op} {bound}")
 
 
-def build_params(cls: type, values: dict[str, Any] | None, where: str) -> Any:
-    """Make a params dataclass from a config mapping, naming any bad key or value."""
+def _non_finite(value: Any, name: str) -> tuple[str, float] | None:
+    """(where, value) of the first inf/nan float inside ``value`` (lists and mappings too)."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return name, value
+    if isinstance(value, Mapping):
+        items = ((f"{name}.{k}", v) for k, v in value.items())
+    elif isinstance(value, (list, tuple)):
+        items = ((f"{name}[{i}]", v) for i, v in enumerate(value))
+    else:
+        return None
+    for where, v in items:
+        if (bad := _non_finite(v, where)) is not None:
+            return bad
+    return None
+
+
+def build_params(cls: type, values: dict[str, Any] | None, where: str,
+                 origins: Mapping[str, str] | None = None) -> Any:
+    """Make a params dataclass from a config mapping, naming any bad key or value.
+
+    ``origins``: interpolated key → the key the user set (``ik.tau_p_m`` → ``paper.tau_p_m``);
+    an error about such a value says ``paper.tau_p_m (used as ik.tau_p_m)``.
+    """
     values = dict(values or {})
     hints = typing.get_type_hints(cls)
     fields = {f.name: f for f in dataclasses.fields(cls)}
@@ -128,15 +155,19 @@ def build_params(cls: type, values: dict[str, Any] | None, where: str) -> Any:
     kwargs = {}
     for fname, f in fields.items():
         full = f"{where}.{fname}"
+        src = (origins or {}).get(full)
+        label = f"{src} (used as {full})" if src and src != full else full
         if fname in values:
-            v = _check_type(full, values[fname], hints.get(fname, Any))
+            if (bad := _non_finite(values[fname], label)) is not None:
+                raise ConfigError(f"{bad[0]} = {bad[1]!r} is not a finite number")
+            v = _check_type(label, values[fname], hints.get(fname, Any))
         elif f.default is not _MISSING:
             v = f.default
         elif f.default_factory is not _MISSING:  # type: ignore[misc]
             v = f.default_factory()  # type: ignore[misc]
         else:
             raise ConfigError(f"{full} is required")
-        _check_range(full, v, dict(f.metadata))
+        _check_range(label, v, dict(f.metadata))
         kwargs[fname] = v
     obj = cls(**kwargs)
     check = getattr(obj, "validate", None)

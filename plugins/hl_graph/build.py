@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from propcover.core.errors import InputError
 from propcover.plugins.connector.classes import (HL_NAMES, LIFTOFF, LINEAR, NONE, OTHER, PIECEWISE, assemble_weights,
                                                  class_counts, surface_transit)
 from propcover.plugins.connector.families import FamilyTable
@@ -45,6 +46,9 @@ def representatives(table: FamilyTable, A: np.ndarray) -> tuple[np.ndarray, np.n
 def build_hl(table: FamilyTable, robot: Any, model: Any, p: Any, tau_c_m: float, max_cross_pairs: int,
              ctx: Any, kin: Any = None, surfaces: Any = None) -> tuple[GTSPInstance, HLGraph]:
     """The HL-GTSP instance (open path) and the HLGraph record (see module doc)."""
+    if table.n_clusters == 0 or not len(table.xi):
+        raise InputError("the HL-GTSP would be empty: the IK result has no cluster with a valid configuration "
+                         "(every sample point was removed); the ik node's message says why")
     n = table.xi[0].shape[2]
     A = a_weights(p.a_weights, n)
     settings = p.connector_settings()

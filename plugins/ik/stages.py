@@ -106,6 +106,7 @@ class _IKStage(Stage):
             if c - math.pi < lo - 1e-9 or c + math.pi > hi + 1e-9:
                 raise ConfigError(f"ik/{self.name}.yaw_center_rad = {c}: the yaw window [{c - math.pi:.4f}, "
                                   f"{c + math.pi:.4f}) must lie within the robot's yaw limits [{lo:.4f}, {hi:.4f}]")
+        reach_m = check_reach(robot, np.asarray(s.points, float), p.tau_p_m)
         key = hashlib.sha256(json.dumps({"robot": content_digest(robot), "collision": content_digest(inputs["collision"]),
                                          "params": semantic_params(p), "plugin": self.name}, sort_keys=True).encode()
                              ).hexdigest()
@@ -126,6 +127,8 @@ class _IKStage(Stage):
             out.stats["neighbour_families"] = added
         add_geometry(out, robot, setup.points)
         counts = {REASONS[c]: int((out.removed_reason == c).sum()) for c in range(1, len(REASONS))}
+        if len(out.removed) == N:
+            raise InputError(no_valid_ik_message(N, counts, robot.d_safe_m, reach_m))
         ctx.note(f"{len(out.exemplars)} clusters ({len(cl.exemplars)} in), {int(out.n_families.sum())} families, "
                  f"{len(out.removed)} of {N} points removed {counts}, {out.n_components} components "
                  f"({cl.n_components} in); {out.stats['solves']} solves, {out.stats['valid_solves']} valid, "
@@ -149,6 +152,62 @@ class _IKStage(Stage):
         }
         out.write_text(json.dumps(summary, indent=1))
         return [out]
+
+
+_ADVICE = {
+    "no_ik": "no configuration within the vehicle and joint limits puts the tool on the point within τ_p and "
+             "τ_o: check that the surfaces are where the robot can reach them (scene position and units, robot "
+             "base_lower/base_upper, joint limits, tool frame)",
+    "clearance": "every solution breaks the vehicle–arm clearance d_safe of eq. (2e): lower the robot's d_safe_m, "
+                 "or check the URDF's tool and vehicle frames",
+    "no_go": "every solution enters a no-go region: check the scene's no_go regions",
+    "collision": "every solution collides with an obstacle (d_O ≤ 0): check the obstacle meshes and the robot's "
+                 "collision spheres",
+}
+
+
+def no_valid_ik_message(n_points: int, counts: dict[str, int], d_safe_m: float, reach_m: float) -> str:
+    """The error when IK removed every sample point: how many, the commonest reason, what to do.
+
+    A clearance d_safe beyond the tool's reach makes (2e) infeasible inside every solve, so
+    the points come out as no_ik, not clearance: then that is what the message says.
+    """
+    reason, count = max(counts.items(), key=lambda kv: kv[1])
+    others = ", ".join(f"{k}: {v}" for k, v in counts.items() if v and k != reason)
+    advice = _ADVICE[reason]
+    if reason == "no_ik" and d_safe_m >= reach_m:
+        advice = (f"the vehicle–arm clearance d_safe = {d_safe_m:g} m of eq. (2e) is more than the tool reaches "
+                  f"({reach_m:.2f} m), so (2e) never holds: lower the robot's d_safe_m, or check the URDF's tool "
+                  "and vehicle frames")
+    return (f"no sample point has a valid IK solution ({n_points} of {n_points} points removed; most often "
+            f"{reason}, at {count} point(s){'; ' + others if others else ''}): {advice}")
+
+
+def check_reach(robot: RobotSpec, points: np.ndarray, tau_p_m: float) -> float:
+    """InputError, before any IK solve, when every point is beyond the robot's reach; returns
+    the tool's reach [m] (``Kinematics.tool_reach_m``).
+
+    A point farther than the tool's reach (``Kinematics.tool_reach_m``) plus τ_p from every
+    position the root link may take (its position limits; the origin for a fixed base) has
+    no IK solution. A few such points are left to the IK (removed as no_ik); all of them
+    means the scene and the robot do not match, e.g. a surface 50 m away.
+    """
+    from propcover.plugins.robot.kinematics import Kinematics
+
+    if not len(points):
+        raise InputError("there are no sample points to solve IK for")
+    kin = Kinematics(robot)
+    lo, hi = kin.root_box()
+    dist = np.linalg.norm(points - np.clip(points, lo, hi), axis=1)
+    reach = kin.tool_reach_m()
+    if np.all(dist > reach + tau_p_m):
+        where = ("the vehicle's position limits " + f"{np.round(lo, 3).tolist()} … {np.round(hi, 3).tolist()} m"
+                 if robot.floating_base else "its base at the origin")
+        raise InputError(
+            f"no sample point has a valid IK solution: all {len(points)} points are out of the robot's reach, "
+            f"{dist.min():.2f} m or more from {where}, while its tool reaches at most {reach:.2f} m from there; "
+            "move the surfaces (scene) or widen the robot's base_lower/base_upper")
+    return reach
 
 
 def seed_from_neighbours(results: list, ex_edges: np.ndarray, setup: IKSetup, rounds: int, ctx: Any) -> int:

@@ -70,7 +70,10 @@ def build_urdf_spec(p: URDFParams) -> RobotSpec:
         raise InputError(f"robot URDF {str(path)!r} is unreadable: {exc.strerror or exc}") from None
     if not text.strip():
         raise InputError(f"robot URDF {str(path)!r} is empty")
-    chain = build_chain(text, p.floating_base)
+    try:
+        chain = build_chain(text, p.floating_base)
+    except InputError as exc:
+        raise InputError(f"robot URDF {str(path)!r}: {exc}") from None
     m = chain.n - (6 if p.floating_base else 0)
     if m == 0 and not p.floating_base:
         raise InputError(f"robot URDF {str(path)!r} has no movable joints and a fixed base: nothing to plan")
@@ -157,6 +160,11 @@ class URDFRobot(RobotStage):
         """The URDF's content is part of the cache key (mesh files it names are not: rename
         or bump them when you edit one)."""
         return [Path(self.params.urdf_path)] if self.params.urdf_path else []
+
+    def validate(self) -> None:
+        """Read and check the URDF (XML, frames, limits, collision geometry) before any node
+        is computed (the runner's validation pass)."""
+        build_urdf_spec(self.params)
 
     def run(self, inputs, ctx):
         return {"robot": build_urdf_spec(self.params)}

@@ -18,8 +18,9 @@ hub), ``{near: [x, y, z]}`` (the boundary loop passing nearest that point, metre
 scaling) or ``{vertex_file: path}`` (vertex ids of the file's vertex list). All checks
 (see ``validate.py`` for what is an error and what a warning) name the file.
 
-Caching: the cache key holds these params (the paths), not the files' contents; after
-editing a file in place, change its path or clear the cache entry.
+Caching: the cache key holds these params and the bytes of every file they name
+(``input_files``), so editing a mesh in place invalidates the entry. The runner's validation
+pass reads and checks the files before any node is computed (``validate``).
 """
 from __future__ import annotations
 
@@ -131,6 +132,10 @@ class FilesScene(Stage):
         if isinstance(p.root, dict) and "vertex_file" in p.root:
             files.append(Path(p.root["vertex_file"]))
         return files
+
+    def validate(self) -> None:
+        """Read and check every file (the runner's validation pass, before any node runs)."""
+        load_scene(self.params)
 
     def run(self, inputs: dict[str, Any], ctx: StageContext) -> dict[str, Any]:
         surfaces, obstacles, warnings = load_scene(self.params)

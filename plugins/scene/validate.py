@@ -11,6 +11,8 @@ strings for the stage to pass to ``ctx.note``. Policy (errors vs warnings):
 | NaN or infinite vertex coordinates      | error            | error     |
 | zero-area (degenerate) triangles        | error (¹)        | warning, dropped |
 | non-manifold edges (> 2 triangles)      | error (²)        | warning   |
+| several separate parts in one mesh      | error (⁴)        | fine      |
+| self-intersecting (triangles cross)     | error (⁴)        | fine      |
 | not watertight (open boundary)          | fine (a blade is open at its root) | warning (³) |
 | bounding box > 50 m or < 1 cm           | warning          | warning   |
 | no root curve (closed surface, bad ids) | error            | –         |
@@ -18,9 +20,15 @@ strings for the stage to pass to ``ctx.note``. Policy (errors vs warnings):
 (¹) the heat method's cotangent Laplacian is undefined on zero-area triangles.
 (²) geodesic distances and isolines need a manifold surface.
 (³) a signed distance needs a closed mesh: inside/outside may be wrong near the holes.
+(⁴) a surface to clean is one sheet: isolines of a file holding two crossing blade copies
+    join the copies and leave one of them effectively unsampled. propcover refuses such a
+    file rather than splitting it (which part is which blade, and which root curve is whose,
+    only the user knows): give each part its own file, one entry of ``surfaces`` each.
+    Coplanar overlapping triangles are not detected (they cross nowhere).
 """
 from __future__ import annotations
 
+import hashlib
 from pathlib import Path
 from typing import Any
 
@@ -139,8 +147,121 @@ def check_surface(V: np.ndarray, F: np.ndarray, label: str) -> list[str]:
     if nm.any():
         raise InputError(f"{label}: {int(nm.sum())} non-manifold edges (used by more than two triangles), "
                          f"first: vertices {edges[nm][0].tolist()}; a surface to clean must be a manifold")
+    check_sheet(V, F, label)
     warn = scale_warning(V, label)
     return [warn] if warn else []
+
+
+def mesh_parts(F: np.ndarray, n_vertices: int) -> np.ndarray:
+    """Triangle counts of the connected parts (through shared vertices), largest first."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    a = np.concatenate([F[:, 0], F[:, 1], F[:, 2]])
+    b = np.concatenate([F[:, 1], F[:, 2], F[:, 0]])
+    graph = coo_matrix((np.ones(len(a)), (a, b)), shape=(n_vertices, n_vertices))
+    _, label = connected_components(graph, directed=False)
+    return np.sort(np.bincount(label[F[:, 0]]))[::-1]
+
+
+def _segment_crosses(P0: np.ndarray, P1: np.ndarray, A: np.ndarray, B: np.ndarray, C: np.ndarray,
+                     eps: float = 1e-9) -> np.ndarray:
+    """Mask: segment P0→P1 meets triangle ABC (its inside or its edges) strictly between the
+    segment's ends (Möller–Trumbore, batched; a segment parallel to the plane does not).
+    Edges meeting edges count: two copies of a grid crossing at 90° cross exactly there."""
+    d = P1 - P0
+    e1, e2 = B - A, C - A
+    h = np.cross(d, e2)
+    det = np.einsum("ij,ij->i", e1, h)
+    scale = np.linalg.norm(e1, axis=1) * np.linalg.norm(e2, axis=1) * np.linalg.norm(d, axis=1)
+    ok = np.abs(det) > 1e-12 * scale
+    inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
+    s = P0 - A
+    u = np.einsum("ij,ij->i", s, h) * inv
+    q = np.cross(s, e1)
+    v = np.einsum("ij,ij->i", d, q) * inv
+    t = np.einsum("ij,ij->i", e2, q) * inv
+    return ok & (u >= -eps) & (v >= -eps) & (u + v <= 1 + eps) & (t > eps) & (t < 1 - eps)
+
+
+_CROSSINGS: dict[str, np.ndarray] = {}  # mesh digest -> crossing pairs (validation pass, then run)
+
+
+def self_intersections(V: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """(K, 2) pairs of triangles that cross each other (sharing an edge never counts, sharing
+    a corner only if they also cross elsewhere), ids in ``F``.
+
+    Open3D's ``is_self_intersecting`` tests all n² pairs (2 s for 20k triangles on a busy
+    core, 30 s for 120k). Here: candidate pairs from a KD-tree of triangle centres (each pair
+    found from its larger triangle, within twice its circumradius), kept if their bounding
+    boxes overlap and neither triangle lies strictly on one side of the other's plane; then
+    each edge against the other triangle. Linear in practice (0.2 s for the 7k-triangle
+    blade). It finds every pair Open3D finds, and also pairs whose edges meet exactly (a test
+    checks both on crossing meshes); a clean mesh has neither.
+    """
+    from scipy.spatial import cKDTree
+
+    V = np.ascontiguousarray(V, dtype=np.float64)
+    F = np.ascontiguousarray(F, dtype=np.int64)
+    memo = hashlib.sha256(V.tobytes() + F.tobytes()).hexdigest()
+    if memo in _CROSSINGS:
+        return _CROSSINGS[memo]
+    T = V[F]
+    centre = T.mean(1)
+    radius = np.linalg.norm(T - centre[:, None], axis=2).max(1)
+    near = cKDTree(centre).query_ball_point(centre, 2 * radius + 1e-12, return_sorted=False)
+    count = np.fromiter(map(len, near), np.int64, len(near))
+    i = np.repeat(np.arange(len(F)), count)
+    j = np.fromiter((x for lst in near for x in lst), np.int64, int(count.sum()))
+    keep = (radius[i] > radius[j]) | ((radius[i] == radius[j]) & (i < j))
+    i, j = i[keep], j[keep]
+    lo, hi = T.min(1), T.max(1)
+    overlap = np.all((lo[i] <= hi[j]) & (lo[j] <= hi[i]), axis=1)
+    i, j = i[overlap], j[overlap]
+    same = F[i][:, :, None] == F[j][:, None, :]
+    shared_i, shared_j = same.any(2), same.any(1)  # which corners the pair shares
+    normal = np.cross(T[:, 1] - T[:, 0], T[:, 2] - T[:, 0])
+    length = np.linalg.norm(normal, axis=1, keepdims=True)
+    normal = normal / np.where(length > 0, length, 1.0)
+    offset = np.einsum("ij,ij->i", normal, T[:, 0])
+    size = np.linalg.norm(hi - lo, axis=1)
+    tol = 1e-9 * np.maximum(size[i], size[j])[:, None]
+
+    def one_side(X: np.ndarray, Y: np.ndarray, shared: np.ndarray) -> np.ndarray:
+        dist = np.einsum("pkj,pj->pk", T[X], normal[Y]) - offset[Y][:, None]
+        return ((dist > tol) | shared).all(1) | ((dist < -tol) | shared).all(1)
+
+    apart = (shared_i.sum(1) >= 2) | one_side(j, i, shared_j) | one_side(i, j, shared_i)
+    i, j, shared_i, shared_j = i[~apart], j[~apart], shared_i[~apart], shared_j[~apart]
+    hit = np.zeros(len(i), bool)
+    for a, b in ((0, 1), (1, 2), (2, 0)):
+        for X, Y, shared in ((i, j, shared_i), (j, i, shared_j)):
+            k = np.flatnonzero(~hit & ~shared[:, a] & ~shared[:, b])  # edges with no shared end
+            if len(k):
+                hit[k] = _segment_crosses(T[X[k], a], T[X[k], b], T[Y[k], 0], T[Y[k], 1], T[Y[k], 2])
+    pairs = np.sort(np.stack([i[hit], j[hit]], axis=1), axis=1)
+    pairs = pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
+    if len(_CROSSINGS) > 16:
+        _CROSSINGS.clear()
+    _CROSSINGS[memo] = pairs
+    return pairs
+
+
+def check_sheet(V: np.ndarray, F: np.ndarray, label: str) -> None:
+    """InputError unless the mesh is one connected sheet that does not cross itself (⁴)."""
+    parts = mesh_parts(F, len(V))
+    crossing = self_intersections(V, F)
+    problems = []
+    if len(crossing):
+        a, b = crossing[0].tolist()
+        problems.append(f"intersects itself ({len(crossing)} pair(s) of triangles cross, first: triangles {a} and {b})")
+    if len(parts) > 1:
+        sizes = ", ".join(str(int(n)) for n in parts[:5]) + (", …" if len(parts) > 5 else "")
+        problems.append(f"has {len(parts)} separate parts ({sizes} triangles)")
+    if problems:
+        raise InputError(f"{label}: the mesh {' and '.join(problems)}; a surface to clean must be one connected "
+                         "sheet that does not cross itself: put each part in a file of its own (one entry of "
+                         "`surfaces` each) and remove the crossings")
 
 
 def check_obstacle(V: np.ndarray, F: np.ndarray, label: str) -> tuple[np.ndarray, list[str]]:

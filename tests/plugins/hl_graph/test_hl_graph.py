@@ -69,3 +69,16 @@ def test_guide_has_components_minus_one_liftoffs(hl_solved):
     assert check_tour(inst, tour.nodes) == []
     cls = hl.edge_class[tour.nodes[:-1], tour.nodes[1:]]
     assert int(np.isin(cls, LIFTOFFS).sum()) == hl.stats["n_components"] - 1
+
+
+def test_an_ik_without_clusters_is_refused_with_a_message(scene):
+    """Issue #20: an IK result with every point removed made build_hl fail with IndexError."""
+    from propcover.core.errors import InputError
+    from propcover.core.testing import run_stage
+    from propcover.plugins.ik.stages import assemble
+
+    ik = scene.ik
+    n = ik.configs.shape[1]
+    empty = assemble([], len(ik.labels), np.zeros((0, 2), np.int64), n, ik.tau_p_m, ik.tau_o)
+    with pytest.raises(InputError, match="the HL-GTSP would be empty: the IK result has no cluster"):
+        run_stage(HierarchicalHL, HL_PARAMS, dict(common(scene), ik=empty))

@@ -316,3 +316,51 @@ def test_neighbour_seeding_adds_valid_complete_families():
     independent_check(inputs, ik)
     for c in range(len(ik.exemplars)):  # the Q_sam families come first, unchanged
         assert np.array_equal(ik.families_of(c)[:base.n_families[c]], base.families_of(c))
+
+
+# ---- issue #20: no valid IK anywhere is one clear error, not an empty result ---------------
+def test_no_valid_ik_anywhere_is_one_input_error_with_the_commonest_reason():
+    from propcover.core.errors import InputError
+    from propcover.plugins.robot.uvms import UVMSParams, build_uvms_spec
+
+    n = len(scene()[0]["samples"])
+    # d_safe just above the clearance the arm can give: solutions exist but break (2e)
+    inputs = dict(scene()[0], robot=build_uvms_spec(UVMSParams(d_safe_m=0.8)))
+    with pytest.raises(InputError, match=rf"no sample point has a valid IK solution \({n} of {n} points removed; "
+                                         r"most often clearance, at 27 point\(s\); no_ik: 1\).*lower the robot's "
+                                         r"d_safe_m"):
+        run_stage(BatchedDLSIK, {"m_sam": 2, "neighbour_rounds": 0}, inputs)
+    # d_safe beyond the tool's reach: (2e) is infeasible in every solve, and the message says so
+    inputs = dict(scene()[0], robot=build_uvms_spec(UVMSParams(d_safe_m=1.0)))
+    with pytest.raises(InputError, match=r"most often no_ik.*d_safe = 1 m of eq. \(2e\) is more than the tool "
+                                         r"reaches \(0.90 m\), so \(2e\) never holds"):
+        run_stage(BatchedDLSIK, {"m_sam": 2, "neighbour_rounds": 0}, inputs)
+
+
+def test_points_all_out_of_reach_stop_before_any_solve():
+    from propcover.core.errors import InputError
+    from propcover.plugins.ik import stages
+
+    inputs = dict(scene()[0])
+    s = inputs["samples"]
+    far = type(s)(**{**s.__dict__, "points": s.points + np.array([50.0, 0.0, 0.0])})
+    calls = []
+    orig = stages.solve_cluster
+    stages.solve_cluster = lambda *a, **k: calls.append(1) or orig(*a, **k)
+    try:
+        with pytest.raises(InputError, match=r"all 28 points are out of the robot's reach, 4[0-9.]+ m or more"):
+            run_stage(BatchedDLSIK, {"m_sam": 2}, dict(inputs, samples=far))
+    finally:
+        stages.solve_cluster = orig
+    assert calls == []
+
+
+def test_tool_reach_bounds_every_tool_position():
+    robot = scene()[0]["robot"]
+    kin = Kinematics(robot)
+    rng = np.random.default_rng(0)
+    lo, hi = np.asarray(robot.pos_lower), np.asarray(robot.pos_upper)
+    xi = lo + (hi - lo) * rng.random((2000, len(lo)))
+    p, _ = kin.tool_pose(xi)
+    root = xi[:, :3]  # floating base: the root link's origin
+    assert np.linalg.norm(p - root, axis=1).max() <= kin.tool_reach_m() + 1e-9

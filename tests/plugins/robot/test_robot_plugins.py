@@ -127,8 +127,13 @@ def test_urdf_bad_inputs(tmp_path):
         _urdf({"urdf_path": str(empty)})
     junk = tmp_path / "junk.urdf"
     junk.write_text("<robot name='x'><link name='a'>")
-    with pytest.raises(InputError, match="pinocchio cannot build"):
+    with pytest.raises(InputError, match="junk.urdf.*not well-formed XML: no element found: line 1"):
         _urdf({"urdf_path": str(junk)})
+    orphan = tmp_path / "orphan.urdf"  # well-formed, but urdfdom refuses it: its message, in ours
+    orphan.write_text("<robot name='x'><link name='a'/><joint name='j' type='fixed'><parent link='a'/>"
+                      "<child link='b'/></joint></robot>")
+    with pytest.raises(InputError, match=r"pinocchio cannot build.*child link \[b\] of joint \[j\] not found"):
+        _urdf({"urdf_path": str(orphan)})
     with pytest.raises(InputError, match=r"tool_frame = 'tool0' is not a frame.*'tip'"):
         _urdf({"tool_frame": "tool0"})
     with pytest.raises(InputError, match="vehicle_frame = 'hull'"):

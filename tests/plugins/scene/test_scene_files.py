@@ -238,3 +238,92 @@ def test_merge_keeps_first_occurrence_order():
     assert np.array_equal(Vm, V[[0, 1, 3]])
     assert old_to_new.tolist() == [0, 1, 0, 2]
     assert Fm.tolist() == [[0, 1, 2], [0, 2, 1]]
+
+
+# ------------------------------------------------ one sheet per surface (issue #20)
+def crossing_strips() -> tuple[np.ndarray, np.ndarray]:
+    """Two copies of the strip in one mesh, the second turned 90° about the x axis through the
+    strip's centre line, so the copies cross along it (as two blade copies crossing at 90°)."""
+    V, F = strip()
+    c = np.array([0.0, 0.1, 0.0])
+    W = (V - c) @ np.array([[1.0, 0, 0], [0, 0, 1.0], [0, -1.0, 0]]) + c
+    return np.vstack([V, W]), np.vstack([F, F + len(V)])
+
+
+def twisted_loop(n: int = 60, m: int = 5) -> tuple[np.ndarray, np.ndarray]:
+    """One connected sheet that winds 1.1 times round a circle while its cross-section turns
+    from +45° to −45°: the overlapping ends cross each other (an X in cross-section)."""
+    th = np.linspace(0.0, 2.2 * np.pi, n)
+    s = np.linspace(-0.03, 0.03, m)
+    alpha = np.pi / 4 - th / (2 * np.pi) * (np.pi / 2)
+    T, S = np.meshgrid(th, s, indexing="ij")
+    A = np.meshgrid(alpha, s, indexing="ij")[0]
+    r = 0.1 + S * np.sin(A)
+    V = np.column_stack([(r * np.cos(T)).ravel(), (r * np.sin(T)).ravel(), (S * np.cos(A)).ravel()])
+    ids = np.arange(n * m).reshape(n, m)
+    a, b, c, d = ids[:-1, :-1].ravel(), ids[1:, :-1].ravel(), ids[1:, 1:].ravel(), ids[:-1, 1:].ravel()
+    return V, np.concatenate([np.stack([a, b, c], 1), np.stack([a, c, d], 1)])
+
+
+def test_two_crossing_copies_in_one_file_are_refused(tmp_path):
+    p = write(tmp_path / "two_blades.stl", *crossing_strips())
+    with pytest.raises(InputError, match=r"two_blades\.stl.*the mesh intersects itself \(\d+ pair\(s\) of triangles "
+                                         r"cross, first: triangles \d+ and \d+\) and has 2 separate parts "
+                                         r"\(50, 50 triangles\).*a file of its own"):
+        run_files({"surfaces": [p]})
+
+
+def test_separate_parts_in_one_file_are_refused(tmp_path):
+    V, F = strip()
+    p = write(tmp_path / "apart.stl", np.vstack([V, V + [0.0, 0.0, 0.5]]), np.vstack([F, F + len(V)]))
+    with pytest.raises(InputError, match=r"apart\.stl.*the mesh has 2 separate parts \(50, 50 triangles\)"):
+        run_files({"surfaces": [p]})
+    _, notes = run_files({"surfaces": [write(tmp_path / "ok.stl", *strip())], "obstacles": [p]})  # obstacles may
+    assert not any("separate parts" in n for n in notes)
+
+
+def test_a_sheet_crossing_itself_is_refused(tmp_path):
+    V, F = twisted_loop()
+    assert len(val.mesh_parts(F, len(V))) == 1
+    p = write_obj(tmp_path / "loop.obj", V, F)
+    with pytest.raises(InputError, match=r"loop\.obj.*the mesh intersects itself \(\d+ pair\(s\).*cross"):
+        run_files({"surfaces": [p]})
+
+
+def _segment_distance(p1: np.ndarray, q1: np.ndarray, p2: np.ndarray, q2: np.ndarray) -> float:
+    """Closest distance of segments p1q1 and p2q2 (Ericson, Real-Time Collision Detection 5.1.9)."""
+    d1, d2, r = q1 - p1, q2 - p2, p1 - p2
+    a, e, f = d1 @ d1, d2 @ d2, d2 @ r
+    c, b = d1 @ r, d1 @ d2
+    den = a * e - b * b
+    s = np.clip((b * f - c * e) / den, 0, 1) if den > 1e-300 else 0.0
+    t = (b * s + f) / e
+    if t < 0:
+        t, s = 0.0, np.clip(-c / a, 0, 1)
+    elif t > 1:
+        t, s = 1.0, np.clip((b - c) / a, 0, 1)
+    return float(np.linalg.norm(p1 + d1 * s - (p2 + d2 * t)))
+
+
+def _triangles_meet(A: np.ndarray, B: np.ndarray) -> bool:
+    """Some edge of A meets some edge of B (to round-off)."""
+    size = max(np.ptp(A, axis=0).max(), np.ptp(B, axis=0).max())
+    edges = ((0, 1), (1, 2), (2, 0))
+    return min(_segment_distance(A[i], A[j], B[k], B[m]) for i, j in edges for k, m in edges) < 1e-9 * size
+
+
+def test_self_intersections_agree_with_open3d():
+    """Every pair Open3D finds, and only pairs that meet: extra pairs are edges meeting edges
+    exactly (the crossing strips cross only there, where Open3D sees nothing)."""
+    import open3d as o3d
+
+    for V, F in (crossing_strips(), twisted_loop(), strip()):
+        mesh = o3d.geometry.TriangleMesh(o3d.utility.Vector3dVector(V), o3d.utility.Vector3iVector(F))
+        ref = {tuple(sorted(p)) for p in np.asarray(mesh.get_self_intersecting_triangles()).tolist()}
+        mine = {tuple(p) for p in val.self_intersections(V, F).tolist()}
+        assert ref <= mine
+        for a, b in mine - ref:  # they touch: some corner pair of the two triangles is within reach
+            assert _triangles_meet(V[F[a]], V[F[b]]), (a, b)
+    assert len(val.self_intersections(*crossing_strips())) > 0
+    assert len(val.self_intersections(*twisted_loop())) > 0
+    assert len(val.self_intersections(*strip())) == 0
