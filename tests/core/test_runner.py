@@ -224,3 +224,78 @@ def test_a_crashing_stage_marks_the_run_failed(tmp_path):
         assert Cache(tmp_path / "cache").keys() == []
     finally:
         REGISTRY.unregister("toy_crash", "crash")
+
+
+def test_the_validation_pass_runs_before_any_node_and_caches_nothing(tmp_path):
+    """Issue #20: a bad file of a downstream node used to fail after its upstream was cached."""
+    from dataclasses import dataclass
+
+    from propcover.core.errors import InputError
+    from propcover.core.params import param
+    from propcover.core.registry import REGISTRY, register
+    from propcover.core.stage import Stage
+    from toy_plugins import Vector
+
+    calls: list[str] = []
+
+    @dataclass
+    class P:
+        path: str = param("")
+
+    @register
+    class Reader(Stage):
+        family = "toy_reader"
+        name = "read"
+        Params = P
+        inputs = {"vector": Vector}
+        outputs = {"vector": Vector}
+
+        def validate(self):
+            calls.append("validate")
+            if not Path(self.params.path).is_file():
+                raise InputError(f"{self.params.path}: file not found")
+
+        def run(self, inputs, ctx):
+            return {"vector": inputs["vector"]}
+
+    try:
+        spec = {"nodes": {**SPEC["nodes"], "reader": {"family": "toy_reader", "inputs": {"vector": "total.total"}}}}
+        bad = dict(cfg(), toy_reader={"plugin": "read", "path": str(tmp_path / "missing.bin")})
+        with pytest.raises(InputError, match=r"^reader \(toy_reader/read\): .*missing\.bin: file not found$"):
+            Runner(build_pipeline(spec, bad), Cache(tmp_path / "cache"), run_dir=tmp_path / "run").run()
+        assert calls == ["validate"] and Cache(tmp_path / "cache").keys() == []  # not even the source node
+        doc = json.loads((tmp_path / "run" / "run.json").read_text())
+        assert doc["status"] == "failed" and doc["nodes"] == {} and "file not found" in doc["error"]
+        (tmp_path / "data.bin").write_bytes(b"x")
+        good = dict(cfg(), toy_reader={"plugin": "read", "path": str(tmp_path / "data.bin")})
+        assert Runner(build_pipeline(spec, good), Cache(tmp_path / "cache")).run().status == "ok"
+    finally:
+        REGISTRY.unregister("toy_reader", "read")
+
+
+def test_a_cached_source_node_is_not_validated_again(tmp_path):
+    from propcover.core.registry import REGISTRY, register
+    from toy_plugins import ToySource
+
+    calls: list[int] = []
+
+    @register
+    class CountingSource(ToySource):
+        family = "toy_counting"
+        name = "random"
+
+        def validate(self):
+            calls.append(1)
+
+    try:
+        spec = {"nodes": {"source": {"family": "toy_counting"}}}
+        c = {"toy_counting": {"plugin": "random", "n": 10}}
+        first = Runner(build_pipeline(spec, c), Cache(tmp_path / "cache")).run()
+        assert calls == [1] and not first.nodes["source"].hit
+        again = Runner(build_pipeline(spec, c), Cache(tmp_path / "cache")).run()
+        assert calls == [1] and again.nodes["source"].hit  # its key covers params and files
+        Cache(tmp_path / "cache").delete(first.nodes["source"].key)
+        Runner(build_pipeline(spec, c), Cache(tmp_path / "cache")).run()
+        assert calls == [1, 1]
+    finally:
+        REGISTRY.unregister("toy_counting", "random")
