@@ -40,6 +40,7 @@ from pathlib import Path
 from typing import Any
 
 from propcover.core.artifacts import CorruptArtifact, atomic_write_bytes, load, read_verified, save
+from propcover.core.errors import RegistryError
 from propcover.core.hashing import canonical_json
 
 KEY_RE = re.compile(r"[0-9a-f]{64}")
@@ -173,24 +174,39 @@ class Cache:
         if manifest is None:
             return None
         folder = self.entry_dir(key)
-        outputs = {port: load(folder, port, entry) for port, entry in manifest["outputs"].items()}
+        outputs = self._load(key, manifest)
         try:
             os.utime(folder / "last_used")
         except OSError:
             (folder / "last_used").touch()
         return outputs, manifest
 
-    def check(self, key: str) -> str | None:
+    def _load(self, key: str, manifest: dict[str, Any]) -> dict[str, Any]:
+        """The entry's artifacts, each verified against the manifest and decoded."""
+        folder = self.entry_dir(key)
+        outputs = {}
+        for port, entry in manifest["outputs"].items():
+            try:
+                outputs[port] = load(folder, port, entry)
+            except (KeyError, TypeError, ValueError, RegistryError) as exc:  # good bytes, not of a known type
+                raise CorruptArtifact(f"{folder / port}: cannot be decoded ({exc})") from None
+        return outputs
+
+    def check(self, key: str, decode: bool = False) -> str | None:
         """What is wrong with the entry (None: it verifies, or there is none); reads every file.
 
-        The same checks as :meth:`get`, without decoding the artifacts (so no plugin is needed).
+        The checks of :meth:`get`; decoding the artifacts too needs their plugins imported
+        (``decode=True``, as ``propcover cache verify`` does).
         """
         try:
             manifest = self.read_manifest(key)
             if manifest is None:
                 return None
-            for port, entry in manifest["outputs"].items():
-                read_verified(self.entry_dir(key), port, entry)
+            if decode:
+                self._load(key, manifest)
+            else:
+                for port, entry in manifest["outputs"].items():
+                    read_verified(self.entry_dir(key), port, entry)
         except CorruptArtifact as exc:
             return str(exc)
         return None

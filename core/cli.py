@@ -109,7 +109,10 @@ def cmd_cache(args: argparse.Namespace) -> int:
     if args.action == "verify":
         scan = cache.scan()
         _warn_foreign(scan.foreign)
-        bad = [(k, why) for k in scan.keys if (why := cache.check(k)) is not None]
+        from propcover.core.registry import REGISTRY
+
+        REGISTRY.load()  # the artifact types, to decode every entry as a run would
+        bad = [(k, why) for k in scan.keys if (why := cache.check(k, decode=True)) is not None]
         for key, why in bad:
             print(f"damaged {key[:12]}: {why}")
         leftovers = cache.leftovers()

@@ -87,12 +87,17 @@ def _target_error(path: str, value: Any) -> ConfigError:
         "(see `propcover plugins`)")
 
 
-def check_app_config(container: Mapping[str, Any], origins: Mapping[str, str] | None = None) -> None:
-    """Refuse ``_target_`` keys and non-finite floats (inf, nan) anywhere in the resolved app
-    config (the part outside ``hydra``); errors name the key the user typed."""
+def check_no_targets(container: Mapping[str, Any]) -> None:
+    """Refuse a ``_target_`` key anywhere in the app config (the part outside ``hydra``)."""
     for path, v in _walk({k: v for k, v in container.items() if k != "hydra"}, ""):
         if path and _leaf_key(path) == TARGET:
             raise _target_error(path, v)
+
+
+def check_app_config(container: Mapping[str, Any], origins: Mapping[str, str] | None = None) -> None:
+    """Refuse ``_target_`` keys and non-finite floats (inf, nan) anywhere in the resolved app
+    config (the part outside ``hydra``); errors name the key the user typed."""
+    check_no_targets(container)
     for path, v in _walk({k: v for k, v in container.items() if k != "hydra"}, ""):
         if isinstance(v, float) and not math.isfinite(v):
             raise ConfigError(f"{user_key(path, origins)} = {v!r} is not a finite number")
@@ -179,7 +184,10 @@ def _check_group_options(parsed: list[Any], repo: Any) -> None:
 def check_command_line(argv: list[str]) -> None:
     """Compose the config as ``propcover run ARGV`` will and refuse what must not run (module doc).
 
-    Help, ``--cfg``, ``--info`` and shell completion are left to Hydra.
+    Help, ``--cfg``, ``--info`` and shell completion are left to Hydra. This mirrors Hydra's
+    own ``_run_hydra`` (its search path, config loader and run mode) through Hydra internals,
+    which is why ``constraints.txt`` pins hydra-core; ``tests/core/test_config_guard.py``
+    checks both what passes and what is refused.
     """
     from hydra._internal.config_loader_impl import ConfigLoaderImpl
     from hydra._internal.hydra import Hydra
@@ -221,9 +229,5 @@ def check_command_line(argv: list[str]) -> None:
         raise
     except (HydraException, OmegaConfBaseException, ValueError, KeyError) as exc:
         raise ConfigError(f"the config does not compose: {_one_line(exc)}") from None
-    hydra_cfg = OmegaConf.to_container(cfg.hydra, resolve=False)
-    check_hydra_config(hydra_cfg, repo)  # type: ignore[arg-type]
-    app = OmegaConf.to_container(cfg, resolve=False)
-    for path, v in _walk({k: v for k, v in app.items() if k != "hydra"}, ""):  # type: ignore[union-attr]
-        if path and _leaf_key(path) == TARGET:
-            raise _target_error(path, v)
+    check_hydra_config(OmegaConf.to_container(cfg.hydra, resolve=False), repo)  # type: ignore[arg-type]
+    check_no_targets(OmegaConf.to_container(cfg, resolve=False))  # type: ignore[arg-type]

@@ -101,6 +101,39 @@ def test_a_damaged_entry_is_detected_and_replaced_by_the_recomputed_one(tmp_path
     assert run(tmp_path / "cache").nodes["square"].hit
 
 
+def test_an_entry_whose_bytes_verify_but_do_not_decode_is_damaged_too(tmp_path):
+    """Consistent files and manifest, but a layout the artifact type does not have (e.g. an
+    entry written by another version of a plugin whose code digest missed the change)."""
+    import hashlib
+
+    import numpy as np
+
+    from propcover.core.artifacts import _digest_parts
+    from propcover.core.hashing import canonical_json
+
+    first = run(tmp_path / "cache")
+    cache = Cache(tmp_path / "cache")
+    key = first.nodes["square"].key
+    d = cache.entry_dir(key)
+    meta = json.loads((d / "vector.json").read_text())
+    meta["layout"]["colour"], meta["values"]["colour"] = "json", "red"
+    js = canonical_json(meta).encode()
+    (d / "vector.json").write_bytes(js)
+    with np.load(d / "vector.npz", allow_pickle=False) as z:
+        arrays = {k: z[k] for k in z.files}
+    m = _manifest(d)
+    m["outputs"]["vector"]["digest"] = _digest_parts(arrays, meta)
+    m["outputs"]["vector"]["files"]["vector.json"] = hashlib.sha256(js).hexdigest()
+    (d / "manifest.json").write_text(canonical_json(m))
+    assert cache.verify() == []  # the bytes agree with the manifest ...
+    assert "cannot be decoded" in cache.check(key, decode=True)  # ... but it is no Vector
+    v = cli("cache", "verify", "--root", str(cache.root), cwd=tmp_path)  # imports the toy plugins
+    assert v.returncode == 1 and "cannot be decoded" in v.stdout, v.stdout + v.stderr
+    res = run(tmp_path / "cache")
+    assert res.nodes["square"].reason == "corrupt" and outputs(res) == outputs(first)
+    assert cache.check(key, decode=True) is None
+
+
 def test_missing_manifest_on_the_command_line_warns_once_and_heals(toy_cli, tmp_path):
     """The issue's first row: every later run failed with OSError [Errno 39] and a traceback."""
     assert toy_cli(run_dir="r1").returncode == 0
