@@ -183,11 +183,28 @@ def no_valid_ik_message(n_points: int, counts: dict[str, int], d_safe_m: float, 
             f"{reason}, at {count} point(s){'; ' + others if others else ''}): {advice}")
 
 
+def tool_reach_m(kin: Any) -> float:
+    """An upper bound of the distance from the root link's origin to the tool frame's origin
+    over every ξ within the limits [m] (``kin``: a ``robot.kinematics.Kinematics``): the
+    triangle inequality along the chain (joint placements, prismatic travel, the tool
+    frame's offset)."""
+    from propcover.plugins.robot.chain import PRISMATIC
+
+    ch = kin.chain
+    reach = float(np.linalg.norm(ch.frame_p[kin.tool_id]))
+    for j in ch.ancestors(int(ch.frame_joint[kin.tool_id])):
+        reach += float(np.linalg.norm(ch.place_p[j]))
+        if ch.kind[j] == PRISMATIC:
+            k = int(ch.xi_index[j])
+            reach += max(abs(float(kin.lower[k])), abs(float(kin.upper[k])))
+    return reach
+
+
 def check_reach(robot: RobotSpec, points: np.ndarray, tau_p_m: float) -> float:
     """InputError, before any IK solve, when every point is beyond the robot's reach; returns
-    the tool's reach [m] (``Kinematics.tool_reach_m``).
+    the tool's reach [m] (:func:`tool_reach_m`).
 
-    A point farther than the tool's reach (``Kinematics.tool_reach_m``) plus τ_p from every
+    A point farther than the tool's reach (:func:`tool_reach_m`) plus τ_p from every
     position the root link may take (its position limits; the origin for a fixed base) has
     no IK solution. A few such points are left to the IK (removed as no_ik); all of them
     means the scene and the robot do not match, e.g. a surface 50 m away.
@@ -197,9 +214,9 @@ def check_reach(robot: RobotSpec, points: np.ndarray, tau_p_m: float) -> float:
     if not len(points):
         raise InputError("there are no sample points to solve IK for")
     kin = Kinematics(robot)
-    lo, hi = kin.root_box()
+    lo, hi = (kin.lower[:3], kin.upper[:3]) if robot.floating_base else (np.zeros(3), np.zeros(3))
     dist = np.linalg.norm(points - np.clip(points, lo, hi), axis=1)
-    reach = kin.tool_reach_m()
+    reach = tool_reach_m(kin)
     if np.all(dist > reach + tau_p_m):
         where = ("the vehicle's position limits " + f"{np.round(lo, 3).tolist()} … {np.round(hi, 3).tolist()} m"
                  if robot.floating_base else "its base at the origin")

@@ -19,11 +19,6 @@ A continuous joint is one angle in ξ (pinocchio stores it as cos/sin).
 """
 from __future__ import annotations
 
-import os
-import sys
-import tempfile
-from collections.abc import Iterator
-from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
@@ -86,71 +81,14 @@ class Chain:
         return out[::-1]
 
 
-def check_urdf_xml(urdf: str) -> None:
-    """InputError unless ``urdf`` is well-formed XML with a ``<robot>`` root and named links.
-
-    Python's parser first, so a broken file gets our one-line message with its line and
-    column, before urdfdom (inside pinocchio) would print its own to stderr.
-    """
-    import xml.etree.ElementTree as ET
-
-    try:
-        root = ET.fromstring(urdf)
-    except ET.ParseError as exc:
-        raise InputError(f"the URDF is not well-formed XML: {exc}") from None
-    if root.tag != "robot":
-        raise InputError(f"the URDF's root element is <{root.tag}>, not <robot>")
-    links = root.findall("link")
-    if not links:
-        raise InputError("the URDF has no <link> elements")
-    unnamed = [i for i, link in enumerate(links) if not link.get("name")]
-    if unnamed:
-        raise InputError(f"<link> number {unnamed[0] + 1} of the URDF has no name")
-
-
-@contextmanager
-def _native_stderr() -> Iterator[list[str]]:
-    """Capture what native code writes to file descriptor 2 (urdfdom prints its errors there);
-    the text is in the yielded list afterwards, for our own message."""
-    sys.stderr.flush()
-    saved = os.dup(2)
-    out: list[str] = []
-    with tempfile.TemporaryFile() as tmp:
-        os.dup2(tmp.fileno(), 2)
-        try:
-            yield out
-        finally:
-            os.dup2(saved, 2)
-            os.close(saved)
-            tmp.seek(0)
-            out.append(tmp.read().decode(errors="replace"))
-
-
-def _urdfdom_errors(text: str) -> str:
-    """``Failed to build tree: child link [b] of joint [j] not found`` from urdfdom's output."""
-    lines = [ln.strip() for ln in text.splitlines()]
-    errors = [ln.split(":", 1)[1].strip() for ln in lines if ln.startswith("Error:")]
-    return "; ".join(e for e in errors if e and e != "joint xml is not initialized correctly")
-
-
 def load_model(urdf: str):
-    """The pinocchio model of URDF text with a fixed root (the floating base is ours).
-
-    Raises InputError with one message: urdfdom's own error lines are captured and folded
-    into it instead of reaching the terminal.
-    """
+    """The pinocchio model of URDF text with a fixed root (the floating base is ours)."""
     import pinocchio as pin
 
-    check_urdf_xml(urdf)
     try:
-        with _native_stderr() as captured:
-            model = pin.buildModelFromXML(urdf)
+        return pin.buildModelFromXML(urdf)
     except Exception as exc:  # noqa: BLE001 - pinocchio raises plain RuntimeError/ValueError
-        why = _urdfdom_errors("".join(captured)) or str(exc)
-        raise InputError(f"pinocchio cannot build a model from the URDF: {why}") from None
-    if "".join(captured).strip():  # warnings of a model that loaded: pass them on
-        sys.stderr.write("".join(captured))
-    return model
+        raise InputError(f"pinocchio cannot build a model from the URDF: {exc}") from None
 
 
 def build_chain(urdf: str, floating_base: bool) -> Chain:

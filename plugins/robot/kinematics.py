@@ -121,25 +121,6 @@ class Kinematics:
         T[:, 3, 3] = 1.0
         return T[0] if single else T
 
-    def tool_reach_m(self) -> float:
-        """An upper bound of the distance from the root link's origin to the tool frame's
-        origin over every ξ within the limits [m]: the triangle inequality along the chain
-        (joint placements, prismatic travel, the tool frame's offset)."""
-        ch = self.chain
-        reach = float(np.linalg.norm(ch.frame_p[self.tool_id]))
-        for j in ch.ancestors(int(ch.frame_joint[self.tool_id])):
-            reach += float(np.linalg.norm(ch.place_p[j]))
-            if ch.kind[j] == PRISMATIC:
-                k = int(ch.xi_index[j])
-                reach += max(abs(float(self.lower[k])), abs(float(self.upper[k])))
-        return reach
-
-    def root_box(self) -> tuple[np.ndarray, np.ndarray]:
-        """(lower, upper) corners of the positions the root link's origin can take [m]."""
-        if self.spec.floating_base:
-            return self.lower[:3].copy(), self.upper[:3].copy()
-        return np.zeros(3), np.zeros(3)
-
     # ---- paper quantities -------------------------------------------------------------
     def tool_pose(self, XI: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(p_t, n_t) = (k_t(ξ), σ_t(ξ)): tool-frame origin and x-axis (toward the surface)."""

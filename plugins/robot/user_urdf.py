@@ -12,6 +12,11 @@ collision geometry (it touches the surface by design), or list its link in
 from __future__ import annotations
 
 import math
+import os
+import sys
+import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -53,6 +58,52 @@ class URDFParams:
     d_safe_m: float = param(0.5, ge=0.0, help="vehicle-arm clearance of eq. (2e) [m]")
 
 
+def check_urdf_xml(urdf: str, label: str) -> None:
+    """InputError unless ``urdf`` is well-formed XML with a ``<robot>`` root and named links.
+
+    Python's parser first, so a broken file gets our one-line message with its line and
+    column; urdfdom (inside pinocchio) would print its own lines to stderr before failing.
+    """
+    import xml.etree.ElementTree as ET
+
+    try:
+        root = ET.fromstring(urdf)
+    except ET.ParseError as exc:
+        raise InputError(f"robot URDF {label!r} is not well-formed XML: {exc}") from None
+    if root.tag != "robot":
+        raise InputError(f"robot URDF {label!r}: the root element is <{root.tag}>, not <robot>")
+    links = root.findall("link")
+    if not links:
+        raise InputError(f"robot URDF {label!r} has no <link> elements")
+    unnamed = [i for i, link in enumerate(links) if not link.get("name")]
+    if unnamed:
+        raise InputError(f"robot URDF {label!r}: <link> number {unnamed[0] + 1} has no name")
+
+
+@contextmanager
+def _native_stderr() -> Iterator[list[str]]:
+    """Capture what native code writes to file descriptor 2 (urdfdom prints its errors there);
+    the text is in the yielded list once the block is left, for our own message."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    out: list[str] = []
+    with tempfile.TemporaryFile() as tmp:
+        os.dup2(tmp.fileno(), 2)
+        try:
+            yield out
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            tmp.seek(0)
+            out.append(tmp.read().decode(errors="replace"))
+
+
+def _urdfdom_errors(text: str) -> str:
+    """``Failed to build tree: child link [b] of joint [j] not found`` from urdfdom's output."""
+    errors = [ln.split(":", 1)[1].strip() for ln in (x.strip() for x in text.splitlines()) if ln.startswith("Error:")]
+    return "; ".join(e for e in errors if e and e != "joint xml is not initialized correctly")
+
+
 def _vec(name: str, values: list[float], k: int) -> np.ndarray:
     if len(values) != k:
         raise ConfigError(f"robot/urdf.{name} = {values!r}: expected {k} numbers")
@@ -70,10 +121,16 @@ def build_urdf_spec(p: URDFParams) -> RobotSpec:
         raise InputError(f"robot URDF {str(path)!r} is unreadable: {exc.strerror or exc}") from None
     if not text.strip():
         raise InputError(f"robot URDF {str(path)!r} is empty")
+    check_urdf_xml(text, str(path))
     try:
-        chain = build_chain(text, p.floating_base)
+        with _native_stderr() as captured:
+            chain = build_chain(text, p.floating_base)
     except InputError as exc:
-        raise InputError(f"robot URDF {str(path)!r}: {exc}") from None
+        why = _urdfdom_errors("".join(captured))
+        msg = f"pinocchio cannot build a model from the URDF: {why}" if why else str(exc)
+        raise InputError(f"robot URDF {str(path)!r}: {msg}") from None
+    if "".join(captured).strip():  # urdfdom's warnings about a URDF it did load: pass them on
+        sys.stderr.write("".join(captured))
     m = chain.n - (6 if p.floating_base else 0)
     if m == 0 and not p.floating_base:
         raise InputError(f"robot URDF {str(path)!r} has no movable joints and a fixed base: nothing to plan")

@@ -137,8 +137,8 @@ def test_malformed_urdf_gets_our_message_only_and_caches_nothing(tmp_path):
     bad = tmp_path / "bad.urdf"
     bad.write_text("<robot name='x'><link name='a'>\n")
     p = propcover(tmp_path, "robot=urdf", f"robot.urdf_path={bad}")
-    assert_refused(p, tmp_path, r"^error: robot \(robot/urdf\): robot URDF '.*bad\.urdf': the URDF is not "
-                                r"well-formed XML: no element found: line 2")
+    assert_refused(p, tmp_path, r"^error: robot \(robot/urdf\): robot URDF '.*bad\.urdf' is not well-formed XML: "
+                                r"no element found: line 2")
     assert not (tmp_path / "cache").exists()  # the scene node was cached before the URDF failed, before #20
 
 

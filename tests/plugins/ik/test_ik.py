@@ -363,4 +363,6 @@ def test_tool_reach_bounds_every_tool_position():
     xi = lo + (hi - lo) * rng.random((2000, len(lo)))
     p, _ = kin.tool_pose(xi)
     root = xi[:, :3]  # floating base: the root link's origin
-    assert np.linalg.norm(p - root, axis=1).max() <= kin.tool_reach_m() + 1e-9
+    from propcover.plugins.ik.stages import tool_reach_m
+
+    assert np.linalg.norm(p - root, axis=1).max() <= tool_reach_m(kin) + 1e-9

@@ -127,7 +127,7 @@ def test_urdf_bad_inputs(tmp_path):
         _urdf({"urdf_path": str(empty)})
     junk = tmp_path / "junk.urdf"
     junk.write_text("<robot name='x'><link name='a'>")
-    with pytest.raises(InputError, match="junk.urdf.*not well-formed XML: no element found: line 1"):
+    with pytest.raises(InputError, match="junk.urdf' is not well-formed XML: no element found: line 1"):
         _urdf({"urdf_path": str(junk)})
     orphan = tmp_path / "orphan.urdf"  # well-formed, but urdfdom refuses it: its message, in ours
     orphan.write_text("<robot name='x'><link name='a'/><joint name='j' type='fixed'><parent link='a'/>"
