@@ -19,7 +19,8 @@ def test_shipped_callbacks_are_the_ones_config_yaml_declares():
     assert {name: cb["_target_"] for name, cb in callbacks.items()} == SHIPPED_CALLBACKS
 
 
-@pytest.mark.parametrize("argv", [[], ["-m", "+experiment=test1a"], ["-m", "+experiment=test2", "hydra/launcher=joblib"],
+@pytest.mark.parametrize("argv", [[], ["-m", "+experiment=test1a"],
+                                  ["-m", "+experiment=test2", "hydra/launcher=joblib"],
                                   ["-m", "scene.rudder_angle_deg=-30,0,30", "hydra/launcher=propcover_ray"],
                                   ["sampler=uniform", "gtsp=glns", "until=samples"], ["--help"], ["--cfg", "job"]])
 def test_what_we_ship_passes(argv):
@@ -31,7 +32,8 @@ def test_what_we_ship_passes(argv):
     (["-m", "sampler=isoline,nope"], r"config group 'sampler' has no option 'nope'"),
     (["hydra/launcher=nope", "-m"], r"config group 'hydra/launcher' has no option 'nope'"),
     (["+hydra.callbacks.log._target_=hydra.experimental.callbacks.LogJobReturnCallback"], r"hydra\.callbacks\.log"),
-    (["hydra.callbacks.sweep_status._target_=os.system"], r"hydra\.callbacks\.sweep_status \(_target_ = 'os\.system'\)"),
+    (["hydra.callbacks.sweep_status._target_=os.system"],
+     r"hydra\.callbacks\.sweep_status \(_target_ = 'os\.system'\)"),
     (["hydra.sweeper._target_=builtins.exec"], r"hydra\.sweeper\._target_ = 'builtins\.exec'"),
     (["hydra.job_logging.handlers.console.class=logging.os.system"], r"the logging config may only name"),
     (["+scene.extra._target_=os.system"], r"scene\.extra\._target_ = 'os\.system'"),

@@ -70,7 +70,8 @@ def strip_mesh(offset=(0.0, 0.0, 0.0), n: int = 8) -> trimesh.Trimesh:
 @pytest.mark.parametrize("value", ["inf", "nan", "-inf"])
 def test_non_finite_param_is_named_by_the_users_key(tmp_path, value):
     p = propcover(tmp_path, f"paper.tau_p_m={value}")
-    assert_refused(p, tmp_path, rf"^error: paper\.tau_p_m \(used as ik\.tau_p_m\) = -?(inf|nan) is not a finite number$")
+    assert_refused(p, tmp_path,
+                   r"^error: paper\.tau_p_m \(used as ik\.tau_p_m\) = -?(inf|nan) is not a finite number$")
     assert not (tmp_path / "cache").exists()
 
 
@@ -153,7 +154,8 @@ def test_urdf_urdfdom_refuses_is_one_line_without_its_cpp_output(tmp_path):
 
 
 def test_urdf_without_the_named_tool_frame_caches_nothing(tmp_path):
-    p = propcover(tmp_path, "robot=urdf", f"robot.urdf_path={ARM}", "robot.tool_frame=tool0", "robot.floating_base=false")
+    p = propcover(tmp_path, "robot=urdf", f"robot.urdf_path={ARM}", "robot.tool_frame=tool0",
+                  "robot.floating_base=false")
     assert_refused(p, tmp_path, r"robot/urdf\.tool_frame = 'tool0' is not a frame of .*testarm\.urdf")
     assert not (tmp_path / "cache").exists()
 
