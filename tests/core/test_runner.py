@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import json
 import time
-import warnings
 from pathlib import Path
 
 import numpy as np
@@ -83,10 +82,10 @@ def test_corrupt_artifact_is_recomputed_with_warning(tmp_path):
     data = bytearray(f.read_bytes())
     data[len(data) // 2] ^= 0xFF
     f.write_bytes(bytes(data))
-    with warnings.catch_warnings(record=True) as w:
-        warnings.simplefilter("always")
-        res = run(tmp_path)
-    assert any("corrupt" in str(x.message) for x in w)
+    res = run(tmp_path)
+    assert [m for m in res.nodes["square"].messages if m.startswith("warning:")] == [
+        f"warning: cache entry of node 'square' is damaged and is recomputed: {f}: file hash does not match "
+        "the manifest"]
     assert not res.nodes["square"].hit and res.nodes["square"].reason == "corrupt"
     assert res.nodes["total"].hit  # recomputed output is identical
     assert res.nodes["square"].outputs == first.nodes["square"].outputs
@@ -99,9 +98,7 @@ def test_truncated_entry_is_recomputed(tmp_path):
     f = cache.entry_dir(first.nodes["source"].key) / "vector.npz"
     f.write_bytes(f.read_bytes()[:100])
     assert cache.verify() and cache.verify()[0][0] == first.nodes["source"].key
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        res = run(tmp_path)
+    res = run(tmp_path)
     assert res.nodes["source"].reason == "corrupt"
     assert cache.verify() == []
 
@@ -147,10 +144,10 @@ def test_gc_keeps_entries_in_use(tmp_path):
     assert len(keys) == 3
     holder = Cache(tmp_path / "cache")
     holder.hold_in_use(keys[0])  # another "process" (own file descriptor) is using it
-    removed = cache.gc(older_than_s=-1)
-    assert keys[0] not in removed and set(removed) == set(keys[1:])
+    res = cache.gc(max_bytes=1)
+    assert keys[0] not in res.removed and set(res.removed) == set(keys[1:]) and res.in_use == [keys[0]]
     holder.release_all()
-    assert cache.gc(older_than_s=-1) == [keys[0]]
+    assert cache.gc(max_bytes=1).removed == [keys[0]]
     assert cache.keys() == []
 
 
@@ -158,7 +155,7 @@ def test_gc_by_size_removes_least_recently_used(tmp_path):
     run(tmp_path)
     cache = Cache(tmp_path / "cache")
     sizes = {k: cache.info(k).size_bytes for k in cache.keys()}
-    removed = cache.gc(max_bytes=sum(sizes.values()) - 1)
+    removed = cache.gc(max_bytes=sum(sizes.values()) - 1).removed
     assert len(removed) >= 1
     assert sum(sizes[k] for k in cache.keys()) <= sum(sizes.values()) - 1
 
@@ -227,3 +224,78 @@ def test_a_crashing_stage_marks_the_run_failed(tmp_path):
         assert Cache(tmp_path / "cache").keys() == []
     finally:
         REGISTRY.unregister("toy_crash", "crash")
+
+
+def test_the_validation_pass_runs_before_any_node_and_caches_nothing(tmp_path):
+    """Issue #20: a bad file of a downstream node used to fail after its upstream was cached."""
+    from dataclasses import dataclass
+
+    from propcover.core.errors import InputError
+    from propcover.core.params import param
+    from propcover.core.registry import REGISTRY, register
+    from propcover.core.stage import Stage
+    from toy_plugins import Vector
+
+    calls: list[str] = []
+
+    @dataclass
+    class P:
+        path: str = param("")
+
+    @register
+    class Reader(Stage):
+        family = "toy_reader"
+        name = "read"
+        Params = P
+        inputs = {"vector": Vector}
+        outputs = {"vector": Vector}
+
+        def validate(self):
+            calls.append("validate")
+            if not Path(self.params.path).is_file():
+                raise InputError(f"{self.params.path}: file not found")
+
+        def run(self, inputs, ctx):
+            return {"vector": inputs["vector"]}
+
+    try:
+        spec = {"nodes": {**SPEC["nodes"], "reader": {"family": "toy_reader", "inputs": {"vector": "total.total"}}}}
+        bad = dict(cfg(), toy_reader={"plugin": "read", "path": str(tmp_path / "missing.bin")})
+        with pytest.raises(InputError, match=r"^reader \(toy_reader/read\): .*missing\.bin: file not found$"):
+            Runner(build_pipeline(spec, bad), Cache(tmp_path / "cache"), run_dir=tmp_path / "run").run()
+        assert calls == ["validate"] and Cache(tmp_path / "cache").keys() == []  # not even the source node
+        doc = json.loads((tmp_path / "run" / "run.json").read_text())
+        assert doc["status"] == "failed" and doc["nodes"] == {} and "file not found" in doc["error"]
+        (tmp_path / "data.bin").write_bytes(b"x")
+        good = dict(cfg(), toy_reader={"plugin": "read", "path": str(tmp_path / "data.bin")})
+        assert Runner(build_pipeline(spec, good), Cache(tmp_path / "cache")).run().status == "ok"
+    finally:
+        REGISTRY.unregister("toy_reader", "read")
+
+
+def test_a_cached_source_node_is_not_validated_again(tmp_path):
+    from propcover.core.registry import REGISTRY, register
+    from toy_plugins import ToySource
+
+    calls: list[int] = []
+
+    @register
+    class CountingSource(ToySource):
+        family = "toy_counting"
+        name = "random"
+
+        def validate(self):
+            calls.append(1)
+
+    try:
+        spec = {"nodes": {"source": {"family": "toy_counting"}}}
+        c = {"toy_counting": {"plugin": "random", "n": 10}}
+        first = Runner(build_pipeline(spec, c), Cache(tmp_path / "cache")).run()
+        assert calls == [1] and not first.nodes["source"].hit
+        again = Runner(build_pipeline(spec, c), Cache(tmp_path / "cache")).run()
+        assert calls == [1] and again.nodes["source"].hit  # its key covers params and files
+        Cache(tmp_path / "cache").delete(first.nodes["source"].key)
+        Runner(build_pipeline(spec, c), Cache(tmp_path / "cache")).run()
+        assert calls == [1, 1]
+    finally:
+        REGISTRY.unregister("toy_counting", "random")
