@@ -28,3 +28,13 @@ class VerificationError(PropcoverError):
     """A result failed independent verification; it must not be presented as a result."""
 
     exit_code = 3
+
+
+class SafetyTimeExceeded(PropcoverError):
+    """A budgeted step (planner query, GTSP search) ran past its wall-clock safety net.
+
+    Budgets (iterations, states checked, trials) decide when such a step stops; the
+    safety time only guards against a runaway or a machine far slower than expected.
+    A result cut short by it would depend on the load, so the node fails instead and
+    nothing is cached.
+    """
