@@ -1,5 +1,5 @@
-"""Lift-off planner timings on the default scene with the UVMS: RRT-Connect call times and
-validity checks per second, the straight-line-first ablation, and the assembly's
+"""Lift-off planner timings on the default scene with the UVMS: RRT-Connect call times (for
+the planners' budget of states checked) and validity checks per second, the straight-line-first ablation, and the assembly's
 shortening of lift-off paths (``liftoff.shorten``: partial shortcuts on tool travel).
 
 Queries: pairs of random valid configurations around the propeller, half of them on
@@ -35,7 +35,7 @@ def valid_configs(ck: CollisionChecker, rng: np.random.Generator, lo: np.ndarray
     return np.concatenate(out)[:k]
 
 
-def main(queries: int = 8, time_limit_s: float = 5.0) -> None:
+def main(queries: int = 8, max_states_checked: int = 200_000) -> None:
     try:
         obstacles = run_stage(REGISTRY.get("scene", "bseries_rudder"), {}, {})["obstacles"]
         scene_name = "scene/bseries_rudder (default)"
@@ -69,12 +69,12 @@ def main(queries: int = 8, time_limit_s: float = 5.0) -> None:
 
     print(f"scene: {scene_name}; robot/uvms n = {ck.n}, {len(robot.sphere_radius)} spheres; "
           f"motion step Δ = {model.motion_step_m} m (min {model.motion_min_step_m} m); "
-          f"{queries} queries, time limit {time_limit_s} s\n")
+          f"{queries} queries, budget {max_states_checked:,} states checked per query\n")
     print("| planner | solved | median s | max s | median length | median waypoints | states checked/s | "
           "motion checks/query |\n|---|---|---|---|---|---|---|---|")
     solved: list = []  # the RRT-Connect results, shortened below
     for name in ("ompl_rrt_connect", "straight_shortcut"):
-        planner = make_planner(name, {"time_limit_s": time_limit_s}, ck)
+        planner = make_planner(name, {"max_states_checked": max_states_checked}, ck)
         res = [planner.plan(a, b, seed=i) for i, (a, b) in enumerate(pairs)]
         ok = [r for r in res if r.ok]
         secs = np.array([r.seconds for r in res])

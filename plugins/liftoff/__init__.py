@@ -3,13 +3,19 @@
 A library API used by the connector stages, not a pipeline node::
 
     from propcover.plugins.liftoff import make_planner, planner_from_config
-    planner = make_planner("ompl_rrt_connect", {"time_limit_s": 2.0, "seed": 3}, checker)
+    planner = make_planner("ompl_rrt_connect", {"max_states_checked": 200_000, "seed": 3}, checker)
     res = planner.plan(xi_a, xi_b, seed=7)      # LiftoffResult; never raises on "no path"
     if res.ok: res.path, res.length             # (K, n) waypoints, ℓ_RRT = Σ‖Δξ‖_A
 
 Planners are registered by name with a params dataclass (``configs/liftoff/<name>.yaml``
 holds ``plugin: <name>`` and the params). Every segment of a returned path passed
 ``checker.motion_valid``; the start and goal are exactly ``xi_a`` and ``xi_b``.
+
+A query is a function of (params, call seed, endpoints): every planner stops on a budget of
+states checked by the collision checker (``max_states_checked``), never on the clock, and
+seeds its randomness from ``core.seeds.derive_seed`` of its seed param and the call seed.
+Its ``safety_time_s`` (not semantic) is a wall-clock safety net: if it fires, ``plan``
+raises ``SafetyTimeExceeded`` (the node fails, nothing is cached) instead of returning.
 """
 from __future__ import annotations
 

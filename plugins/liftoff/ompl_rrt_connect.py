@@ -5,14 +5,27 @@ regions included), i.e. ``CollisionChecker.valid``. Motions are checked by a Pyt
 ``ob.MotionValidator`` that hands the whole segment to ``CollisionChecker.motion_valid``
 (one batched numpy call, resolution tied to the SDF: see the checker), so OMPL's own
 per-state discretisation is not used. The solution is simplified with OMPL's
-``PathSimplifier.simplifyMax`` (shortcutting and vertex reduction through the same
-motion validator) and re-checked segment by segment before it is returned.
+``PathSimplifier.simplify`` (shortcutting, B-spline smoothing and vertex reduction through
+the same validators) and re-checked segment by segment before it is returned.
 
-Seeds: OMPL's RNG is global; ``ou.RNG.setSeed`` is called before the planner and
-simplifier are made, with seed = 1 + (params.seed · 1,000,003 + call seed) mod 2³¹. For a
-fixed seed the path is reproducible when the planner finds it before the time limit
-(RRT-Connect stops at the first solution); a query that ends on the time limit depends
-on the machine's speed.
+Termination: a deterministic budget, never the clock. RRT-Connect runs under an
+``ob.PlannerTerminationCondition`` (a Python callable OMPL evaluates every iteration) that
+stops it once the collision checker has evaluated ``max_states_checked`` configurations
+for this query (``CollisionChecker.states_checked``: states of the validity checks plus
+the samples of the motion checks). No path by then is a recorded failure ("no path found
+within the budget of N states checked"). The simplifier runs under the same kind of
+condition with its own budget, ``simplify_max_states_checked`` (it stops earlier when it
+converges). ``safety_time_s`` is a wall-clock safety net for the whole query only: if it
+fires, the query raises ``SafetyTimeExceeded`` and the node fails, so a load-dependent
+path is never returned or cached (it is not part of the cache key for that reason).
+
+Seeds: OMPL's RNGs draw their seeds from one global seed generator. Before a query makes
+its space, planner and simplifier, ``ou.RNG.setSeed`` resets that generator to
+``derive_seed(params.seed, call seed)`` (``core.seeds``; the call seed comes from the
+stage's params and the ids of the two configurations, ``connector.parallel.pair_seed``).
+In OMPL 2.0.1 a reset gives the same RNG seeds whether or not RNGs were made before
+(checked: first query of a process, after others, in a pool worker), so the path depends
+on (params, call seed, endpoints) only.
 """
 from __future__ import annotations
 
@@ -22,7 +35,9 @@ from typing import Any
 
 import numpy as np
 
-from propcover.core.errors import ConfigError
+from propcover.core.budget import SafetyClock
+from propcover.core.errors import ConfigError, SafetyTimeExceeded
+from propcover.core.seeds import derive_seed
 from propcover.core.params import param
 from propcover.plugins.liftoff import LiftoffResult, path_length, register_planner
 
@@ -31,15 +46,21 @@ NAME = "ompl_rrt_connect"
 
 @dataclass
 class RRTConnectParams:
-    time_limit_s: float = param(2.0, gt=0.0, help="OMPL solve time limit per query [s]")
+    max_states_checked: int = param(200_000, ge=1, help="budget of one RRT-Connect solve: configurations the "
+                                                          "collision checker may evaluate; no path by then = failure")
+    simplify_max_states_checked: int = param(100_000, ge=0, help="budget of the PathSimplifier on a found path "
+                                                                   "(it stops earlier when it converges)")
+    safety_time_s: float = param(120.0, gt=0.0, semantic=False,
+                                 help="wall-clock safety net per query [s]: reaching it fails the node "
+                                      "(SafetyTimeExceeded); it never decides a result")
     seed: int = param(0, ge=0, help="base seed, combined with the seed of each plan() call")
     range: float = param(0.0, ge=0.0, help="RRT-Connect extension length in C-space (0 = OMPL default)")
     simplify: bool = param(True, help="shortcut and reduce the path with OMPL's PathSimplifier")
 
 
 def ompl_seed(base: int, call: int) -> int:
-    """A positive 31-bit OMPL seed from the config seed and the call seed."""
-    return 1 + (int(base) * 1_000_003 + int(call)) % (2**31 - 2)
+    """The OMPL seed of a query: ``derive_seed`` of the config seed and the call seed."""
+    return derive_seed(int(base), int(call))
 
 
 def state_reason(checker: Any, xi: np.ndarray, which: str) -> str:
@@ -57,6 +78,32 @@ def state_reason(checker: Any, xi: np.ndarray, which: str) -> str:
         if c < checker.d_safe:
             return f"{which} configuration violates the clearance (2e): {c:.3f} m < d_safe {checker.d_safe} m"
     return f"{which} configuration in collision: d_O = {checker.d_O(xi):.4f} m"
+
+
+class StatesBudget:
+    """Termination test for OMPL: the checker's states since ``start()`` reach ``limit``, or the safety clock fires.
+
+    Called by OMPL (``ob.PlannerTerminationCondition``) once per iteration; never raises
+    (an exception inside OMPL's loop would not unwind cleanly): the caller looks at
+    ``clock.fired`` afterwards.
+    """
+
+    def __init__(self, checker: Any, limit: int, clock: SafetyClock) -> None:
+        self.checker, self.limit, self.clock = checker, int(limit), clock
+        self.start()
+
+    def start(self) -> None:
+        self.states0 = self.checker.states_checked
+        self.exhausted = False
+
+    def used(self) -> int:
+        return self.checker.states_checked - self.states0
+
+    def __call__(self) -> bool:
+        if self.used() >= self.limit:
+            self.exhausted = True
+            return True
+        return self.clock.expired()
 
 
 _SEGMENT_VALIDATOR: type | None = None
@@ -103,25 +150,27 @@ class RRTConnectPlanner:
         self.lower, self.upper = lo, hi
 
     # ------------------------------------------------------------------ OMPL plumbing
-    def _solve(self, a: np.ndarray, b: np.ndarray, seed: int, simplify: bool) -> tuple[np.ndarray | None, dict]:
-        """Seed OMPL's RNG (quietly) and solve; OMPL's log level is restored afterwards."""
+    def _solve(self, a: np.ndarray, b: np.ndarray, seed: int, simplify: bool,
+               clock: SafetyClock) -> tuple[np.ndarray | None, dict]:
+        """Seed OMPL's RNGs (quietly) and solve; OMPL's log level is restored afterwards."""
         from ompl import util as ou
 
         previous = ou.getLogLevel()
         try:
-            ou.setLogLevel(ou.LogLevel.LOG_NONE)  # setSeed logs an error after the first RNG; harmless here
+            ou.setLogLevel(ou.LogLevel.LOG_NONE)  # setSeed logs an error after the first RNG; harmless (module doc)
             ou.RNG.setSeed(ompl_seed(self.params.seed, seed))
             ou.setLogLevel(ou.LogLevel.LOG_WARN)
-            return self._solve_seeded(a, b, simplify)
+            return self._solve_seeded(a, b, simplify, clock)
         finally:
             ou.setLogLevel(previous)
 
-    def _solve_seeded(self, a: np.ndarray, b: np.ndarray, simplify: bool) -> tuple[np.ndarray | None, dict]:
+    def _solve_seeded(self, a: np.ndarray, b: np.ndarray, simplify: bool,
+                      clock: SafetyClock) -> tuple[np.ndarray | None, dict]:
         from ompl import base as ob
         from ompl import geometric as og
 
         ck, n, p = self.checker, self.checker.n, self.params
-        stats = {"state_calls": 0, "motion_calls": 0}
+        stats: dict[str, Any] = {"state_calls": 0, "motion_calls": 0}
 
         space = ob.RealVectorStateSpace(n)
         bounds = ob.RealVectorBounds(n)
@@ -148,25 +197,50 @@ class RRTConnectPlanner:
             planner.setRange(p.range)
         ss.setPlanner(planner)
         ss.setup()
+        budget = StatesBudget(ck, p.max_states_checked, clock)
         t0 = time.perf_counter()
-        ss.solve(p.time_limit_s)
+        ss.solve(ob.PlannerTerminationCondition(budget))
         stats["solve_s"] = time.perf_counter() - t0
+        stats["solve_states"] = budget.used()
+        if clock.fired:
+            raise clock.fail(self._query_name(a, b), f"max_states_checked = {p.max_states_checked}, "
+                             f"{budget.used()} used", "safety_time_s of the lift-off planner (planner_params)")
         if not ss.haveExactSolutionPath():
             return None, stats
         path = ss.getSolutionPath()
         stats["raw_waypoints"] = int(path.getStateCount())
-        if simplify:
+        if simplify and p.simplify_max_states_checked > 0:
+            budget = StatesBudget(ck, p.simplify_max_states_checked, clock)
             t1 = time.perf_counter()
-            og.PathSimplifier(si).simplifyMax(path)  # runs to convergence: no time dependence
+            og.PathSimplifier(si).simplify(path, ob.PlannerTerminationCondition(budget), False)  # budget caps it
             stats["simplify_s"] = time.perf_counter() - t1
+            stats["simplify_states"] = budget.used()
+            stats["simplify_budget_reached"] = budget.exhausted
+            if clock.fired:
+                raise clock.fail(self._query_name(a, b) + " (simplification)",
+                                 f"simplify_max_states_checked = {p.simplify_max_states_checked}, "
+                                 f"{budget.used()} used", "safety_time_s of the lift-off planner (planner_params)")
         Q = np.array([path.getState(i)[0:n] for i in range(path.getStateCount())], dtype=float)
         del mv, ss  # keep the validator alive until OMPL is done with it
         return Q, stats
 
+    def _query_name(self, a: np.ndarray, b: np.ndarray) -> str:
+        return (f"lift-off planner {self.name} (seed {self.params.seed}) on the query "
+                f"{np.round(a, 4).tolist()} -> {np.round(b, 4).tolist()}")
+
     # ------------------------------------------------------------------ API
     def plan(self, xi_a: np.ndarray, xi_b: np.ndarray, seed: int = 0) -> LiftoffResult:
-        """A collision-free path from ``xi_a`` to ``xi_b``, or a recorded failure (never raises)."""
-        return plan_guarded(self, xi_a, xi_b, seed, lambda a, b: self._solve(a, b, seed, self.params.simplify))
+        """A collision-free path from ``xi_a`` to ``xi_b``, or a recorded failure.
+
+        Raises only ``SafetyTimeExceeded`` (the safety net fired: see the module doc)."""
+        clock = SafetyClock(self.params.safety_time_s)
+        return plan_guarded(self, xi_a, xi_b, seed,
+                            lambda a, b: self._solve(a, b, seed, self.params.simplify, clock))
+
+
+def budget_reason(params: Any) -> str:
+    """The failure reason of a query whose budget ran out."""
+    return f"no path found within the budget of {params.max_states_checked} states checked"
 
 
 def plan_guarded(planner: Any, xi_a: np.ndarray, xi_b: np.ndarray, seed: int, solve: Any) -> LiftoffResult:
@@ -188,7 +262,7 @@ def plan_guarded(planner: Any, xi_a: np.ndarray, xi_b: np.ndarray, seed: int, so
                 return fail(state_reason(ck, x, which))
         Q, stats = solve(a, b)
         if Q is None:
-            return fail(f"no path found within {getattr(planner.params, 'time_limit_s', '?')} s", stats)
+            return fail(budget_reason(planner.params), stats)
         Q[0], Q[-1] = a, b  # exact endpoints (OMPL copies them; make it explicit)
         if not ck.path_valid(Q):
             return fail("planner output failed the independent segment re-check", stats)
@@ -196,6 +270,8 @@ def plan_guarded(planner: Any, xi_a: np.ndarray, xi_b: np.ndarray, seed: int, so
         checked = ck.states_checked - checked0
         stats["checks_per_s"] = checked / secs if secs > 0 else 0.0
         return LiftoffResult(True, Q, path_length(Q), secs, "", planner.name, checked, stats)
+    except SafetyTimeExceeded:
+        raise  # the safety net fails the node: a load-dependent result must not be kept
     except Exception as exc:  # noqa: BLE001 - a planner failure is recorded, never raised
         return fail(f"planner error: {type(exc).__name__}: {exc}")
 

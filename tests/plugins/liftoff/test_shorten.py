@@ -49,7 +49,7 @@ def test_a_detour_in_free_space_is_straightened(checker):
 
 
 def test_the_path_around_the_rudder_stays_valid_and_gets_no_longer(checker):
-    res = make_planner("ompl_rrt_connect", {"time_limit_s": 10.0, "simplify": False}, checker).plan(A, B, seed=1)
+    res = make_planner("ompl_rrt_connect", {"simplify": False}, checker).plan(A, B, seed=1)
     assert res.ok, res.reason
     S, st = shorten(res.path, checker, ShortenParams(attempts=300), seed=0)
     assert np.array_equal(S[0], A) and np.array_equal(S[-1], B)
