@@ -27,4 +27,4 @@ min_piece_points: 2       # pieces of fewer points are not covered: each would c
 cover_nodes_only: true    # only the nodes of the fewest pieces holding every point go to the tour (ours; false = paper)
 piece_liftoff_pairs: 4    # lift-off candidates between every two surface pieces left (ours; 0 = paper)
 max_liftoff_pairs: 16     # planner calls per guide lift-off (nearest pairs in ‖ξ_i − ξ_j‖_A); 0 = all
-liftoff_retries: 1        # planner attempts with other seeds for a candidate whose first call failed (time-outs under load)
+liftoff_retries: 1        # planner attempts with other seeds for a candidate whose first call spent its budget

@@ -152,10 +152,12 @@ def refine_pieces(pieces: list[Piece | None], ctx, p: AssemblyParams, robot, mod
     lift = [k for k, q in enumerate(pieces) if q is not None and q[0] == "liftoff"]
     if not lift or (p.liftoff_restarts == 0 and p.shorten.get("attempts", 1) == 0):
         return
-    seeds = [[pair_seed(p.seed + 31_337 * (r + 1), int(pieces[k][2][0]), int(pieces[k][2][-1]))
-              for r in range(p.liftoff_restarts)] for k in lift]
+    ends = [(int(pieces[k][2][0]), int(pieces[k][2][-1])) for k in lift]  # the lift-off's two point ids
+    seeds = [[pair_seed(p.seed, a, b, r, step="restart") for r in range(p.liftoff_restarts)] for a, b in ends]
+    shorten_seeds = [[pair_seed(p.seed, a, b, k, step="shorten") for k in range(p.liftoff_restarts + 1)]
+                     for a, b in ends]
     res = refine_liftoffs(ctx, robot, model, p.planner, p.planner_params, p.shorten,
-                          [pieces[k][1] for k in lift], seeds)
+                          [pieces[k][1] for k in lift], seeds, shorten_seeds)
     for k, (Q, _) in zip(lift, res):
         ids = np.full(len(Q), -1, dtype=np.int64)
         ids[0], ids[-1] = pieces[k][2][0], pieces[k][2][-1]
@@ -251,7 +253,7 @@ class DefaultAssembly(Stage):
 
     family = "assembly"
     name = "default"
-    version = "4"
+    version = "5"
     Params = AssemblyParams
     inputs = {"tour": GTSPTour, "ll": LLGraph, "ik": IKFamilies, "samples": Samples, "robot": RobotSpec,
               "collision": CollisionModel}

@@ -2,7 +2,10 @@
 
 Work is cut into chunks of a *fixed* size (independent of the worker count) and every
 chunk is a pure function of its arguments, so results are identical for any number of
-workers. Module-level functions with picklable arguments (robot spec, collision model,
+workers. Every planner call carries its own seed, ``pair_seed`` of the stage's seed param,
+the ids of its two configurations (points or clusters of the stage's inputs) and the
+attempt number, and stops on the planner's budget of states checked (``liftoff``): which
+worker runs it, in which order, and how busy the machine is change nothing. Module-level functions with picklable arguments (robot spec, collision model,
 plain arrays) as the process pool requires; each worker process builds its kinematics and
 checker once per (robot, model) and keeps them in a small cache.
 """
@@ -13,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from propcover.core.seeds import derive_seed
 from propcover.plugins.connector.connect import Connector, ConnectorSettings
 
 _CACHE: dict[tuple, Any] = {}
@@ -154,9 +158,10 @@ def plan_liftoffs_retrying(ctx: Any, robot: Any, model: Any, planner_name: str, 
                            retries: int, desc: str, A: np.ndarray | None = None
                            ) -> tuple[list[tuple[bool, np.ndarray, float, str]], dict]:
     """``plan_liftoffs`` for every pair, then again for the calls that failed, up to ``retries``
-    times: attempt k seeds pair (i, j) with ``pair_seed(seed + 7777·k, ids_a[i], ids_b[j])`` (a
-    time-out under load is not "no path"). Returns the last result per pair and
-    {"first_failures": failed first calls, "reasons": every failure reason seen}."""
+    times: attempt k seeds pair (i, j) with ``pair_seed(seed, ids_a[i], ids_b[j], k)`` (a query
+    whose budget ran out may succeed from another seed). The number of attempts, like each
+    call's budget, is a count, so the result does not depend on timing. Returns the last
+    result per pair and {"first_failures": failed first calls, "reasons": every failure reason seen}."""
     out: list = [None] * len(XA)
     todo = list(range(len(XA)))
     reasons: set[str] = set()
@@ -164,7 +169,7 @@ def plan_liftoffs_retrying(ctx: Any, robot: Any, model: Any, planner_name: str, 
     for attempt in range(retries + 1):
         if not todo:
             break
-        seeds = np.array([pair_seed(seed + 7777 * attempt, int(ids_a[i]), int(ids_b[i])) for i in todo],
+        seeds = np.array([pair_seed(seed, int(ids_a[i]), int(ids_b[i]), attempt) for i in todo],
                          dtype=np.int64)
         res = plan_liftoffs(ctx, robot, model, planner_name, planner_params, XA[todo], XB[todo], seeds,
                             desc=desc if attempt == 0 else f"{desc}, retry {attempt}", A=A)
@@ -177,7 +182,9 @@ def plan_liftoffs_retrying(ctx: Any, robot: Any, model: Any, planner_name: str, 
     return out, {"first_failures": first_failures, "reasons": reasons}
 
 
-def pair_seed(seed: int, a: int, b: int) -> int:
-    """A per-call planner seed from the stage seed and the (unordered) pair: order-free, worker-free."""
+def pair_seed(seed: int, a: int, b: int, attempt: int = 0, step: str = "liftoff") -> int:
+    """The seed of a planner call between configurations ``a`` and ``b`` (ids from the stage's
+    inputs): ``derive_seed`` of the stage seed, the unordered pair, the step and the attempt.
+    Order-free and worker-free."""
     lo, hi = (a, b) if a <= b else (b, a)
-    return int((seed * 1_000_003 + lo * 7919 + hi * 104_729) % (2**31 - 1))
+    return derive_seed(int(seed), step, int(lo), int(hi), int(attempt))

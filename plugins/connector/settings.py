@@ -9,7 +9,7 @@ from propcover.plugins.connector.connect import ConnectorSettings
 
 
 #: Modules whose source decides the output of a stage that connects configurations (f_lin,
-#: f_S, their IK, the collision checker, the lift-off planners): part of the code_deps of
+#: f_S, their IK, the collision checker, the lift-off planners and their seeds): part of the code_deps of
 #: hl_graph, ll_graph and assembly, so an edit to any of them invalidates those caches.
 CONNECTOR_CODE_DEPS: tuple[str, ...] = (
     "propcover.plugins.connector.connect", "propcover.plugins.connector.geometry",
@@ -20,7 +20,7 @@ CONNECTOR_CODE_DEPS: tuple[str, ...] = (
     "propcover.plugins.robot.kinematics", "propcover.plugins.robot.chain",
     "propcover.plugins.collision.checker", "propcover.plugins.collision.geometry",
     "propcover.plugins.liftoff", "propcover.plugins.liftoff.ompl_rrt_connect",
-    "propcover.plugins.liftoff.straight_shortcut",
+    "propcover.plugins.liftoff.straight_shortcut", "propcover.core.seeds",
 )
 
 

@@ -34,7 +34,7 @@ class HierarchicalHL(Stage):
 
     family = "hl_graph"
     name = "hierarchical"
-    version = "2"
+    version = "3"
     Params = HLParams
     inputs = {"ik": IKFamilies, "samples": Samples, "adjacency": Adjacency, "robot": RobotSpec,
               "collision": CollisionModel, "surfaces": SurfaceSet}

@@ -48,7 +48,7 @@ class LLParams(ConnectionParams):
                                                    "left after the island continuation (nearest pairs in "
                                                    "‖ξ_i − ξ_j‖_A; ours; 0 = the paper: guide lift-offs only)")
     liftoff_retries: int = param(1, ge=0, help="planner attempts with other seeds for a lift-off candidate whose "
-                                               "first call failed (e.g. on its time limit); 0 = one call each")
+                                               "first call spent its budget of states checked; 0 = one call each")
     max_liftoff_pairs: int = param(16, ge=0, help="planner calls per guide lift-off: the point pairs with the "
                                                   "smallest ‖ξ_i − ξ_j‖_A; 0 = all pairs (paper)")
 
@@ -65,7 +65,7 @@ class HierarchicalLL(Stage):
 
     family = "ll_graph"
     name = "hierarchical"
-    version = "7"
+    version = "8"
     Params = LLParams
     inputs = {"hl_tour": GTSPTour, "hl": HLGraph, "ik": IKFamilies, "samples": Samples, "adjacency": Adjacency,
               "robot": RobotSpec, "collision": CollisionModel, "surfaces": SurfaceSet}
