@@ -11,9 +11,15 @@ edge with its best node), or-opt (runs of 1–3 sets moved, nodes fixed) and asy
 nothing improves. Simulated-annealing acceptance with the temperature in units of the
 tour's average edge cost, restarted per trial (cold trials from a random tour, warm ones
 from the best); removal/insertion weights adapt to how often each produced a new best /
-an improvement / an accepted candidate. All randomness comes from one seeded numpy
-Generator: with an iteration bound the run is deterministic; a time limit makes it
-timing-dependent.
+an improvement / an accepted candidate. All randomness comes from one numpy Generator
+seeded with the ``seed`` option.
+
+Termination: the iteration budgets decide (``max_iterations``, ``stall_iterations``: counts,
+so a run is a function of the instance and the options). ``safety_time_s`` is a safety
+net only: if it fires, the search raises ``SafetyTimeExceeded`` instead of returning a
+tour that depends on the machine's load (the pipeline stage uses this). ``time_limit_s``
+is an *anytime* stop for standalone solving (``propcover gtsp solve``, bench/): it returns
+the best tour so far, which then depends on timing; the stage never sets it.
 
 Vectorised with numpy: nodes are relabelled so that each set is a contiguous range (the
 DP reads cost blocks as views); insertion costs of all removed nodes at all tour edges are
@@ -30,6 +36,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from propcover.core.budget import SafetyClock
 from propcover.plugins.gtsp.common import Closed, best_nodes_for_order, cycle_cost
 
 REMOVALS = ("random", "worst", "segment")
@@ -44,8 +51,9 @@ class GLNSOptions:
     seed: int = 0
     max_iterations: int = 0  # 0 = auto: 400 · number of sets
     stall_iterations: int = 0  # stop after this many iterations without a new best; 0 = auto: max(100 · sets, 6 trials)
-    time_limit_s: float | None = 60.0
-    clock: str = "wall"  # what time_limit_s measures: "wall" (perf_counter) or "cpu" (process_time)
+    time_limit_s: float | None = None  # anytime stop (standalone use only): the result then depends on timing
+    safety_time_s: float | None = None  # safety net: reaching it raises SafetyTimeExceeded
+    clock: str = "wall"  # what both limits measure: "wall" (perf_counter) or "cpu" (process_time)
     max_removal_fraction: float = 0.3
     max_removals: int = 50
     trial_iterations_per_set: int = 30  # a trial anneals over this many iterations per set (≥ 150)
@@ -404,6 +412,7 @@ class _Search:
         stats = GLNSStats()
         now = time.process_time if o.clock == "cpu" else time.perf_counter
         t_start = now()
+        safety = SafetyClock(o.safety_time_s, now)
         if m <= 4:
             nodes = _exact_small(self.cf)
             stats.stopped_by = "exact (≤ 4 sets)"
@@ -428,6 +437,10 @@ class _Search:
         it = 0
         stats.stopped_by = "max_iterations"
         for it in range(1, max_it + 1):
+            if safety.expired():
+                raise safety.fail(f"GLNS on {m} sets (seed {o.seed})",
+                                  f"max_iterations = {max_it}, stall_iterations = {stall}, at iteration {it}",
+                                  "gtsp.safety_time_s")
             if o.time_limit_s is not None and now() - t_start >= o.time_limit_s:
                 stats.stopped_by = "time_limit"
                 break

@@ -11,6 +11,12 @@ inter-set arcs when cluster-contiguous and ≥ m+1 otherwise, so with costs shif
 ≥ 0, M = UB + 1 (UB = integer cost of a known feasible GTSP tour) is enough; a huge M
 would waste LKH's integer range (see :mod:`propcover.plugins.gtsp.scaling`).
 
+Termination: LKH stops after ``runs`` × ``max_trials`` trials from ``seed`` (counts, so the
+tour is a function of the instance and the options). ``safety_time_s`` is passed to LKH as
+TIME_LIMIT only as a safety net: a pass that used that much CPU time raises
+``SafetyTimeExceeded``, never returns a time-limited tour. ``time_limit_s`` is an anytime
+stop for standalone solving (``propcover gtsp solve``, bench/); the stage never sets it.
+
 LKH is a heuristic: the ATSP tour is validated; if it is not cluster-contiguous the GTSP
 tour is repaired (sets in order of first visit, first node of each). Either way the node
 of every set is then re-optimised exactly for the set order on the float costs, and (by
@@ -31,7 +37,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from propcover.core.errors import ConfigError
+from propcover.core.errors import ConfigError, SafetyTimeExceeded
 from propcover.plugins.gtsp.common import Closed, best_nodes_for_order, cycle_cost
 from propcover.plugins.gtsp.scaling import Quantized, lkh_budget, quantize
 
@@ -43,7 +49,8 @@ class LKHOptions:
     runs: int = 1
     max_trials: int = 0  # 0 = max(number of ATSP nodes (LKH's default), 100)
     seed: int = 1
-    time_limit_s: float | None = None  # LKH TIME_LIMIT (per run, after the candidate-set ascent)
+    time_limit_s: float | None = None  # LKH TIME_LIMIT, an anytime stop (standalone use only: timing-dependent)
+    safety_time_s: float | None = None  # safety net: an LKH pass using this much CPU time raises SafetyTimeExceeded
     max_candidates: int = 10  # 5 (LKH default) left some tiny Noon–Bean instances suboptimal
     precision: int = 100  # LKH PRECISION; edge weights must stay below INT_MAX / (2·PRECISION)
     initial_period: int = 0  # 0 = LKH default (n/2); smaller speeds up the ascent on big instances
@@ -93,8 +100,9 @@ def _params_text(o: LKHOptions, n_nodes: int) -> str:
     lines = ["PROBLEM_FILE = :stdin:", f"RUNS = {o.runs}", f"SEED = {o.seed}",
              f"MAX_CANDIDATES = {o.max_candidates}", f"PRECISION = {o.precision}", "TRACE_LEVEL = 0"]
     lines.append(f"MAX_TRIALS = {o.max_trials or max(n_nodes, 100)}")
-    if o.time_limit_s is not None:
-        lines.append(f"TIME_LIMIT = {o.time_limit_s:.3f}")
+    limits = [t for t in (o.time_limit_s, o.safety_time_s) if t is not None]
+    if limits:
+        lines.append(f"TIME_LIMIT = {min(limits):.3f}")
     if o.initial_period:
         lines.append(f"INITIAL_PERIOD = {o.initial_period}")
     return "\n".join(lines) + "\n"
@@ -156,9 +164,16 @@ def _lkh_pass(cf: Closed, opts: LKHOptions, bound: np.ndarray, q: Quantized, bud
     if A.shape[0] < 3:
         seq = bound
     else:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         tour = np.asarray(lkh.solve_problem(_params_text(opts, A.shape[0]), _problem_text(A)), dtype=np.int64) - 1
         stats.lkh_seconds += time.perf_counter() - t0
+        cpu_s = time.process_time() - c0
+        if opts.safety_time_s is not None and cpu_s >= opts.safety_time_s:  # LKH's TIME_LIMIT may have cut it short
+            raise SafetyTimeExceeded(
+                f"LKH on the {A.shape[0]}-node Noon–Bean ATSP used {cpu_s:.1f} s of CPU, reaching its safety time "
+                f"of {opts.safety_time_s:g} s before its budget (runs = {opts.runs}, max_trials = "
+                f"{opts.max_trials or max(A.shape[0], 100)}) decided; a time-limited tour would depend on the "
+                f"machine's load, so none is kept or cached. Raise gtsp.safety_time_s or lower the budget")
         if len(tour) != A.shape[0] or not np.array_equal(np.sort(tour), np.arange(A.shape[0])):
             # not a tour of the ATSP at all: fall back to the upper-bound tour
             stats.extra["lkh_invalid"] = f"LKH returned {len(tour)} ids for {A.shape[0]} nodes"

@@ -1,9 +1,11 @@
 """Stages ``gtsp/lkh_noon_bean`` and ``gtsp/glns``: instance → tour, backend chosen by config.
 
 Both take ``instance: GTSPInstance`` and give ``tour: GTSPTour``. Wall time and solver
-statistics go to ``ctx.note`` (not into the artifact, which must be deterministic). A run
-is deterministic for fixed params unless its time limit is reached; the note says so
-when that happens.
+statistics go to ``ctx.note`` (not into the artifact, which must be deterministic). Counts
+decide when a search stops (LKH: runs × max_trials; GLNS: max_iterations and
+stall_iterations), with seeds from the params, so a tour is a function of the instance and
+the params. ``safety_time_s`` is a safety net, not part of the cache key: if it fires, the
+node fails (``SafetyTimeExceeded``) and nothing is cached.
 """
 from __future__ import annotations
 
@@ -25,8 +27,9 @@ class LKHNoonBeanParams:
     runs: int = param(3, ge=1, help="LKH RUNS (independent restarts; one run misses tours with fewer lift-offs)")
     max_trials: int = param(0, ge=0, help="LKH MAX_TRIALS per run; 0 = max(number of ATSP nodes (LKH default), 100)")
     seed: int = param(1, ge=0, help="LKH SEED (also seeds the upper-bound tour)")
-    time_limit_s: float | None = param(None, help="LKH TIME_LIMIT per run [s of CPU]; reaching it makes "
-                                                  "the result timing-dependent")
+    safety_time_s: float | None = param(None, semantic=False,
+                                        help="safety net [s of CPU per LKH pass]: reaching it fails the node; "
+                                             "runs × max_trials decide the tour; null = none")
     max_candidates: int = param(10, ge=2, help="LKH MAX_CANDIDATES (5 left tiny Noon–Bean instances suboptimal)")
     precision: int = param(100, ge=1, help="LKH PRECISION; weights must stay below INT_MAX/(2·PRECISION)")
     initial_period: int = param(0, ge=0, help="LKH INITIAL_PERIOD of the ascent; 0 = LKH default")
@@ -38,8 +41,8 @@ class LKHNoonBeanParams:
     def validate(self, where: str) -> None:
         from propcover.core.errors import ConfigError
 
-        if self.time_limit_s is not None and self.time_limit_s <= 0:
-            raise ConfigError(f"{where}.time_limit_s = {self.time_limit_s} must be > 0 (or null for none)")
+        if self.safety_time_s is not None and self.safety_time_s <= 0:
+            raise ConfigError(f"{where}.safety_time_s = {self.safety_time_s} must be > 0 (or null for none)")
 
 
 @dataclass
@@ -48,10 +51,9 @@ class GLNSParams:
     max_iterations: int = param(0, ge=0, help="iteration bound; 0 = 400 · number of sets")
     stall_iterations: int = param(0, ge=0, help="stop after this many iterations without a new best; "
                                                 "0 = max(100 · number of sets, 6 trials)")
-    time_limit_s: float | None = param(60.0, help="wall-clock limit [s]; reaching it makes the result "
-                                                  "timing-dependent; null = none")
-    clock: str = param("wall", choices=("wall", "cpu"), help="what time_limit_s measures: wall-clock or "
-                                                             "this process's CPU time")
+    safety_time_s: float | None = param(600.0, semantic=False,
+                                        help="wall-clock safety net [s]: reaching it fails the node; the "
+                                             "iteration budgets decide the tour; null = none")
     max_removal_fraction: float = param(0.3, gt=0.0, le=1.0, help="largest share of sets removed per iteration")
     max_removals: int = param(50, ge=1, help="largest number of sets removed per iteration")
     trial_iterations_per_set: int = param(30, ge=1, help="a trial anneals over this many iterations per set "
@@ -67,8 +69,8 @@ class GLNSParams:
     def validate(self, where: str) -> None:
         from propcover.core.errors import ConfigError
 
-        if self.time_limit_s is not None and self.time_limit_s <= 0:
-            raise ConfigError(f"{where}.time_limit_s = {self.time_limit_s} must be > 0 (or null for none)")
+        if self.safety_time_s is not None and self.safety_time_s <= 0:
+            raise ConfigError(f"{where}.safety_time_s = {self.safety_time_s} must be > 0 (or null for none)")
         if self.temperature_end > self.temperature_start:
             raise ConfigError(f"{where}: temperature_end = {self.temperature_end} exceeds "
                               f"temperature_start = {self.temperature_start}")
@@ -87,8 +89,8 @@ class _GTSPStage(Stage):
         res = solve_with_stats(inst, self.name, **dataclasses.asdict(self.params))
         msg = (f"{inst.n_sets} sets / {inst.n_nodes} nodes: cost {res.tour.cost:.6g} "
                f"in {res.seconds:.2f} s")
-        if res.stats.get("stopped_by") == "time_limit":
-            msg += " (time limit reached: result depends on timing)"
+        if res.stats.get("stopped_by"):
+            msg += f" (stopped by {res.stats['stopped_by']})"
         if res.stats.get("repaired"):
             msg += " (LKH tour was not cluster-contiguous: repaired)"
         passes = res.stats.get("passes") or []

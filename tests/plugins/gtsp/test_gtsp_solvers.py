@@ -100,8 +100,8 @@ def test_check_tour_catches_bad_tours():
 
 def test_glns_deterministic_for_a_seed():
     inst = random_instance(70, 12, max_size=4)
-    a = solve(inst, "glns", seed=5, time_limit_s=None, max_iterations=400)
-    b = solve(inst, "glns", seed=5, time_limit_s=None, max_iterations=400)
+    a = solve(inst, "glns", seed=5, max_iterations=400)
+    b = solve(inst, "glns", seed=5, max_iterations=400)
     assert np.array_equal(a.nodes, b.nodes)
 
 

@@ -33,7 +33,7 @@ class TestLKHNoonBeanContract(StageContract):
 
 class TestGLNSContract(StageContract):
     stage_cls = GLNS
-    params = {"seed": 3, "time_limit_s": None}
+    params = {"seed": 3}
 
     def make_inputs(self):
         return {"instance": random_instance(2, 7, open_path=True)}
@@ -99,3 +99,34 @@ def test_python_dash_m(gtsp_file):
                         "--backend", "glns", "--time-limit", "3"], capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     assert json.loads(r.stdout)["cost"] > 0
+
+
+def test_glns_safety_time_fails_the_node_instead_of_returning_a_timed_tour():
+    """The iteration budgets decide the tour; the safety time only fails loudly (and is not in the key)."""
+    from propcover.core.errors import SafetyTimeExceeded
+    from propcover.core.params import semantic_params
+
+    inst = random_instance(6, 40, max_size=4)
+    with pytest.raises(SafetyTimeExceeded, match="GLNS on 40 sets.*safety time of 1e-09 s.*gtsp.safety_time_s"):
+        run_stage(GLNS, {"seed": 1, "safety_time_s": 1e-9}, {"instance": inst})
+    a = run_stage(GLNS, {"seed": 1, "max_iterations": 300, "safety_time_s": 600.0}, {"instance": inst})["tour"]
+    b = run_stage(GLNS, {"seed": 1, "max_iterations": 300, "safety_time_s": None}, {"instance": inst})["tour"]
+    assert np.array_equal(a.nodes, b.nodes)
+    assert "safety_time_s" not in semantic_params(GLNS.Params(safety_time_s=5.0))
+    assert "safety_time_s" not in semantic_params(LKHNoonBean.Params(safety_time_s=5.0))
+
+
+def test_lkh_safety_time_fails_loudly_when_lkh_may_have_been_cut_short(monkeypatch):
+    """An LKH pass that used the safety time of CPU raises; one under it gives the tour of no limit."""
+    import time
+
+    from propcover.core.errors import SafetyTimeExceeded
+
+    inst = random_instance(7, 12)
+    free = run_stage(LKHNoonBean, {"seed": 2, "runs": 1}, {"instance": inst})["tour"]
+    limited = run_stage(LKHNoonBean, {"seed": 2, "runs": 1, "safety_time_s": 600.0}, {"instance": inst})["tour"]
+    assert np.array_equal(free.nodes, limited.nodes)
+    ticks = iter(range(0, 10**6, 1000))  # every process_time() call: 1000 s of CPU later
+    monkeypatch.setattr(time, "process_time", lambda: float(next(ticks)))
+    with pytest.raises(SafetyTimeExceeded, match="LKH on the .*safety time of 600 s"):
+        run_stage(LKHNoonBean, {"seed": 2, "runs": 1, "safety_time_s": 600.0}, {"instance": inst})
