@@ -18,7 +18,9 @@ partial shortcuts, each kept only if it lowers the cost
 (tool travel [m] plus a small C-space length term, so that DOFs that do not move the tool
 are straightened too) and if every changed segment passes ``checker.motion_valid``. The
 endpoints are never moved. Rows that lie on the straight line between their neighbours
-are dropped at the end (the same path with fewer waypoints). Deterministic for a seed.
+are dropped at the end (the same path with fewer waypoints). It stops after ``attempts``
+trials (a count, not a time) drawn from a Generator seeded with ``seed``, which the caller
+derives from its params and inputs (``assembly.refine``): deterministic for a seed.
 """
 from __future__ import annotations
 
