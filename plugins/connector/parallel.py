@@ -5,8 +5,10 @@ chunk is a pure function of its arguments, so results are identical for any numb
 workers. Every planner call carries its own seed, ``pair_seed`` of the stage's seed param,
 the ids of its two configurations (points or clusters of the stage's inputs) and the
 attempt number, and stops on the planner's budget of states checked (``liftoff``): which
-worker runs it, in which order, and how busy the machine is change nothing. Module-level functions with picklable arguments (robot spec, collision model,
-plain arrays) as the process pool requires; each worker process builds its kinematics and
+worker runs it, in which order, and how busy the machine is change nothing.
+
+Module-level functions with picklable arguments (robot spec, collision model, plain
+arrays) as the process pool requires; each worker process builds its kinematics and
 checker once per (robot, model) and keeps them in a small cache.
 """
 from __future__ import annotations
