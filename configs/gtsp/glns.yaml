@@ -3,7 +3,7 @@ plugin: glns
 seed: 0
 max_iterations: 0      # 0 = 400 · number of sets
 stall_iterations: 0    # 0 = max(100 · number of sets, 6 trials)
-safety_time_s: 600.0   # wall-clock safety net [s]: fails the node (the iteration budgets decide); null = none
+safety_time_s: 1800.0  # wall-clock safety net [s]: fails the node (the iteration budgets decide); null = none
 max_removal_fraction: 0.3
 max_removals: 50
 trial_iterations_per_set: 30

@@ -51,7 +51,7 @@ class GLNSParams:
     max_iterations: int = param(0, ge=0, help="iteration bound; 0 = 400 · number of sets")
     stall_iterations: int = param(0, ge=0, help="stop after this many iterations without a new best; "
                                                 "0 = max(100 · number of sets, 6 trials)")
-    safety_time_s: float | None = param(600.0, semantic=False,
+    safety_time_s: float | None = param(1800.0, semantic=False,
                                         help="wall-clock safety net [s]: reaching it fails the node; the "
                                              "iteration budgets decide the tour; null = none")
     max_removal_fraction: float = param(0.3, gt=0.0, le=1.0, help="largest share of sets removed per iteration")
