@@ -39,3 +39,13 @@ class Interrupted(KeyboardInterrupt):
         super().__init__(signal_name)
         self.signal_name = signal_name
         self.signum = signum
+
+
+class SafetyTimeExceeded(PropcoverError):
+    """A budgeted step (planner query, GTSP search) ran past its wall-clock safety net.
+
+    Budgets (iterations, states checked, trials) decide when such a step stops; the
+    safety time only guards against a runaway or a machine far slower than expected.
+    A result cut short by it would depend on the load, so the node fails instead and
+    nothing is cached.
+    """
