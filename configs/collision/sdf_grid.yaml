@@ -10,6 +10,6 @@ planning_margin_m: 0.002  # δ: planned states keep d_O > δ and clearance ≥ d
 occupancy_rays: 3
 validation_points: 4000
 seed: 0
-fine_spacing_m: 0.005    # finer grid over the surfaces (tool spheres in contact are certified by it); 0 = none
+fine_spacing_m: 0.004    # finer grid over the surfaces (tool spheres in contact are certified by it); 0 = none
 fine_padding_m: 0.08
 fine_max_nodes: 16000000

@@ -255,15 +255,25 @@ class LayeredSDF:
     def __call__(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(f_SDF (K,) float32, error bound (K,) float64) at ``points`` (K, 3)."""
         p = np.asarray(points).reshape(-1, 3)
-        val = self.coarse(p)
-        err = np.full(len(p), self.coarse_error_m)
+        if not self.fine:
+            return self.coarse(p), np.full(len(p), self.coarse_error_m)
+        val = np.empty(len(p), dtype=np.float32)
+        err = np.empty(len(p))
         todo = np.ones(len(p), dtype=bool)
         for g, e, lo, hi in self.fine:
-            idx = np.flatnonzero(todo & np.all((p >= lo) & (p <= hi), axis=1))
+            inside = todo & (p[:, 0] >= lo[0]) & (p[:, 0] <= hi[0]) & (p[:, 1] >= lo[1]) & (p[:, 1] <= hi[1]) \
+                & (p[:, 2] >= lo[2]) & (p[:, 2] <= hi[2])
+            idx = np.flatnonzero(inside)
             if len(idx):
                 val[idx] = g(p[idx])
                 err[idx] = e
                 todo[idx] = False
+        rest = np.flatnonzero(todo)
+        if len(rest) == len(p):
+            return self.coarse(p), np.full(len(p), self.coarse_error_m)
+        if len(rest):
+            val[rest] = self.coarse(p[rest])
+            err[rest] = self.coarse_error_m
         return val, err
 
 

@@ -95,16 +95,36 @@ def validation_points(obstacles: ObstacleSet, lo: np.ndarray, hi: np.ndarray, co
     return np.clip(np.concatenate([uni, near]), lo, hi)
 
 
+def _face_keys(V: np.ndarray, F: np.ndarray) -> set[bytes]:
+    """Each triangle as its sorted corner coordinates (rounded to 1 µm), to find shared faces."""
+    corners = np.round(np.asarray(V, float)[np.asarray(F, np.int64)] * 1e6).astype(np.int64)  # (F, 3, 3)
+    order = np.lexsort(corners.transpose(2, 0, 1)[::-1], axis=-1)
+    corners = np.take_along_axis(corners, order[..., None], axis=1)
+    return {row.tobytes() for row in corners.reshape(len(F), 9)}
+
+
 def with_surfaces(obstacles: ObstacleSet, surfaces: SurfaceSet | None) -> tuple[ObstacleSet, list[bool]]:
     """The obstacles plus the surfaces to clean (``surface:<name>``; open meshes are thin
     shells): no robot body may enter the blade it cleans, only its contact face (not a body)
-    touches it. Returns the set and which entries are surfaces."""
+    touches it. A surface whose every triangle is already an obstacle's (a generated blade
+    face on its blade solid) adds nothing and is left out, so the distance queries do not
+    search the same triangles twice. Returns the set and which entries are surfaces."""
     if surfaces is None or not surfaces.names:
         return obstacles, [False] * len(obstacles.names)
-    names = list(obstacles.names) + [f"surface:{n}" for n in surfaces.names]
-    merged = ObstacleSet(names=names, vertices=list(obstacles.vertices) + list(surfaces.vertices),
-                         faces=list(obstacles.faces) + list(surfaces.faces), no_go=list(obstacles.no_go))
-    return merged, [False] * len(obstacles.names) + [True] * len(surfaces.names)
+    known: set[bytes] = set()
+    for V, F in zip(obstacles.vertices, obstacles.faces):
+        known |= _face_keys(V, F)
+    names, verts, faces = list(obstacles.names), list(obstacles.vertices), list(obstacles.faces)
+    is_surface = [False] * len(names)
+    for n, V, F in zip(surfaces.names, surfaces.vertices, surfaces.faces):
+        if _face_keys(V, F) <= known:
+            continue
+        names.append(f"surface:{n}")
+        verts.append(V)
+        faces.append(F)
+        is_surface.append(True)
+    merged = ObstacleSet(names=names, vertices=verts, faces=faces, no_go=list(obstacles.no_go))
+    return merged, is_surface
 
 
 def fine_box(surfaces: SurfaceSet, padding_m: float, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:

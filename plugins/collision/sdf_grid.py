@@ -19,7 +19,7 @@ class SdfGridParams(MotionParams):
     occupancy_rays: int = param(3, ge=1, help="rays per inside test (odd; majority vote against edge hits)")
     validation_points: int = param(4000, ge=1, help="random points on which the grid error is measured")
     seed: int = param(0, help="seed of the validation points")
-    fine_spacing_m: float = param(0.005, ge=0.0, help="spacing of the finer grid over the surfaces [m]; 0 = none "
+    fine_spacing_m: float = param(0.004, ge=0.0, help="spacing of the finer grid over the surfaces [m]; 0 = none "
                                                      "(its error bound √3/2·h decides which tool spheres need an "
                                                      "exact mesh query in contact)")
     fine_padding_m: float = param(0.08, ge=0.0, help="the fine grid covers the surfaces' bounding box padded by this [m]")

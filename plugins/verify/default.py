@@ -125,8 +125,9 @@ def exact_report(robot: RobotSpec, model: CollisionModel, surfaces: SurfaceSet, 
     no-go regions, on the densely resampled trajectory (``exact.py``): the Hermite interpolant
     of the knots and, with ``check_uniform``, of the exported uniform samples (trajectory.csv)."""
     bodies = RobotBodies(robot.urdf, robot.dof_names, robot.floating_base, robot.tool_frame)
-    meshes = [Mesh(n, v, f, "obstacle", w) for n, v, f, w in zip(model.obstacle_names, model.vertices,
-                                                                  model.faces, model.watertight)]
+    surface = model.is_surface or [False] * len(model.obstacle_names)  # the surfaces come below, by their names
+    meshes = [Mesh(n, v, f, "obstacle", w) for n, v, f, w, s in zip(model.obstacle_names, model.vertices,
+                                                                     model.faces, model.watertight, surface) if not s]
     meshes += [Mesh(n, v, f, "surface") for n, v, f in zip(surfaces.names, surfaces.vertices, surfaces.faces)]
     checker = ExactChecker(bodies, meshes, model.no_go)
     args = (p.exact_max_step_m, p.exact_max_joint_step_rad, p.exact_band_m)

@@ -145,3 +145,67 @@ def test_rerun_log_writes_meshes_and_sdf_slice(which, request, tmp_path):
     rec.flush()
     del rec
     assert out.stat().st_size > 10_000  # meshes + a 160×160 coloured slice
+
+
+def _sheet(z: float, half: float = 0.3, n: int = 7) -> SurfaceSet:
+    """An open square sheet at height z facing +z (a 'surface to clean')."""
+    xs = np.linspace(-half, half, n)
+    X, Y = np.meshgrid(xs, xs, indexing="ij")
+    V = np.c_[X.ravel(), Y.ravel(), np.full(X.size, z)]
+    F = []
+    for i in range(n - 1):
+        for j in range(n - 1):
+            a, b, c, d = i * n + j, (i + 1) * n + j, (i + 1) * n + j + 1, i * n + j + 1
+            F += [[a, b, c], [a, c, d]]
+    return SurfaceSet(names=["sheet"], vertices=[V], faces=[np.asarray(F, np.int64)],
+                      root_vertices=[np.array([0], np.int64)])
+
+
+def test_surfaces_are_obstacles_unless_an_obstacle_already_holds_them(scene):
+    """The surface to clean is an obstacle for every robot body (a thin shell); one whose
+    triangles an obstacle already has (a blade face on its solid) is not added twice."""
+    from propcover.plugins.collision.model import make_model, with_surfaces
+    from propcover.plugins.collision.sdf_grid import SdfGridParams
+    from propcover.core.params import build_params
+
+    sheet = _sheet(-0.8)
+    merged, is_surface = with_surfaces(scene, sheet)
+    assert merged.names[-1] == "surface:sheet" and is_surface == [False] * len(scene.names) + [True]
+    same = SurfaceSet(names=["rudder_face"], vertices=[scene.vertices[0]], faces=[scene.faces[0][:10]],
+                      root_vertices=[np.array([0], np.int64)])
+    assert with_surfaces(scene, same)[0].names == list(scene.names)  # its triangles are the rudder's
+    p = build_params(SdfGridParams, dict(GRID_PARAMS, fine_spacing_m=0.01, fine_padding_m=0.05), "collision/sdf_grid")
+    model = make_model(scene, "sdf_grid", p, surfaces=sheet)
+    from propcover.plugins.collision.checker import CollisionChecker
+
+    ck = CollisionChecker(model, ball_robot())
+    pts = np.array([[0.0, 0.0, -0.8 + 0.003], [0.1, -0.1, -0.8 - 0.002]])
+    assert np.allclose(ck.sphere_clearance(pts[:, None, :], np.array([0.01]))[:, 0], [-0.007, -0.008], atol=1e-4)
+
+
+def test_fine_grid_answers_inside_its_box_with_its_smaller_error(scene):
+    """Inside the fine box the lookup is the fine grid's (error ≤ √3/2·h_fine), outside the coarse one."""
+    from propcover.core.params import build_params
+    from propcover.plugins.collision.checker import CollisionChecker
+    from propcover.plugins.collision.model import layered_sdf, make_model
+    from propcover.plugins.collision.sdf_grid import SdfGridParams
+
+    sheet = _sheet(-0.8)
+    p = build_params(SdfGridParams, dict(GRID_PARAMS, fine_spacing_m=0.01, fine_padding_m=0.05), "collision/sdf_grid")
+    model = make_model(scene, "sdf_grid", p, surfaces=sheet)
+    assert model.fine_grid.size and model.fine_spacing_m == 0.01
+    lo = model.fine_origin
+    hi = lo + 0.01 * (np.array(model.fine_grid.shape) - 1)
+    assert np.all(lo <= [-0.35, -0.35, -0.85]) and np.all(hi >= [0.35, 0.35, -0.75])
+    rng = np.random.default_rng(4)
+    inside = rng.uniform(lo, hi, (3000, 3))
+    outside = inside + [0.0, 0.0, 0.6]
+    val, err = layered_sdf(model)(np.r_[inside, outside])
+    ck = CollisionChecker(model, ball_robot())
+    exact = ck.exact_sdf(np.r_[inside, outside])
+    assert np.all(err[:3000] == pytest.approx(max(model.fine_error_m, np.sqrt(3) / 2 * 0.01)))
+    assert np.all(err[3000:] == ck.grid_error_bound_m) and ck.grid_error_bound_m > err[0]
+    assert np.all(np.abs(val - exact) <= err + 1e-6)
+    # the banded query is exact where the grid cannot certify, at the fine band near the sheet
+    near = np.array([[0.05, 0.02, -0.8 + 0.02]])
+    assert ck.sphere_clearance(near[:, None, :], np.array([0.01]))[0, 0] == pytest.approx(0.01, abs=1e-5)
