@@ -23,6 +23,9 @@ fix_tool_spin: true
 # 6 components): 1 round gives 7 lift-offs (8 surface pieces), 0 gives 9 (10), for +70 s of HL checks.
 neighbour_rounds: 1
 neighbour_gap: 0.5         # ... only from neighbour solutions farther than this (‖Δξ‖_A) from all of the cluster's families
+# Tilted repair of solutions in collision (|σ_t·n + 1| ≤ tilt, ≤ τ_o; 0 = the paper's exact normal). Default scene:
+# tilt 0.05 keeps 6 more root points (60 → 54 removed) for 10× the IK time and 1.8× the families (HL pairs).
+tilt: 0.0
 iters: 60
 polish_iters: 15
 damping: 0.001

@@ -19,7 +19,7 @@ CONNECTOR_CODE_DEPS: tuple[str, ...] = (
     "propcover.plugins.ik.problem", "propcover.plugins.ik.solvers", "propcover.plugins.ik.repair",
     "propcover.plugins.robot.kinematics", "propcover.plugins.robot.chain",
     "propcover.plugins.collision.checker", "propcover.plugins.collision.geometry",
-    "propcover.plugins.liftoff", "propcover.plugins.liftoff.ompl_rrt_connect",
+    "propcover.plugins.collision.model", "propcover.plugins.liftoff", "propcover.plugins.liftoff.ompl_rrt_connect",
     "propcover.plugins.liftoff.straight_shortcut", "propcover.core.seeds",
 )
 

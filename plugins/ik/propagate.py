@@ -60,7 +60,7 @@ from typing import Any
 
 import numpy as np
 
-from propcover.plugins.ik.artifacts import OK
+from propcover.plugins.ik.artifacts import COLLISION, OK
 from propcover.plugins.ik.problem import (IKValidator, drop_near_duplicates, removal_reason, tool_spin_dofs,
                                           vehicle_seed, wrap_yaw, wrap_yaw_near)
 from propcover.plugins.scene.artifacts import RobotSpec
@@ -91,6 +91,7 @@ class IKSetup:
     yaw_center_rad: float = float(np.pi)
     fix_tool_spin: bool = True
     neighbour_gap: float = 0.0
+    tilt: float = 0.0  # solutions in collision are repaired with the tool axis tilted within |σ·n + 1| ≤ tilt
 
 
 @dataclass
@@ -111,8 +112,8 @@ class ClusterResult:
     promotions: int = 0
 
 
-def _context(setup: IKSetup) -> tuple[Any, IKValidator, Any]:
-    """(kinematics, validator, solver) for this process, built once per setup key."""
+def _context(setup: IKSetup) -> tuple[Any, IKValidator, Any, Any]:
+    """(kinematics, validator, solver, collision checker) for this process, built once per setup key."""
     hit = _CTX_CACHE.get(setup.key)
     if hit is None:
         from propcover.plugins.collision.checker import CollisionChecker
@@ -126,10 +127,32 @@ def _context(setup: IKSetup) -> tuple[Any, IKValidator, Any]:
             solver = CasadiIKSolver.cached(kin, **setup.solver_opts)
         else:
             solver = DLSIKSolver(kin, **setup.solver_opts)
-        hit = (kin, validator, solver)
+        hit = (kin, validator, solver, checker)
         _CTX_CACHE.clear()  # one setup at a time per process: bounded memory
         _CTX_CACHE[setup.key] = hit
     return hit
+
+
+def validate_tilted(kin: Any, validator: IKValidator, checker: Any, tilt: float, X: np.ndarray, P: np.ndarray,
+                    N: np.ndarray) -> tuple[np.ndarray, Any]:
+    """(ξ, verdict) of solutions X at targets (P, N). With ``tilt`` > 0 a solution in
+    collision is first repaired with the tool axis tilted within |σ_t·n + 1| ≤ tilt
+    (``ik.repair``: that lifts the disk's rim off the hub at the blade roots) and kept if it
+    then passes; tilt = 0 is the paper's exact normal (2c)."""
+    v = validator.check(X, P, N)
+    if tilt > 0:
+        bad = np.flatnonzero(v.code == COLLISION)
+        if len(bad):
+            from propcover.plugins.ik.repair import repair
+
+            Xr = repair(kin, lambda q: np.asarray(checker.sdf(q), float), X[bad], P[bad], N[bad], tilt=tilt)
+            vr = validator.check(Xr, P[bad], N[bad])
+            good = vr.code == OK
+            X = X.copy()
+            X[bad[good]] = Xr[good]
+            v.code[bad[good]] = OK
+            v.d_O[bad[good]] = vr.d_O[good]
+    return X, v
 
 
 def q_samples(robot: RobotSpec, m_sam: int, seed: int, fixed: tuple[int, ...] | np.ndarray = ()) -> np.ndarray:
@@ -152,7 +175,7 @@ def q_samples(robot: RobotSpec, m_sam: int, seed: int, fixed: tuple[int, ...] | 
 class _ClusterSolver:
     def __init__(self, setup: IKSetup, res: ClusterResult) -> None:
         self.s = setup
-        self.kin, self.validator, self.solver = _context(setup)
+        self.kin, self.validator, self.solver, self.checker = _context(setup)
         self.res = res
         n = self.kin.n
         off = 6 if setup.robot.floating_base else 0
@@ -189,6 +212,9 @@ class _ClusterSolver:
             out.append(sorted(comp))
         return out
 
+    def validate(self, X: np.ndarray, P: np.ndarray, N: np.ndarray) -> tuple[np.ndarray, Any]:
+        return validate_tilted(self.kin, self.validator, self.checker, self.s.tilt, X, P, N)
+
     def sample_at(self, j: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Valid, de-duplicated exemplar solutions at point j: (sols (M,n), d_O (M,), all codes)."""
         if j not in self.sampled:
@@ -198,7 +224,7 @@ class _ClusterSolver:
             X0 = vehicle_seed(self.kin, self.Q, P, N, yaw_center=self.s.yaw_center_rad)
             W = np.tile(self.w_sample, (M, 1))
             X = wrap_yaw(self.kin, self.solver.solve(P, N, X0, X0, W), self.s.yaw_center_rad)
-            v = self.validator.check(X, P, N)
+            X, v = self.validate(X, P, N)
             self.res.solves += M
             ok = np.flatnonzero(v.code == OK)
             self.res.valid_solves += len(ok)
@@ -218,7 +244,7 @@ class _ClusterSolver:
         X0 = np.tile(sols, (T, 1))
         W = np.tile(self.A, (T * M, 1))
         X = wrap_yaw_near(self.kin, self.solver.solve(P, N, X0, X0, W), X0)
-        v = self.validator.check(X, P, N)
+        X, v = self.validate(X, P, N)
         self.res.solves += T * M
         ok = v.code == OK
         self.res.valid_solves += int(ok.sum())
@@ -303,7 +329,7 @@ def neighbour_families(setup: IKSetup, job: tuple[np.ndarray, np.ndarray, np.nda
     has its continuation here. Returns (families (K', L, n), d_O (K', L)).
     """
     members, own, seeds = job
-    kin, validator, solver = _context(setup)
+    kin, validator, solver, checker = _context(setup)
     n, L = kin.n, len(members)
     empty = (np.zeros((0, L, n)), np.zeros((0, L)))
     A = np.asarray(setup.A_diag, float) if setup.A_diag else np.ones(n)
@@ -316,7 +342,7 @@ def neighbour_families(setup: IKSetup, job: tuple[np.ndarray, np.ndarray, np.nda
     K = len(seeds)
     P, N = np.tile(setup.points[ex], (K, 1)), np.tile(setup.normals[ex], (K, 1))
     X = wrap_yaw_near(kin, solver.solve(P, N, seeds, seeds, np.tile(A, (K, 1))), seeds)
-    v = validator.check(X, P, N)
+    X, v = validate_tilted(kin, validator, checker, setup.tilt, X, P, N)
     ok = np.flatnonzero(v.code == OK)
     if len(ok) == 0:
         return empty
@@ -334,7 +360,7 @@ def neighbour_families(setup: IKSetup, job: tuple[np.ndarray, np.ndarray, np.nda
         Pj, Nj = np.repeat(setup.points[others], M, axis=0), np.repeat(setup.normals[others], M, axis=0)
         X0 = np.tile(sols, (T, 1))
         Xj = wrap_yaw_near(kin, solver.solve(Pj, Nj, X0, X0, np.tile(A, (T * M, 1))), X0)
-        vj = validator.check(Xj, Pj, Nj)
+        Xj, vj = validate_tilted(kin, validator, checker, setup.tilt, Xj, Pj, Nj)
         okj = (vj.code == OK).reshape(T, M)
         F[:, 1:] = Xj.reshape(T, M, n).transpose(1, 0, 2)
         D[:, 1:] = vj.d_O.reshape(T, M).T

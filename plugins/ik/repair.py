@@ -15,7 +15,11 @@ With ``tilt`` > 0 the tool axis may leave −n inside the cone |σ_t·n + 1| ≤
 allows τ_o): the null space is then that of the 3-D position task alone, and the steps
 back onto the task aim σ_t at the nearest axis inside the cone. The links next to the
 tool (the wrist) are fixed by (p, n) exactly; only a tilt moves them away from the hub
-at the blade roots.
+at the blade roots. The tool's own spheres (its disk behind the contact face) are fixed
+by (p, n) too, so without a tilt they are left out; with one, they are pushed toward
+``tool_margin_m`` only (in contact the disk sits a few millimetres off the blade by
+design; a larger margin would tilt every contact away from its surface): that is what
+lifts the disk's rim off the hub where it would touch it.
 """
 from __future__ import annotations
 
@@ -98,12 +102,13 @@ def _task_step(kin: Any, X: np.ndarray, P: np.ndarray, N: np.ndarray, damping: f
 
 def repair(kin: Any, sdf: Any, X: np.ndarray, P: np.ndarray, N: np.ndarray, margin_m: float = 0.02,
            iters: int = 150, step: float = 1.0, max_step: float = 0.05, damping: float = 1e-4,
-           polish: int = 10, tilt: float = 0.0) -> np.ndarray:
+           polish: int = 10, tilt: float = 0.0, tool_margin_m: float = 0.003) -> np.ndarray:
     """Push ξ (B,n) out of collision keeping k_t = p, σ_t = −n; ``sdf(points (M,3)) -> (M,)`` [m].
 
     ``step`` scales the null-space move per iteration (times the deepest shortfall),
     ``max_step`` bounds it [m or rad per DOF]; ``polish`` Gauss-Newton steps end it. Rows
-    already clear by ``margin_m`` are left as they are. ``tilt``: see the module doc.
+    already clear by ``margin_m`` are left as they are. ``tilt``, ``tool_margin_m``: see the
+    module doc.
     """
     X = np.array(X, dtype=np.float64)
     if len(X) == 0:
@@ -115,14 +120,16 @@ def repair(kin: Any, sdf: Any, X: np.ndarray, P: np.ndarray, N: np.ndarray, marg
     lo, hi = kin.lower, kin.upper
     radii = np.asarray(kin.sphere_radius, float)
     pinned = _pinned_spheres(kin)
+    target = np.where(pinned, tool_margin_m, margin_m) if tilt > 0 else np.full(len(pinned), margin_m)
     h = 1e-3
     E = np.eye(3) * h
     for _ in range(iters):
         C, Js = _sphere_jacobians(kin, X)
         B, S = C.shape[:2]
         d = sdf(C.reshape(-1, 3)).reshape(B, S) - radii
-        short = np.clip(margin_m - d, 0.0, None)  # (B,S) how far each sphere is from the margin
-        short[:, pinned] = 0.0  # the tool's own spheres touch the blade by design; the task fixes them
+        short = np.clip(target - d, 0.0, None)  # (B,S) how far each sphere is from its margin
+        if tilt == 0:
+            short[:, pinned] = 0.0  # the task fixes the tool's own spheres: nothing can move them
         rows = np.flatnonzero(short.max(axis=1) > 0)
         if not len(rows):
             break

@@ -55,6 +55,13 @@ class IKParams:
     neighbour_gap: float = param(0.5, ge=0.0, help="neighbour seeding uses only the neighbours' solutions farther "
                                                    "than this ‖Δξ‖_A from every family of the cluster (those "
                                                    "without a continuation there; 0 = all)")
+    tilt: float = param(0.0, ge=0.0, help="solutions in collision are repaired with the tool axis tilted within "
+                                          "|σ_t·n + 1| ≤ tilt (≤ τ_o; 0 = the paper's exact normal, eq. 2c)")
+
+    def validate(self, where: str) -> None:
+        if self.tilt > self.tau_o:
+            raise ConfigError(f"{where}.tilt = {self.tilt} exceeds tau_o = {self.tau_o}: the validator would refuse "
+                              f"every tilted solution")
 
 
 @dataclass
@@ -81,6 +88,7 @@ class _IKStage(Stage):
                  "propcover.plugins.ik.artifacts", "propcover.plugins.robot.kinematics",
                  "propcover.plugins.robot.casadi_fk", "propcover.plugins.robot.chain",
                  "propcover.plugins.collision.checker", "propcover.plugins.collision.geometry",
+                 "propcover.plugins.collision.model", "propcover.plugins.ik.repair",
                  "propcover.plugins.connectivity.components")
 
     def solver_opts(self) -> dict:
@@ -116,7 +124,7 @@ class _IKStage(Stage):
                         solver_opts=self.solver_opts(), m_sam=p.m_sam, seed=p.seed, a=p.a, tau_p_m=p.tau_p_m,
                         tau_o=p.tau_o, dup_tol=p.dup_tol, A_diag=list(p.A_diag), base_weight=p.base_weight,
                         yaw_center_rad=float(p.yaw_center_rad), fix_tool_spin=bool(p.fix_tool_spin),
-                        neighbour_gap=float(p.neighbour_gap))
+                        neighbour_gap=float(p.neighbour_gap), tilt=float(p.tilt))
         labels = np.asarray(cl.labels, np.int64)
         jobs = [(c, np.flatnonzero(labels == c), int(cl.exemplars[c])) for c in range(len(cl.exemplars))]
         results = ctx.map(functools.partial(solve_cluster, setup), jobs, desc="IK per cluster")

@@ -122,3 +122,39 @@ def test_island_tilt_must_stay_below_tau_o():
 
     with pytest.raises(ConfigError, match="island_tilt"):
         build_params(LLParams, {"island_tilt": 0.2, "tau_o": 0.2}, "ll_graph")
+
+
+def test_a_tilt_lifts_the_tool_disk_off_an_obstacle_beside_the_contact(scene):
+    """The disk's own spheres (behind the contact face) are fixed by (p, n): a ball touching the
+    disk's rim (a hub beside a root point) is cleared only by tilting the tool inside the cone,
+    and the disk is pushed only to ``tool_margin_m``, not to the other spheres' margin."""
+    from propcover.plugins.ik.repair import _pinned_spheres
+
+    kin = Kinematics(scene.robot)
+    ik, s = scene.ik, scene.samples
+    rows = np.flatnonzero(ik.family == 0)[:4]
+    X0, P, N = ik.configs[rows], s.points[ik.point[rows]], s.normals[ik.point[rows]]
+    tool = np.flatnonzero(np.asarray(scene.robot.sphere_frame) == scene.robot.tool_frame)
+    C = kin.sphere_centers(X0)[:, tool]
+    radial = (C - P[:, None]) - np.einsum("bsi,bi->bs", C - P[:, None], N)[..., None] * N[:, None]
+    rim = np.argmax(np.linalg.norm(radial, axis=2), axis=1)  # a disk sphere on the rim
+    c, r = C[np.arange(len(rows)), rim], kin.sphere_radius[tool[rim]]
+    out = radial[np.arange(len(rows)), rim]
+    out /= np.linalg.norm(out, axis=1, keepdims=True)  # radially outward in the disk's plane
+    R_o = 0.05
+    o = c + out * (r + R_o - 0.004)[:, None]  # a ball 4 mm into the rim sphere, beside the contact
+    sdf, clearance = ball_per_row(kin, o, R_o)
+    assert _pinned_spheres(kin)[tool].all()
+
+    def disk_clearance(X):
+        d = sdf(kin.sphere_centers(X).reshape(-1, 3)).reshape(len(X), -1) - kin.sphere_radius
+        return d[:, tool].min(axis=1)
+
+    assert (disk_clearance(X0) < 0).all()
+    assert np.array_equal(repair(kin, sdf, X0, P, N, margin_m=0.02), X0)  # no tilt: nothing can move the disk
+    tilted = repair(kin, sdf, X0, P, N, margin_m=0.02, tilt=0.1, tool_margin_m=0.002)
+    assert (disk_clearance(tilted) > 0).all()
+    ev = kin.evaluate(tilted)
+    assert np.linalg.norm(ev["p_t"] - P, axis=1).max() < 1e-4
+    ori = np.abs(np.einsum("bi,bi->b", ev["n_t"], N) + 1.0)
+    assert 1e-4 < ori.max() <= 0.1 + 1e-3
