@@ -75,7 +75,10 @@ EXTRA = [Row("wall time [s]", "wall_time_s", 0),
          Row("lift-off path length [m]", "liftoff_path_length_m", 1),
          Row("contact time [s]", "contact_time_s", 0),
          Row("lift-off time [s]", "liftoff_time_s", 0),
-         Row("area coverage [%]", "area_coverage", 1, 100.0)]
+         Row("area coverage [%]", "area_coverage", 1, 100.0),
+         Row("min. dist. to surfaces [cm]", "min_surface_distance_cm", 2),
+         Row("min. dist. of tool body [cm]", "min_tool_body_distance_cm", 2),
+         Row("min. dist. planner model [cm]", "min_sphere_distance_cm", 2)]
 # (label, our metric, the paper's metric): the contact rows compare the surface part alone with the
 # paper's totals, as our one-blade paths have lift-offs between C-space islands the paper's do not report
 RATIOS = [("sharp turns", "sharp_turns", "sharp_turns"), ("trajectory time", "trajectory_time_s", "trajectory_time_s"),
