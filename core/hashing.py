@@ -8,12 +8,14 @@ invalidation there.
 """
 from __future__ import annotations
 
+import ast
 import dataclasses
+import functools
 import hashlib
-import inspect
+import importlib.util
 import json
 import math
-import sys
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -64,25 +66,102 @@ def digest_array(a: np.ndarray) -> str:
     return h.hexdigest()
 
 
-def source_digest(cls: type) -> str:
-    """sha256 of the source of the module defining ``cls`` and of its declared code deps.
+PACKAGE = "propcover"
 
-    A stage may list extra modules in ``code_deps`` (module names) whose source also
-    determines its output; everything else is covered by the plugin ``version``.
+
+def _strip_docstrings(tree: ast.AST) -> ast.AST:
+    """Drop the docstring of the module and of every class and function (in place)."""
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)):
+            body = node.body
+            if body and isinstance(body[0], ast.Expr) and isinstance(getattr(body[0], "value", None), ast.Constant) \
+                    and isinstance(body[0].value.value, str):
+                node.body = body[1:] or [ast.Pass()]
+    return tree
+
+
+def _module_spec(name: str) -> Any:
+    try:
+        return importlib.util.find_spec(name)
+    except (ImportError, ValueError):
+        return None
+
+
+def _imported_modules(tree: ast.AST, name: str, is_package: bool, package: str = PACKAGE) -> set[str]:
+    """The ``propcover`` modules a module's source imports, anywhere in it (lazy imports in
+    functions too); ``from pkg import sub`` counts ``pkg.sub`` when that is a module."""
+    here = name if is_package else name.rpartition(".")[0]
+    out: set[str] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            out.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = here.split(".")
+                base = base[:len(base) - (node.level - 1)] if node.level > 1 else base
+                mod = ".".join(base + ([node.module] if node.module else []))
+            else:
+                mod = node.module or ""
+            out.add(mod)
+            for a in node.names:
+                if a.name != "*" and (mod == package or mod.startswith(package + ".")) \
+                        and _module_spec(f"{mod}.{a.name}") is not None:
+                    out.add(f"{mod}.{a.name}")
+    found = set()
+    for m in out:
+        if not (m == package or m.startswith(package + ".")):
+            continue
+        parts = m.split(".")  # the module and the packages Python imports on the way
+        found.update(".".join(parts[:k]) for k in range(1, len(parts) + 1))
+    return found
+
+
+@functools.lru_cache(maxsize=None)
+def module_code(name: str, package: str = PACKAGE) -> tuple[str, frozenset[str]]:
+    """(digest of the module's code, the propcover modules it imports) for module ``name``.
+
+    The digest hashes the module's syntax tree without docstrings, so comments, docstrings
+    and formatting do not change it; one character of code (a constant, an operator) does.
+    A module without Python source (a C extension, a namespace) hashes its name only.
     """
+    spec = _module_spec(name)
+    origin = getattr(spec, "origin", None) if spec is not None else None
+    if not origin or not str(origin).endswith(".py"):
+        return hashlib.sha256(f"{name}:no-source".encode()).hexdigest(), frozenset()
+    src = Path(origin).read_text(encoding="utf-8")
+    tree = _strip_docstrings(ast.parse(src, filename=str(origin)))
+    digest = hashlib.sha256(ast.dump(tree, annotate_fields=True, include_attributes=False).encode()).hexdigest()
+    is_package = spec.submodule_search_locations is not None
+    return digest, frozenset(_imported_modules(tree, name, is_package, package) - {name})
+
+
+def code_closure(module: str, package: str = PACKAGE) -> dict[str, str]:
+    """{module: code digest} of ``module`` and every ``package`` module it imports, transitively."""
+    seen: dict[str, str] = {}
+    todo = [module]
+    while todo:
+        m = todo.pop()
+        if m in seen:
+            continue
+        digest, imports = module_code(m, package)
+        seen[m] = digest
+        todo.extend(sorted(imports - set(seen)))
+    return dict(sorted(seen.items()))
+
+
+def source_digest(cls: type) -> str:
+    """The digest of the code that decides a stage's output: its module and every propcover
+    module that module imports, transitively (computed from the import graph; docstrings,
+    comments and formatting ignored). What the import graph cannot see (a library outside
+    propcover) is covered by the plugin ``version``. A third-party stage's own package
+    counts too (its top-level package name)."""
+    top = cls.__module__.split(".")[0]
+    closure = code_closure(cls.__module__)
+    if top != PACKAGE:
+        closure.update(code_closure(cls.__module__, top))
     h = hashlib.sha256()
-    modules = [cls.__module__, *getattr(cls, "code_deps", ())]
-    for name in modules:
-        mod = sys.modules.get(name)
-        if mod is None:
-            __import__(name)
-            mod = sys.modules[name]
-        try:
-            src = inspect.getsource(mod)
-        except (OSError, TypeError):
-            src = ""
-        h.update(name.encode())
-        h.update(src.encode())
+    for name, digest in sorted(closure.items()):
+        h.update(f"{name}:{digest}\n".encode())
     return h.hexdigest()
 
 

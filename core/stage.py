@@ -1,8 +1,9 @@
 """The stage protocol: what every plugin of every family declares and implements.
 
 A stage is a class with
-  family, name, version    who it is (``version`` is bumped for changes its source digest
-                           cannot see, e.g. in a library it calls)
+  family, name, version    who it is (``version`` is bumped for changes its code digest
+                           cannot see: in a library outside propcover it calls; the code of
+                           every propcover module it imports is hashed automatically)
   Params                   a typed params dataclass (see ``propcover.core.params``)
   inputs, outputs          named ports -> artifact type, checked before anything runs
   run(inputs, ctx)         pure function of params and inputs -> {port: artifact}
@@ -60,7 +61,6 @@ class Stage:
     Params: ClassVar[type] = NoParams
     inputs: ClassVar[dict[str, type]] = {}
     outputs: ClassVar[dict[str, type]] = {}
-    code_deps: ClassVar[tuple[str, ...]] = ()
     description: ClassVar[str] = ""
 
     def __init__(self, params: Any | None = None) -> None:

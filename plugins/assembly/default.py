@@ -42,7 +42,6 @@ from propcover.plugins.assembly.toolpath import ToolPath
 from propcover.plugins.collision.artifacts import CollisionModel
 from propcover.plugins.connector.classes import LIFTOFF, LINEAR, LL_NAMES, NONE, PIECEWISE, TRANSIT, transit_chain
 from propcover.plugins.connector.parallel import pair_seed, plan_liftoffs_retrying
-from propcover.plugins.connector.settings import CONNECTOR_CODE_DEPS
 from propcover.plugins.gtsp.artifacts import GTSPTour
 from propcover.plugins.ik.artifacts import IKFamilies
 from propcover.plugins.ll_graph.artifacts import LLGraph
@@ -258,8 +257,6 @@ class DefaultAssembly(Stage):
     inputs = {"tour": GTSPTour, "ll": LLGraph, "ik": IKFamilies, "samples": Samples, "robot": RobotSpec,
               "collision": CollisionModel}
     outputs = {"path": CSpacePath, "tool_path": ToolPath}
-    code_deps = (*CONNECTOR_CODE_DEPS, "propcover.plugins.assembly.toolpath", "propcover.plugins.assembly.refine",
-                 "propcover.plugins.liftoff.shorten")
     description = "C-space path Ξ from the LL-GTSP tour; H edges planned with the lift-off planner"
 
     def run(self, inputs, ctx):

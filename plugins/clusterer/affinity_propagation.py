@@ -68,7 +68,6 @@ class AffinityPropagationClusterer(Stage):
     Params = AffinityPropagationParams
     inputs = {"samples": Samples, "adjacency": Adjacency}
     outputs = {"clusters": Clusters}
-    code_deps = ("propcover.plugins.clusterer.common", "propcover.plugins.connectivity.components")
 
     def run(self, inputs, ctx):
         s: Samples = inputs["samples"]

@@ -38,7 +38,6 @@ class KMeansClusterer(Stage):
     Params = KMeansParams
     inputs = {"samples": Samples, "adjacency": Adjacency}
     outputs = {"clusters": Clusters}
-    code_deps = ("propcover.plugins.clusterer.common", "propcover.plugins.connectivity.components")
 
     def run(self, inputs, ctx):
         s: Samples = inputs["samples"]

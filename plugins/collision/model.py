@@ -299,8 +299,6 @@ class CollisionStage(Stage):
     family = "collision"
     inputs = {"obstacles": ObstacleSet, "surfaces": SurfaceSet, "robot": RobotSpec}
     outputs = {"collision": CollisionModel}
-    code_deps = ("propcover.plugins.collision.geometry", "propcover.plugins.collision.model",
-                 "propcover.plugins.collision.artifacts")
 
     def run(self, inputs: dict[str, Any], ctx: Any) -> dict[str, Any]:
         model = make_model(inputs["obstacles"], self.name, self.params, track=ctx.track, surfaces=inputs["surfaces"])

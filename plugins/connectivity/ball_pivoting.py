@@ -149,7 +149,6 @@ class BallPivoting(Stage):
     Params = BallPivotingParams
     inputs = {"samples": Samples}
     outputs = {"adjacency": Adjacency}
-    code_deps = ("propcover.plugins.connectivity.components",)
 
     def run(self, inputs, ctx):
         s: Samples = inputs["samples"]

@@ -8,22 +8,6 @@ from propcover.core.params import param
 from propcover.plugins.connector.connect import ConnectorSettings
 
 
-#: Modules whose source decides the output of a stage that connects configurations (f_lin,
-#: f_S, their IK, the collision checker, the lift-off planners and their seeds): part of the code_deps of
-#: hl_graph, ll_graph and assembly, so an edit to any of them invalidates those caches.
-CONNECTOR_CODE_DEPS: tuple[str, ...] = (
-    "propcover.plugins.connector.connect", "propcover.plugins.connector.geometry",
-    "propcover.plugins.connector.project", "propcover.plugins.connector.classes",
-    "propcover.plugins.connector.families", "propcover.plugins.connector.parallel",
-    "propcover.plugins.connector.settings", "propcover.plugins.verify.surface",
-    "propcover.plugins.ik.problem", "propcover.plugins.ik.solvers", "propcover.plugins.ik.repair",
-    "propcover.plugins.robot.kinematics", "propcover.plugins.robot.chain",
-    "propcover.plugins.collision.checker", "propcover.plugins.collision.geometry",
-    "propcover.plugins.collision.model", "propcover.plugins.liftoff", "propcover.plugins.liftoff.ompl_rrt_connect",
-    "propcover.plugins.liftoff.straight_shortcut", "propcover.core.seeds",
-)
-
-
 @dataclass
 class ConnectionParams:
     """Tolerances of f_lin / f_S, the ‖·‖_A weights, ε and the lift-off planner."""

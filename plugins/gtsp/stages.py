@@ -80,9 +80,6 @@ class _GTSPStage(Stage):
     family = "gtsp"
     inputs = {"instance": GTSPInstance}
     outputs = {"tour": GTSPTour}
-    code_deps = ("propcover.plugins.gtsp.artifacts", "propcover.plugins.gtsp.common",
-                 "propcover.plugins.gtsp.glns", "propcover.plugins.gtsp.noon_bean",
-                 "propcover.plugins.gtsp.scaling", "propcover.plugins.gtsp.api")
 
     def run(self, inputs: dict[str, Any], ctx: StageContext) -> dict[str, Any]:
         inst: GTSPInstance = inputs["instance"]

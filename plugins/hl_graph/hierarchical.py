@@ -12,7 +12,7 @@ from propcover.core.stage import Stage
 from propcover.plugins.collision.artifacts import CollisionModel
 from propcover.plugins.connectivity.artifacts import Adjacency
 from propcover.plugins.connector.families import family_table
-from propcover.plugins.connector.settings import CONNECTOR_CODE_DEPS, ConnectionParams
+from propcover.plugins.connector.settings import ConnectionParams
 from propcover.plugins.gtsp.artifacts import GTSPInstance
 from propcover.plugins.hl_graph.artifacts import HLGraph
 from propcover.plugins.hl_graph.build import build_hl
@@ -39,7 +39,6 @@ class HierarchicalHL(Stage):
     inputs = {"ik": IKFamilies, "samples": Samples, "adjacency": Adjacency, "robot": RobotSpec,
               "collision": CollisionModel, "surfaces": SurfaceSet}
     outputs = {"instance": GTSPInstance, "hl": HLGraph}
-    code_deps = (*CONNECTOR_CODE_DEPS, "propcover.plugins.hl_graph.build")
     description = "HL-GTSP of eq. (6) (f_lin, f_S, RRT-Connect lift-offs between representatives)"
 
     def run(self, inputs, ctx):

@@ -84,12 +84,6 @@ class _IKStage(Stage):
     inputs = {"samples": Samples, "adjacency": Adjacency, "clusters": Clusters, "robot": RobotSpec,
               "collision": CollisionModel}
     outputs = {"ik": IKFamilies}
-    code_deps = ("propcover.plugins.ik.propagate", "propcover.plugins.ik.problem", "propcover.plugins.ik.solvers",
-                 "propcover.plugins.ik.artifacts", "propcover.plugins.robot.kinematics",
-                 "propcover.plugins.robot.casadi_fk", "propcover.plugins.robot.chain",
-                 "propcover.plugins.collision.checker", "propcover.plugins.collision.geometry",
-                 "propcover.plugins.collision.model", "propcover.plugins.ik.repair",
-                 "propcover.plugins.connectivity.components")
 
     def solver_opts(self) -> dict:
         raise NotImplementedError

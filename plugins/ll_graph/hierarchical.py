@@ -11,7 +11,7 @@ from propcover.core.stage import Stage
 from propcover.plugins.collision.artifacts import CollisionModel
 from propcover.plugins.connectivity.artifacts import Adjacency
 from propcover.plugins.connector.families import family_table
-from propcover.plugins.connector.settings import CONNECTOR_CODE_DEPS, ConnectionParams
+from propcover.plugins.connector.settings import ConnectionParams
 from propcover.plugins.gtsp.artifacts import GTSPInstance, GTSPTour
 from propcover.plugins.hl_graph.artifacts import HLGraph
 from propcover.plugins.ik.artifacts import IKFamilies
@@ -70,8 +70,6 @@ class HierarchicalLL(Stage):
     inputs = {"hl_tour": GTSPTour, "hl": HLGraph, "ik": IKFamilies, "samples": Samples, "adjacency": Adjacency,
               "robot": RobotSpec, "collision": CollisionModel, "surfaces": SurfaceSet}
     outputs = {"instance": GTSPInstance, "ll": LLGraph}
-    code_deps = (*CONNECTOR_CODE_DEPS, "propcover.plugins.ll_graph.build", "propcover.plugins.ll_graph.continuation",
-                 "propcover.plugins.connectivity.components")
     description = "LL-GTSP of eq. (7) (f_lin, f_S, isoline term, RRT-Connect lift-offs of the guide)"
 
     def run(self, inputs, ctx):

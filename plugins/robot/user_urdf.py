@@ -222,7 +222,6 @@ class URDFRobot(RobotStage):
     name = "urdf"
     version = "2"
     Params = URDFParams
-    code_deps = ("propcover.plugins.robot.chain", "propcover.plugins.robot.spheres")
     description = "robot from a user URDF: tool/vehicle frames, limits, collision spheres"
 
     def input_files(self):

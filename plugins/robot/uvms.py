@@ -241,7 +241,6 @@ class UVMSRobot(RobotStage):
     name = "uvms"
     version = "2"
     Params = UVMSParams
-    code_deps = ("propcover.plugins.robot.chain", "propcover.plugins.robot.spheres")
     description = "generated URDF of the VideoRay Defender + Reach Alpha 5 UVMS with the cleaning tool"
 
     def run(self, inputs, ctx):

@@ -100,7 +100,6 @@ class IsolineSampler(Stage):
     Params = IsolineParams
     inputs = {"surfaces": SurfaceSet}
     outputs = {"samples": Samples}
-    code_deps = ("propcover.plugins.sampler.geodesic", "propcover.plugins.verify.surface")
 
     def run(self, inputs, ctx):
         s: SurfaceSet = inputs["surfaces"]

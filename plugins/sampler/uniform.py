@@ -89,8 +89,6 @@ class UniformSampler(Stage):
     Params = UniformParams
     inputs = {"surfaces": SurfaceSet}
     outputs = {"samples": Samples}
-    code_deps = ("propcover.plugins.sampler.geodesic", "propcover.plugins.sampler.isoline",
-                 "propcover.plugins.verify.surface")
 
     def run(self, inputs, ctx):
         s: SurfaceSet = inputs["surfaces"]

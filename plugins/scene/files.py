@@ -117,7 +117,6 @@ class FilesScene(Stage):
     Params = FilesSceneParams
     inputs: dict[str, type] = {}
     outputs = {"surfaces": SurfaceSet, "obstacles": ObstacleSet}
-    code_deps = ("propcover.plugins.scene.validate", "propcover.plugins.scene.viz")
     description = "surfaces and obstacles from STL/OBJ/PLY files, checked"
 
     def input_files(self) -> list[Path]:

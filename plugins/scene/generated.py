@@ -179,7 +179,6 @@ class BSeriesRudderScene(Stage):
     Params = BSeriesRudderParams
     inputs: dict[str, type] = {}
     outputs = {"surfaces": SurfaceSet, "obstacles": ObstacleSet}
-    code_deps = ("propcover.plugins.scene.bseries", "propcover.plugins.scene.validate", "propcover.plugins.scene.viz")
     description = "generated B-series propeller (Z=3) and rudder; blades to clean, obstacles, no-go regions"
 
     def run(self, inputs: dict[str, Any], ctx: StageContext) -> dict[str, Any]:

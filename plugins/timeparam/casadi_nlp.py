@@ -136,8 +136,6 @@ class CasadiNlpTimeParam(Stage):
     Params = CasadiNlpParams
     inputs = {"path": CSpacePath, "robot": RobotSpec}
     outputs = {"trajectory": Trajectory}
-    code_deps = ("propcover.plugins.timeparam.spline", "propcover.plugins.timeparam.common",
-                 "propcover.plugins.timeparam.topp_ra")
     description = "minimum-time NLP of eq. (8a)–(8f), sparse CasADi/IPOPT"
 
     def run(self, inputs: dict[str, Any], ctx: Any) -> dict[str, Any]:

@@ -85,7 +85,6 @@ class ToppraTimeParam(Stage):
     Params = TimeParamParams
     inputs = {"path": CSpacePath, "robot": RobotSpec}
     outputs = {"trajectory": Trajectory}
-    code_deps = ("propcover.plugins.timeparam.spline", "propcover.plugins.timeparam.common")
     description = "TOPP-RA (reachability analysis) on the same spline and limits as eq. (8)"
 
     def run(self, inputs: dict[str, Any], ctx: Any) -> dict[str, Any]:

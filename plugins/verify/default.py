@@ -187,11 +187,6 @@ class DefaultVerify(Stage):
     inputs = {"trajectory": Trajectory, "path": CSpacePath, "robot": RobotSpec, "collision": CollisionModel,
               "surfaces": SurfaceSet}
     outputs = {"report": VerifyReport}
-    code_deps = ("propcover.plugins.verify.checks", "propcover.plugins.verify.metrics", "propcover.plugins.verify.surface",
-                 "propcover.plugins.verify.artifacts", "propcover.plugins.verify.exact",
-                 "propcover.plugins.collision.geometry", "propcover.plugins.collision.checker",
-                 "propcover.plugins.collision.model",
-                 "propcover.plugins.robot.kinematics", "propcover.plugins.robot.chain")
     description = "never trusts the planner: limits, exact distances of the URDF bodies, no-go, contact, Table I"
 
     def run(self, inputs: dict[str, Any], ctx: Any) -> dict[str, Any]:
