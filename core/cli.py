@@ -163,6 +163,14 @@ def cmd_plugins(args: argparse.Namespace) -> int:
         if args.verbose:
             for name, tp, default, help_ in describe(cls.Params):
                 print(f"    {name} ({tp}) = {default!r}  {help_}")
+    comps = REGISTRY.components()
+    if comps:
+        print("components (parts of stages, chosen by their config group, e.g. liftoff=<name>):")
+    for cls in comps:
+        print(f"{cls.family}/{cls.name}  (v{cls.version})  {cls.description}")
+        if args.verbose:
+            for name, tp, default, help_ in describe(cls.Params):
+                print(f"    {name} ({tp}) = {default!r}  {help_}")
     return 0
 
 

@@ -116,6 +116,9 @@ def build_pipeline(spec: dict[str, Any], cfg: dict[str, Any], registry: Registry
             cls = registry.get(family, plugin)
         except PropcoverError as exc:
             raise type(exc)(f"node {name!r}: {exc}") from None
+        if not issubclass(cls, Stage):
+            raise PipelineError(f"node {name!r}: family {family!r} holds components (parts of stages, such as "
+                                f"lift-off planners), not stages; a node needs a stage family")
         values = {k: v for k, v in section.items() if k != PLUGIN_KEY}
         params = build_params(cls.Params, values, f"{key}", origins=origins)
         inputs: dict[str, tuple[str, str]] = {}

@@ -46,6 +46,31 @@ def param(
     return dataclasses.field(default=default, metadata=meta)
 
 
+def component(family: str, default: str, *, help: str = "") -> Any:  # noqa: A002 - as param()
+    """A param naming a component of ``family`` (``propcover.core.component``): its config value
+    is a mapping ``{plugin: <name>, <param>: <value>, ...}`` (usually ``${<family>}``), and in
+    the params dataclass a ``ComponentSpec`` with the component's typed params."""
+    meta = {"ge": None, "gt": None, "le": None, "lt": None, "choices": None, "semantic": True, "help": help,
+            "component": family}
+    return dataclasses.field(default_factory=lambda: {"plugin": default}, metadata=meta)
+
+
+def component_spec(family: str, value: Any, where: str) -> Any:
+    """A ``ComponentSpec`` from a config mapping {plugin, params...} (or an existing spec)."""
+    from propcover.core.component import Component, ComponentSpec
+    from propcover.core.registry import REGISTRY
+
+    if isinstance(value, ComponentSpec):
+        return value
+    if not isinstance(value, Mapping) or not isinstance(value.get("plugin"), str):
+        raise ConfigError(f"{where}: expected a {family} component, {{plugin: <name>, <params>...}}, got {value!r}")
+    rest = {k: v for k, v in value.items() if k != "plugin"}
+    cls = REGISTRY.get(family, value["plugin"])
+    if not issubclass(cls, Component):
+        raise ConfigError(f"{where}.plugin = {value['plugin']!r} is a stage, not a {family} component")
+    return ComponentSpec(family, cls.name, build_params(cls.Params, rest, where))
+
+
 @dataclasses.dataclass
 class NoParams:
     """Params of a stage that takes none."""
@@ -157,6 +182,12 @@ def build_params(cls: type, values: dict[str, Any] | None, where: str,
         full = f"{where}.{fname}"
         src = (origins or {}).get(full)
         label = f"{src} (used as {full})" if src and src != full else full
+        family = f.metadata.get("component")
+        if family is not None:  # a component: its own params, checked by its own dataclass
+            v = component_spec(family, values[fname] if fname in values else f.default_factory(),  # type: ignore[misc]
+                                src or full)
+            kwargs[fname] = v
+            continue
         if fname in values:
             if (bad := _non_finite(values[fname], label)) is not None:
                 raise ConfigError(f"{bad[0]} = {bad[1]!r} is not a finite number")
@@ -177,26 +208,29 @@ def build_params(cls: type, values: dict[str, Any] | None, where: str,
 
 
 def params_to_dict(obj: Any) -> dict[str, Any]:
-    """All params as a plain dict (config round-trip)."""
-    return {f.name: _plain(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
+    """All params as a plain dict (config round-trip; a component as {plugin, params...})."""
+    return {f.name: _plain(getattr(obj, f.name), params_to_dict) for f in dataclasses.fields(obj)}
 
 
 def semantic_params(obj: Any) -> dict[str, Any]:
-    """The params that decide the output (those that go into the cache key)."""
+    """The params that decide the output (those that go into the cache key; of a component,
+    its plugin name and its own semantic params)."""
     return {
-        f.name: _plain(getattr(obj, f.name))
+        f.name: _plain(getattr(obj, f.name), semantic_params)
         for f in dataclasses.fields(obj)
         if f.metadata.get("semantic", True)
     }
 
 
-def _plain(v: Any) -> Any:
-    if isinstance(v, tuple):
-        return [_plain(x) for x in v]
-    if isinstance(v, list):
-        return [_plain(x) for x in v]
+def _plain(v: Any, inner: Any = None) -> Any:
+    from propcover.core.component import ComponentSpec
+
+    if isinstance(v, ComponentSpec):
+        return {"plugin": v.plugin, **(inner or params_to_dict)(v.params)}
+    if isinstance(v, (tuple, list)):
+        return [_plain(x, inner) for x in v]
     if isinstance(v, dict):
-        return {k: _plain(x) for k, x in v.items()}
+        return {k: _plain(x, inner) for k, x in v.items()}
     return v
 
 

@@ -16,27 +16,33 @@ import os
 import pkgutil
 from typing import TypeVar
 
+from propcover.core.component import Component
 from propcover.core.errors import RegistryError
 from propcover.core.stage import Stage
 
 ENTRY_POINT_GROUP = "propcover.plugins"
 ENV_MODULES = "PROPCOVER_PLUGIN_MODULES"
-S = TypeVar("S", bound=type[Stage])
+S = TypeVar("S", bound=type)
 
 
 class Registry:
-    """Maps (family, name) to a Stage class."""
+    """Maps (family, name) to a Stage or a Component class (a family is one or the other)."""
 
     def __init__(self) -> None:
-        self._stages: dict[tuple[str, str], type[Stage]] = {}
+        self._stages: dict[tuple[str, str], type] = {}
         self._loaded = False
 
     def register(self, cls: S) -> S:
         for attr in ("family", "name"):
             if not isinstance(getattr(cls, attr, None), str) or not getattr(cls, attr):
                 raise RegistryError(f"{cls.__qualname__}: a stage needs a non-empty string `{attr}`")
-        if not issubclass(cls, Stage):
-            raise RegistryError(f"{cls.__qualname__} is not a propcover Stage")
+        if not (issubclass(cls, Stage) or issubclass(cls, Component)):
+            raise RegistryError(f"{cls.__qualname__} is neither a propcover Stage nor a Component")
+        kind = Stage if issubclass(cls, Stage) else Component
+        other = next((c for (f, _), c in self._stages.items() if f == cls.family and not issubclass(c, kind)), None)
+        if other is not None:
+            raise RegistryError(f"{cls.__qualname__}: family {cls.family!r} already holds "
+                                f"{'stages' if kind is Component else 'components'} ({other.__qualname__})")
         key = (cls.family, cls.name)
         old = self._stages.get(key)
         if old is not None and (old.__module__, old.__qualname__) != (cls.__module__, cls.__qualname__):
@@ -74,7 +80,7 @@ class Registry:
             except ImportError as exc:
                 raise RegistryError(f"{ENV_MODULES} names {name!r}, which failed to import: {exc}") from None
 
-    def get(self, family: str, name: str) -> type[Stage]:
+    def get(self, family: str, name: str) -> type:
         self.load()
         cls = self._stages.get((family, name))
         if cls is None:
@@ -96,8 +102,14 @@ class Registry:
         return out
 
     def all(self) -> list[type[Stage]]:
+        """Every registered stage (the pipeline's node plugins)."""
         self.load()
-        return [self._stages[k] for k in sorted(self._stages)]
+        return [self._stages[k] for k in sorted(self._stages) if issubclass(self._stages[k], Stage)]
+
+    def components(self) -> list[type[Component]]:
+        """Every registered component (parts of stages: lift-off planners, ...)."""
+        self.load()
+        return [self._stages[k] for k in sorted(self._stages) if issubclass(self._stages[k], Component)]
 
 
 REGISTRY = Registry()

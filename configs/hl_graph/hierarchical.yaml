@@ -13,8 +13,7 @@ crease_angle_deg: 60.0    # as verify: normals smoothed within 60°
 ik_solver: dls            # f_IK inside f_S: the IK family's batched DLS solver
 surface_transit: true     # T edges: slide over cleaned surface instead of a lift-off (ours; false = paper)
 eps: 0.001                # ε of B_HL,1..3
-planner: ompl_rrt_connect # lift-off planner (case C)
-planner_params: {}        # {} = the planner's defaults (configs/liftoff/ompl_rrt_connect.yaml)
+planner: ${liftoff}       # the lift-off planner: the liftoff group (liftoff=straight_shortcut, liftoff.seed=3)
 seed: 0
 tau_c_m: ${paper.tau_c_m}              # τ_C [m] (paper)
 max_cross_pairs: 12       # planner calls per pair of components (nearest in ‖ξ̄_i − ξ̄_j‖_A); 0 = all

@@ -14,8 +14,7 @@ crease_angle_deg: 60.0    # as verify: normals smoothed within 60°
 ik_solver: dls
 surface_transit: true     # T edges: slide over cleaned surface instead of a lift-off (ours; false = paper)
 eps: 0.001                # ε of B_LL,1..3
-planner: ompl_rrt_connect # lift-off planner (case G)
-planner_params: {}
+planner: ${liftoff}       # the lift-off planner: the liftoff group (liftoff=straight_shortcut, liftoff.seed=3)
 seed: 0
 beta: 10.0                # β of Δφ (paper: 10 for isoline sampling, 0 for uniform)
 exemplar_edges: true      # the HL A/B connections between the guide's exemplars are E/F edges too (ours; false = paper)

@@ -29,11 +29,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from propcover.core.errors import PropcoverError
-from propcover.core.params import param
+from propcover.core.params import component, param
 from propcover.core.registry import register
 from propcover.core.stage import Stage
 from propcover.plugins.assembly.artifacts import CSpacePath
@@ -55,8 +56,8 @@ class AssemblyError(PropcoverError):
 
 @dataclass
 class AssemblyParams:
-    planner: str = param("ompl_rrt_connect", help="lift-off planner plugin for H edges the tour uses")
-    planner_params: dict = param({}, help="params of the lift-off planner; {} = its defaults")
+    planner: Any = component("liftoff", "ompl_rrt_connect", help="the lift-off planner for H edges the tour uses "
+                                                                  "(config: ${liftoff})")
     seed: int = param(0, ge=0, help="base seed of the H-edge planner calls")
     retries: int = param(2, ge=0, help="extra planner attempts (other seeds) for a failed H edge")
     liftoff_restarts: int = param(2, ge=0, help="extra planner calls per lift-off the tour uses; the "
@@ -128,7 +129,7 @@ def tour_pieces(ll: LLGraph, nodes: np.ndarray, ctx, p: AssemblyParams, robot, m
     if h_edges:
         hu = np.array([u for _, u, _ in h_edges])
         hv = np.array([v for _, _, v in h_edges])
-        res, tries = plan_liftoffs_retrying(ctx, robot, model, p.planner, p.planner_params, X[hu], X[hv],
+        res, tries = plan_liftoffs_retrying(ctx, robot, model, p.planner, X[hu], X[hv],
                                             pid[hu], pid[hv], p.seed, p.retries, "H lift-offs")
         for (e, u, v), (ok, Q, _, _) in zip(h_edges, res):
             if ok and len(Q) >= 2:
@@ -155,7 +156,7 @@ def refine_pieces(pieces: list[Piece | None], ctx, p: AssemblyParams, robot, mod
     seeds = [[pair_seed(p.seed, a, b, r, step="restart") for r in range(p.liftoff_restarts)] for a, b in ends]
     shorten_seeds = [[pair_seed(p.seed, a, b, k, step="shorten") for k in range(p.liftoff_restarts + 1)]
                      for a, b in ends]
-    res = refine_liftoffs(ctx, robot, model, p.planner, p.planner_params, p.shorten,
+    res = refine_liftoffs(ctx, robot, model, p.planner, p.shorten,
                           [pieces[k][1] for k in lift], seeds, shorten_seeds)
     for k, (Q, _) in zip(lift, res):
         ids = np.full(len(Q), -1, dtype=np.int64)

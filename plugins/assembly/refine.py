@@ -16,7 +16,7 @@ from propcover.plugins.connector.parallel import plan_chunk, chunks, tools
 
 def _refine_chunk(item: tuple) -> list[tuple[np.ndarray, dict]]:
     """Restart the planner and shorten every candidate of a chunk of lift-offs -> [(path, stats)]."""
-    robot, model, planner_name, planner_params, shorten_params, jobs = item  # jobs: (Q0, plan seeds, shorten seeds)
+    robot, model, planner, shorten_params, jobs = item  # jobs: (Q0, plan seeds, shorten seeds)
     from propcover.core.params import build_params
     from propcover.plugins.liftoff.shorten import ShortenParams, resample, segment_costs, shorten, tool_travel
 
@@ -25,7 +25,7 @@ def _refine_chunk(item: tuple) -> list[tuple[np.ndarray, dict]]:
     out = []
     for Q0, seeds, shorten_seeds in jobs:
         Q0 = np.asarray(Q0, float)
-        plans = plan_chunk((robot, model, planner_name, planner_params, [(Q0[0], Q0[-1], s) for s in seeds]))
+        plans = plan_chunk((robot, model, planner, [(Q0[0], Q0[-1], s) for s in seeds]))
         cands = [(Q0, shorten_seeds[0])] + [(Q, shorten_seeds[r + 1]) for r, (ok, Q, _, _) in enumerate(plans)
                                              if ok and len(Q) >= 2]
         best, best_cost, accepted = Q0, np.inf, 0
@@ -40,7 +40,7 @@ def _refine_chunk(item: tuple) -> list[tuple[np.ndarray, dict]]:
     return out
 
 
-def refine_liftoffs(ctx: Any, robot: Any, model: Any, planner_name: str, planner_params: dict,
+def refine_liftoffs(ctx: Any, robot: Any, model: Any, planner: Any,
                     shorten_params: dict, paths: list[np.ndarray], seeds: list[list[int]],
                     shorten_seeds: list[list[int]], desc: str = "shorten lift-offs") -> list[tuple[np.ndarray, dict]]:
     """For each lift-off path: plan again from its ends with each of its ``seeds``, shorten the
@@ -51,7 +51,7 @@ def refine_liftoffs(ctx: Any, robot: Any, model: Any, planner_name: str, planner
             raise ValueError(f"refine_liftoffs: {len(ss)} restart seeds need {len(ss) + 1} shorten seeds, got {len(hs)}")
     jobs = [(np.asarray(Q, float), [int(s) for s in ss], [int(s) for s in hs])
             for Q, ss, hs in zip(paths, seeds, shorten_seeds)]
-    items = [(robot, model, planner_name, dict(planner_params), dict(shorten_params), jobs[a:b])
+    items = [(robot, model, planner, dict(shorten_params), jobs[a:b])
              for a, b in chunks(len(jobs), 1)]
     res = ctx.map(_refine_chunk, items, desc=desc)
     return [r for chunk in res for r in chunk]

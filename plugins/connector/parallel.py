@@ -122,11 +122,9 @@ def connect_pairs(ctx: Any, robot: Any, model: Any, settings: ConnectorSettings,
 # --------------------------------------------------------------------------- lift-off planner
 def plan_chunk(item: tuple) -> list[tuple[bool, np.ndarray, float, str]]:
     """Run the lift-off planner on a chunk of (ξ_a, ξ_b, seed) -> [(ok, path, length, reason)]."""
-    robot, model, planner_name, planner_params, jobs = item
-    from propcover.plugins.liftoff import make_planner
-
+    robot, model, planner_spec, jobs = item
     con = tools(robot, model)
-    planner = make_planner(planner_name, planner_params, con.checker)
+    planner = planner_spec.build().planner(con.checker)
     out = []
     for xa, xb, seed in jobs:
         r = planner.plan(np.asarray(xa, float), np.asarray(xb, float), int(seed))
@@ -137,15 +135,14 @@ def plan_chunk(item: tuple) -> list[tuple[bool, np.ndarray, float, str]]:
     return out
 
 
-def plan_liftoffs(ctx: Any, robot: Any, model: Any, planner_name: str, planner_params: dict,
-                  XA: np.ndarray, XB: np.ndarray, seeds: np.ndarray, desc: str = "lift-off paths",
+def plan_liftoffs(ctx: Any, robot: Any, model: Any, planner: Any, XA: np.ndarray, XB: np.ndarray, seeds: np.ndarray, desc: str = "lift-off paths",
                   A: np.ndarray | None = None) -> list[tuple[bool, np.ndarray, float, str]]:
     """RRT-Connect (or the configured planner) for every (XA[k], XB[k]) with its own seed.
 
     Returns (ok, path, ℓ, reason) per pair; ℓ is recomputed as Σ‖Δξ‖_A when ``A`` is given.
     """
     jobs = [(XA[k], XB[k], int(seeds[k])) for k in range(len(XA))]
-    items = [(robot, model, planner_name, dict(planner_params), jobs[a:b]) for a, b in chunks(len(jobs), CHUNK_PLANS)]
+    items = [(robot, model, planner, jobs[a:b]) for a, b in chunks(len(jobs), CHUNK_PLANS)]
     res = ctx.map(plan_chunk, items, desc=desc)
     out = [r for chunk in res for r in chunk]
     if A is not None:
@@ -155,8 +152,7 @@ def plan_liftoffs(ctx: Any, robot: Any, model: Any, planner_name: str, planner_p
     return out
 
 
-def plan_liftoffs_retrying(ctx: Any, robot: Any, model: Any, planner_name: str, planner_params: dict,
-                           XA: np.ndarray, XB: np.ndarray, ids_a: np.ndarray, ids_b: np.ndarray, seed: int,
+def plan_liftoffs_retrying(ctx: Any, robot: Any, model: Any, planner: Any, XA: np.ndarray, XB: np.ndarray, ids_a: np.ndarray, ids_b: np.ndarray, seed: int,
                            retries: int, desc: str, A: np.ndarray | None = None
                            ) -> tuple[list[tuple[bool, np.ndarray, float, str]], dict]:
     """``plan_liftoffs`` for every pair, then again for the calls that failed, up to ``retries``
@@ -173,7 +169,7 @@ def plan_liftoffs_retrying(ctx: Any, robot: Any, model: Any, planner_name: str, 
             break
         seeds = np.array([pair_seed(seed, int(ids_a[i]), int(ids_b[i]), attempt) for i in todo],
                          dtype=np.int64)
-        res = plan_liftoffs(ctx, robot, model, planner_name, planner_params, XA[todo], XB[todo], seeds,
+        res = plan_liftoffs(ctx, robot, model, planner, XA[todo], XB[todo], seeds,
                             desc=desc if attempt == 0 else f"{desc}, retry {attempt}", A=A)
         for i, r in zip(todo, res):
             out[i] = r

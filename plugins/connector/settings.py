@@ -4,7 +4,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from propcover.core.errors import ConfigError
-from propcover.core.params import param
+from typing import Any
+
+from propcover.core.params import component, param
 from propcover.plugins.connector.connect import ConnectorSettings
 
 
@@ -35,8 +37,7 @@ class ConnectionParams:
                                              "(a chain of A/B, E/F edges) instead of lifting off where no "
                                              "Hamiltonian path exists (ours; false = the paper)")
     eps: float = param(1e-3, gt=0.0, help="ε of the constants B_1..3 [cost units]")
-    planner: str = param("ompl_rrt_connect", help="lift-off planner plugin (propcover.plugins.liftoff)")
-    planner_params: dict = param({}, help="params of the lift-off planner; {} = its defaults")
+    planner: Any = component("liftoff", "ompl_rrt_connect", help="the lift-off planner (config: ${liftoff})")
     seed: int = param(0, ge=0, help="base seed of the planner calls (each pair gets its own seed)")
 
     def validate(self, where: str) -> None:

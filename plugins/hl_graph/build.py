@@ -114,7 +114,7 @@ def build_hl(table: FamilyTable, robot: Any, model: Any, p: Any, tau_c_m: float,
     rrt_pairs = np.array(sorted(pairs), dtype=np.int64).reshape(-1, 2)
     stats["planner_calls"] = int(len(rrt_pairs))
     seeds = np.array([pair_seed(p.seed, int(i), int(j)) for i, j in rrt_pairs], dtype=np.int64)
-    plans = plan_liftoffs(ctx, robot, model, p.planner, p.planner_params, xi_bar[rrt_pairs[:, 0]],
+    plans = plan_liftoffs(ctx, robot, model, p.planner, xi_bar[rrt_pairs[:, 0]],
                           xi_bar[rrt_pairs[:, 1]], seeds, desc="HL lift-off paths", A=A) if len(rrt_pairs) else []
     rrt_ok = np.array([r[0] for r in plans], dtype=bool)
     rrt_len = np.array([r[2] for r in plans], dtype=np.float64)

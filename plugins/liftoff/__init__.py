@@ -1,21 +1,19 @@
 """Lift-off planners (paper III-C c): collision-free C-space paths between two configurations.
 
-A library API used by the connector stages, not a pipeline node::
+The ``liftoff`` component family (``propcover.core.component``): not a pipeline node but the
+part of hl_graph, ll_graph and assembly that plans lift-offs, chosen once by config
+(``liftoff=straight_shortcut``, ``liftoff.seed=3``; each of those stages has
+``planner: ${liftoff}``) and keyed in each of them::
 
-    from propcover.plugins.liftoff import make_planner, planner_from_config
-    planner = make_planner("ompl_rrt_connect", {"max_states_checked": 200_000, "seed": 3}, checker)
+    from propcover.plugins.liftoff import make_planner
+    planner = make_planner("ompl_rrt_connect", {"seed": 3}, checker)   # or spec.build().planner(checker)
     res = planner.plan(xi_a, xi_b, seed=7)      # LiftoffResult; never raises on "no path"
     if res.ok: res.path, res.length             # (K, n) waypoints, ℓ_RRT = Σ‖Δξ‖_A
 
-Planners are registered by name with a params dataclass (``configs/liftoff/<name>.yaml``
-holds ``plugin: <name>`` and the params). Every segment of a returned path passed
-``checker.motion_valid``; the start and goal are exactly ``xi_a`` and ``xi_b``.
-
-A query is a function of (params, call seed, endpoints): every planner stops on a budget of
-states checked by the collision checker (``max_states_checked``), never on the clock, and
-seeds its randomness from ``core.seeds.derive_seed`` of its seed param and the call seed.
-Its ``safety_time_s`` (not semantic) is a wall-clock safety net: if it fires, ``plan``
-raises ``SafetyTimeExceeded`` (the node fails, nothing is cached) instead of returning.
+A planner plugin is a :class:`LiftoffPlanner` subclass registered with ``@register``
+(``configs/liftoff/<name>.yaml`` holds ``plugin: <name>`` and its params). Every segment of a
+returned path passed ``checker.motion_valid``; the start and goal are exactly ``xi_a`` and
+``xi_b``.
 """
 from __future__ import annotations
 
@@ -25,8 +23,10 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from propcover.core.errors import ConfigError, RegistryError
-from propcover.core.params import build_params
+from propcover.core.component import Component
+from propcover.core.errors import ConfigError
+from propcover.core.params import component_spec
+from propcover.core.registry import REGISTRY
 
 
 @dataclass
@@ -55,42 +55,24 @@ class Planner(Protocol):
     def plan(self, xi_a: np.ndarray, xi_b: np.ndarray, seed: int) -> LiftoffResult: ...
 
 
-@dataclass(frozen=True)
-class PlannerEntry:
-    name: str
-    Params: type
-    factory: Callable[[Any, Any], Planner]  # (params, checker) -> Planner
-    description: str = ""
+class LiftoffPlanner(Component):
+    """Base of the lift-off planner components: ``planner(checker)`` makes the query object."""
 
+    family = "liftoff"
 
-PLANNERS: dict[str, PlannerEntry] = {}
-
-
-def register_planner(name: str, params_cls: type, factory: Callable[[Any, Any], Planner],
-                     description: str = "") -> None:
-    """Add a planner under ``name``; a second, different registration of a name is refused."""
-    if not name or not isinstance(name, str):
-        raise RegistryError(f"lift-off planner name must be a non-empty string, got {name!r}")
-    old = PLANNERS.get(name)
-    new = PlannerEntry(name, params_cls, factory, description)
-    ident = (getattr(factory, "__module__", ""), getattr(factory, "__qualname__", repr(factory)))
-    if old is not None and (getattr(old.factory, "__module__", ""), getattr(old.factory, "__qualname__", "")) != ident:
-        raise RegistryError(f"duplicate lift-off planner {name!r}: already registered by "
-                            f"{getattr(old.factory, '__module__', '?')}.{getattr(old.factory, '__qualname__', '?')}")
-    PLANNERS[name] = new
+    def planner(self, checker: Any) -> Planner:
+        raise NotImplementedError
 
 
 def planner_names() -> list[str]:
-    return sorted(PLANNERS)
+    """The registered lift-off planners."""
+    return sorted(c.name for c in REGISTRY.components() if c.family == LiftoffPlanner.family)
 
 
 def make_planner(name: str, params: dict[str, Any] | None, checker: Any) -> Planner:
-    """Build planner ``name`` with a params mapping (checked like any stage's params)."""
-    entry = PLANNERS.get(name)
-    if entry is None:
-        raise RegistryError(f"unknown lift-off planner {name!r}; registered planners: {planner_names()}")
-    p = build_params(entry.Params, params or {}, f"liftoff/{name}")
-    return entry.factory(p, checker)
+    """Build planner ``name`` with a params mapping (checked like any plugin's params)."""
+    spec = component_spec(LiftoffPlanner.family, {"plugin": name, **(params or {})}, f"liftoff/{name}")
+    return spec.build().planner(checker)
 
 
 def planner_from_config(cfg: dict[str, Any], checker: Any) -> Planner:

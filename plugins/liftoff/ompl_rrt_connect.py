@@ -39,7 +39,8 @@ from propcover.core.budget import SafetyClock
 from propcover.core.errors import ConfigError, SafetyTimeExceeded
 from propcover.core.seeds import derive_seed
 from propcover.core.params import param
-from propcover.plugins.liftoff import LiftoffResult, path_length, register_planner
+from propcover.core.registry import register
+from propcover.plugins.liftoff import LiftoffPlanner, LiftoffResult, path_length
 
 NAME = "ompl_rrt_connect"
 
@@ -276,4 +277,13 @@ def plan_guarded(planner: Any, xi_a: np.ndarray, xi_b: np.ndarray, seed: int, so
         return fail(f"planner error: {type(exc).__name__}: {exc}")
 
 
-register_planner(NAME, RRTConnectParams, RRTConnectPlanner, "OMPL RRT-Connect, batched segment checks, simplified")
+@register
+class OMPLRRTConnect(LiftoffPlanner):
+    """RRT-Connect from OMPL (the paper's planner), budgeted, seeded, simplified."""
+
+    name = NAME
+    Params = RRTConnectParams
+    description = "OMPL RRT-Connect, batched segment checks, simplified"
+
+    def planner(self, checker: Any) -> RRTConnectPlanner:
+        return RRTConnectPlanner(self.params, checker)

@@ -16,7 +16,8 @@ import numpy as np
 from propcover.core.budget import SafetyClock
 from propcover.core.seeds import derive_seed
 from propcover.core.params import param
-from propcover.plugins.liftoff import LiftoffResult, register_planner
+from propcover.core.registry import register
+from propcover.plugins.liftoff import LiftoffPlanner, LiftoffResult
 from propcover.plugins.liftoff.ompl_rrt_connect import RRTConnectParams, RRTConnectPlanner, plan_guarded
 
 NAME = "straight_shortcut"
@@ -72,4 +73,13 @@ class StraightShortcutPlanner:
         return plan_guarded(self, xi_a, xi_b, seed, lambda a, b: self._solve(a, b, seed, clock))
 
 
-register_planner(NAME, StraightShortcutParams, StraightShortcutPlanner, "straight line if valid, else RRT-Connect + shortcut")
+@register
+class StraightShortcut(LiftoffPlanner):
+    """Ablation: the straight segment if valid, else RRT-Connect and random shortcuts."""
+
+    name = NAME
+    Params = StraightShortcutParams
+    description = "straight line if valid, else RRT-Connect + shortcut"
+
+    def planner(self, checker: Any) -> StraightShortcutPlanner:
+        return StraightShortcutPlanner(self.params, checker)

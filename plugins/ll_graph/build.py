@@ -587,7 +587,7 @@ def build_ll(table: FamilyTable, hl: Any, tour: Any, robot: Any, model: Any, p: 
     g_pairs = np.array(list(cand), dtype=np.int64).reshape(-1, 2)
     stats["liftoff_candidate_pairs"] = int(n_pairs_total)
     stats["planner_calls"] = int(len(g_pairs))
-    plans, tries = plan_liftoffs_retrying(ctx, robot, model, p.planner, p.planner_params, node_xi[g_pairs[:, 0]],
+    plans, tries = plan_liftoffs_retrying(ctx, robot, model, p.planner, node_xi[g_pairs[:, 0]],
                                           node_xi[g_pairs[:, 1]], node_point[g_pairs[:, 0]], node_point[g_pairs[:, 1]],
                                           p.seed, p.liftoff_retries, "LL lift-off paths", A=A)
     stats["planner_first_failures"] = tries["first_failures"]

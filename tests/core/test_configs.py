@@ -12,7 +12,7 @@ from propcover.core.testing import group_config
 from propcover.core.registry import REGISTRY
 
 CONFIGS = Path(__file__).resolve().parents[2] / "configs"
-NOT_STAGE_GROUPS = {"pipeline", "experiment", "hydra", "liftoff"}  # liftoff: a library plugin family
+NOT_STAGE_GROUPS = {"pipeline", "experiment", "hydra"}
 
 
 def _group_files():
@@ -27,7 +27,7 @@ def test_group_file_matches_plugin_params(family, path):
     raw = yaml.safe_load(path.read_text()) or {}
     assert "plugin" in raw, f"{path} selects no plugin"
     doc = group_config(family, path.stem)  # composed by Hydra: ${paper.*} resolved
-    cls = REGISTRY.get(family, doc.pop("plugin"))
+    cls = REGISTRY.get(family, doc.pop("plugin"))  # a stage or a component (liftoff)
     fields = {f.name for f in dataclasses.fields(cls.Params)}
     assert set(doc) == fields, f"{path}: keys {sorted(set(doc) ^ fields)} differ from {cls.__name__}.Params"
     p = build_params(cls.Params, doc, str(path))
@@ -87,3 +87,51 @@ def test_paper_parameters_have_one_place():
         assert c[fam]["tau_p_m"] == 0.004 and c[fam]["tau_o"] == c["paper"]["tau_o"], fam
     assert c["hl_graph"]["n_lin"] == c["ll_graph"]["n_lin"] == 3
     assert c["ik"]["m_sam"] == c["paper"]["m_sam"] and c["hl_graph"]["tau_c_m"] == c["paper"]["tau_c_m"]
+
+
+LIFTOFF_NODES = ("hl_graph", "ll_graph", "path")  # the stages that plan lift-offs
+
+
+def _node_params(overrides):
+    from propcover.core.dag import build_pipeline
+    from propcover.core.params import semantic_params
+
+    c = _compose(overrides)
+    pipe = build_pipeline(c["pipeline"], c)
+    return {n: semantic_params(node.params) for n, node in pipe.nodes.items()}
+
+
+def test_the_liftoff_group_sets_the_planner_of_every_stage_that_plans_lift_offs():
+    """``liftoff=straight_shortcut`` (and ``liftoff.<param>``) change exactly those stages' keyed
+    params; ``hl_graph.planner={plugin: ...}`` overrides one stage only."""
+    base = _node_params([])
+    for n in LIFTOFF_NODES:
+        assert base[n]["planner"]["plugin"] == "ompl_rrt_connect" and base[n]["planner"]["max_states_checked"] > 0
+        assert "safety_time_s" not in base[n]["planner"]  # not semantic: not in the key
+    for overrides in (["liftoff=straight_shortcut"], ["liftoff.seed=3"]):
+        other = _node_params(overrides)
+        changed = {n for n in base if other[n] != base[n]}
+        assert changed == set(LIFTOFF_NODES), (overrides, changed)
+    one = _node_params(["hl_graph.planner={plugin: straight_shortcut}"])
+    assert one["hl_graph"]["planner"]["plugin"] == "straight_shortcut"
+    assert {n for n in base if one[n] != base[n]} == {"hl_graph"}
+
+
+def test_a_component_param_is_checked_by_the_component():
+    from propcover.core.dag import build_pipeline
+    from propcover.core.errors import ConfigError, RegistryError
+
+    from hydra import compose, initialize_config_module
+    from omegaconf import OmegaConf
+
+    from propcover.core.config_guard import interpolation_origins
+
+    with initialize_config_module("propcover.configs", version_base=None):
+        cfg = compose("config", overrides=["liftoff.max_states_checked=0"])
+    c = OmegaConf.to_container(cfg, resolve=True)
+    origins = interpolation_origins(OmegaConf.to_container(cfg, resolve=False))
+    with pytest.raises(ConfigError, match=r"^liftoff.max_states_checked = 0 is out of range"):  # the key the user set
+        build_pipeline(c["pipeline"], c, origins=origins)
+    c = _compose(["hl_graph.planner={plugin: bitstar}"])
+    with pytest.raises(RegistryError, match="unknown liftoff plugin 'bitstar'"):
+        build_pipeline(c["pipeline"], c)

@@ -16,7 +16,6 @@ from propcover.plugins.liftoff import (
     path_length,
     planner_from_config,
     planner_names,
-    register_planner,
 )
 from propcover.plugins.liftoff.ompl_rrt_connect import RRTConnectParams
 
@@ -112,10 +111,17 @@ def test_fixed_seed_is_deterministic(checker):
 
 def test_registry_and_configs(checker):
     assert {"ompl_rrt_connect", "straight_shortcut"} <= set(planner_names())
-    with pytest.raises(RegistryError, match="unknown lift-off planner 'bitstar'"):
+    with pytest.raises(RegistryError, match="unknown liftoff plugin 'bitstar'"):
         make_planner("bitstar", {}, checker)
-    with pytest.raises(RegistryError, match="duplicate"):
-        register_planner("ompl_rrt_connect", RRTConnectParams, lambda p, c: None)
+    from propcover.core.registry import register
+    from propcover.plugins.liftoff import LiftoffPlanner
+
+    class Other(LiftoffPlanner):  # a second class under a registered name is refused
+        name = "ompl_rrt_connect"
+        Params = RRTConnectParams
+
+    with pytest.raises(RegistryError, match="duplicate plugin liftoff/ompl_rrt_connect"):
+        register(Other)
     with pytest.raises(ConfigError, match="unknown param"):
         make_planner("ompl_rrt_connect", {"time_limit": 1.0}, checker)
     with pytest.raises(ConfigError, match="max_states_checked"):
@@ -153,11 +159,13 @@ def test_a_query_gives_the_same_path_in_any_order_and_after_other_ompl_use(check
 
 def _pool_paths(checker, jobs, params):
     from propcover.core.executors import ProcessExecutor
+    from propcover.core.params import component_spec
     from propcover.plugins.connector.parallel import plan_chunk
 
+    spec = component_spec("liftoff", {"plugin": "ompl_rrt_connect", **params}, "liftoff")
     ex = ProcessExecutor(2)
     try:  # one job per item, so both workers plan (in whichever order they get them)
-        res = ex.map(plan_chunk, [(checker.robot, checker.model, "ompl_rrt_connect", params, [j]) for j in jobs])
+        res = ex.map(plan_chunk, [(checker.robot, checker.model, spec, [j]) for j in jobs])
     finally:
         ex.close()
     return [r[0] for r in res]
@@ -203,14 +211,14 @@ def test_the_safety_time_fails_loudly_and_is_not_part_of_the_key(checker, name):
     instead of returning a load-dependent failure or path; the param is not semantic."""
     from propcover.core.errors import PropcoverError, SafetyTimeExceeded
     from propcover.core.params import semantic_params
-    from propcover.plugins.liftoff import PLANNERS
+    from propcover.core.registry import REGISTRY
 
     p = make_planner(name, {"safety_time_s": 1e-9}, checker)
     with pytest.raises(SafetyTimeExceeded, match=r"query \[0\.35, .*safety time of 1e-09 s.*max_states_checked = "
                                                  r"200000.*safety_time_s") as e:
         p.plan(A, B, seed=1)
     assert isinstance(e.value, PropcoverError)
-    assert "safety_time_s" not in semantic_params(PLANNERS[name].Params(safety_time_s=3.0))
+    assert "safety_time_s" not in semantic_params(REGISTRY.get("liftoff", name).Params(safety_time_s=3.0))
 
 
 def test_the_safety_error_crosses_the_process_pool(checker):
