@@ -70,7 +70,7 @@ def component_spec(family: str, value: Any, where: str) -> Any:
         raise ConfigError(f"{where}: expected a {family} component, {{plugin: <name>, <params>...}}, got {value!r}")
     rest = {k: v for k, v in value.items() if k != "plugin"}
     cls = REGISTRY.get(family, value["plugin"])
-    if not issubclass(cls, Component):
+    if not issubclass(cls, Component) and not getattr(cls, "usable_as_component", False):
         raise ConfigError(f"{where}.plugin = {value['plugin']!r} is a stage, not a {family} component")
     return ComponentSpec(family, cls.name, build_params(cls.Params, rest, where))
 

@@ -247,7 +247,8 @@ class Runner:
                         notes.append(f"warning: {msg}")
                         self.cache.delete(key)
                     reason = "corrupt" if damage else miss_reason(self.cache.last_key_doc(node.name), doc)
-                    ctx = StageContext(node=node.name, executor=self.executor, progress=self.progress)
+                    ctx = StageContext(node=node.name, executor=self.executor, progress=self.progress,
+                                       cache=self.cache)
                     try:
                         outputs = cls(node.params).run(inputs, ctx)
                     except PropcoverError as exc:

@@ -47,6 +47,7 @@ class StageContext:
     executor: Any  # propcover.core.executors.Executor
     progress: Any  # propcover.core.progress.Progress
     messages: list[str] = field(default_factory=list)
+    cache: Any = None  # propcover.core.cache.Cache of the run (None: no item reuse)
 
     def map(self, fn: Callable[[T], R], items: Sequence[T], desc: str = "") -> list[R]:
         """Ordered data-parallel map over the configured executor, with a progress bar."""
@@ -65,6 +66,38 @@ class StageContext:
     def detail(self, message: str) -> None:
         """A fact for inspection (run.json's messages) that asks nothing of the user: not printed."""
         self.messages.append(message)
+
+    def item(self, name: str, code: type, params: dict[str, Any], inputs: dict[str, Any],
+             compute: Callable[[], dict[str, Any]]) -> tuple[dict[str, Any], bool]:
+        """Work below the node, cached by its own key: ``(outputs, hit)``.
+
+        ``compute()`` returns ``{port: artifact}``, a pure function of ``params`` (plain
+        values) and ``inputs`` (artifacts, keyed by their content digests); ``code`` is a
+        class whose module closure is that function's code (as a stage's code digest). Two
+        stages that ask for the same item share it: the lazy lift-off loop of hl_graph solves
+        the guide's GTSP with the guide node's solver, and the guide node finds that tour.
+        Without a cache (a stage run outside the runner) the item is computed.
+        """
+        if self.cache is None:
+            return compute(), False
+        from propcover.core.artifacts import content_digest
+        from propcover.core.hashing import cache_key, key_document, source_digest
+
+        kw = dict(family="item", name=name, version=str(getattr(code, "version", "1")),
+                  code_digest=source_digest(code), params=params,
+                  input_digests={k: content_digest(v) for k, v in inputs.items()})
+        from propcover.core.artifacts import CorruptArtifact
+
+        key = cache_key(**kw)
+        try:
+            found = self.cache.get(key)
+        except CorruptArtifact:  # a damaged item is recomputed (and replaced by put)
+            found = None
+        if found is not None:
+            return found[0], True
+        outputs = compute()
+        self.cache.put(key, key_document(**kw), f"item:{name}", outputs, 0.0, [])
+        return outputs, False
 
 
 class Stage:

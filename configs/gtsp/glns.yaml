@@ -1,8 +1,5 @@
 # gtsp/glns: GLNS-style adaptive large neighbourhood search with exact node re-optimisation
-# The base class of the class hierarchy.
-#
-# When called, it accepts no arguments and returns a new featureless
-# instance that has no instance attributes and cannot be given any.
+# GLNS-style large neighbourhood search: seed, iteration budgets, annealing, removals.
 # generated from propcover.plugins.gtsp.stages.GLNSParams by `make configs`: edit the dataclass, not this file
 plugin: glns
 seed: 0  # RNG seed

@@ -1,8 +1,5 @@
 # gtsp/lkh_noon_bean: Noon–Bean GTSP→ATSP transformation solved by LKH-3 (elkai)
-# The base class of the class hierarchy.
-#
-# When called, it accepts no arguments and returns a new featureless
-# instance that has no instance attributes and cannot be given any.
+# LKH-3 on the Noon–Bean ATSP of the GTSP: restarts, trial budget, seed, integer scaling.
 # generated from propcover.plugins.gtsp.stages.LKHNoonBeanParams by `make configs`: edit the dataclass, not this file
 plugin: lkh_noon_bean
 runs: 3  # LKH RUNS (independent restarts; one run misses tours with fewer lift-offs)

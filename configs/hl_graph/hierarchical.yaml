@@ -7,5 +7,8 @@ surface_transit: true  # T edges: let the tour slide over surface it has already
 eps: 0.001  # ε of the constants B_1..3 [cost units]
 planner: ${liftoff}  # the lift-off planner (config: ${liftoff})
 seed: 0  # base seed of the planner calls (each pair gets its own seed)
+liftoffs: lazy  # lift-off candidates planned: lazy = only those the GTSP tour uses, costed by a lower bound until planned (ours, #22); all = every candidate first (the paper)
+lazy_max_rounds: 20  # lazy: solve/plan rounds before every candidate left is planned
+solver: ${gtsp}  # GTSP solver of the lazy rounds, the one the next node uses (config: ${gtsp})
 tau_c_m: ${paper.tau_c_m}  # τ_C: max exemplar distance of a cross-component lift-off [m]
 max_cross_pairs: 12  # planner calls per pair of components: the cluster pairs within τ_C with the smallest ‖ξ̄_i − ξ̄_j‖_A; 0 = all (paper)

@@ -7,6 +7,9 @@ surface_transit: true  # T edges: let the tour slide over surface it has already
 eps: 0.001  # ε of the constants B_1..3 [cost units]
 planner: ${liftoff}  # the lift-off planner (config: ${liftoff})
 seed: 0  # base seed of the planner calls (each pair gets its own seed)
+liftoffs: lazy  # lift-off candidates planned: lazy = only those the GTSP tour uses, costed by a lower bound until planned (ours, #22); all = every candidate first (the paper)
+lazy_max_rounds: 20  # lazy: solve/plan rounds before every candidate left is planned
+solver: ${gtsp}  # GTSP solver of the lazy rounds, the one the next node uses (config: ${gtsp})
 beta: 10.0  # β of the isoline term Δφ = β|φ_i − φ_j| (paper: 10 isoline, 0 uniform)
 exemplar_edges: true  # also join the guide's exemplar nodes by their HL A/B connections (E/F edges between non-neighbours; ours, false = the paper)
 island_rounds: 8  # rounds that propagate the main piece's configurations into points the guide's families leave as islands, with IK collision repair (ours; 0 = the paper: the guide's family only)

@@ -83,6 +83,12 @@ def _stored(pairs: np.ndarray, u: int, v: int) -> tuple[int, bool]:
     return int(hit[0]), u > v
 
 
+def _has_pair(pairs: np.ndarray, u: int, v: int) -> bool:
+    """Whether the unordered pair (u, v) is a row of ``pairs`` (a < b)."""
+    a, b = (u, v) if u < v else (v, u)
+    return bool(np.any((pairs[:, 0] == a) & (pairs[:, 1] == b)))
+
+
 def tour_pieces(ll: LLGraph, nodes: np.ndarray, ctx, p: AssemblyParams, robot, model) -> tuple[list[Piece | None], dict]:
     """One piece per tour edge (None where the H planner failed), plus counts."""
     X, pid = ll.node_xi, ll.node_point
@@ -115,14 +121,14 @@ def tour_pieces(ll: LLGraph, nodes: np.ndarray, ctx, p: AssemblyParams, robot, m
             Q = np.concatenate([hops[0][1]] + [h[1][1:] for h in hops[1:]])
             ids = np.concatenate([hops[0][2]] + [h[2][1:] for h in hops[1:]])
             pieces.append(("contact", Q, ids))
-        elif c == LIFTOFF:
+        elif c == LIFTOFF and _has_pair(ll.g_pairs, u, v):
             r, rev = _stored(ll.g_pairs, u, v)
             Q = ll.g_path_xi[ll.g_path_offsets[r]:ll.g_path_offsets[r + 1]]
             Q = Q[::-1] if rev else Q
             ids = np.full(len(Q), -1, dtype=np.int64)
             ids[0], ids[-1] = pid[u], pid[v]
             pieces.append(("liftoff", Q, ids))
-        else:
+        else:  # H, or a G candidate ll_graph's lazy loop left unplanned (a tour from another solver)
             pieces.append(None)
             h_edges.append((e, u, v))
     stats = {"edges_used": used, "h_planned": len(h_edges), "h_failed": 0, "planner_failure_reasons": []}

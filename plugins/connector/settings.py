@@ -76,6 +76,12 @@ class ConnectionParams:
     eps: float = param(1e-3, gt=0.0, help="ε of the constants B_1..3 [cost units]")
     planner: Any = component("liftoff", "ompl_rrt_connect", help="the lift-off planner (config: ${liftoff})")
     seed: int = param(0, ge=0, help="base seed of the planner calls (each pair gets its own seed)")
+    liftoffs: str = param("lazy", choices=("lazy", "all"),
+                          help="lift-off candidates planned: lazy = only those the GTSP tour uses, costed by a "
+                               "lower bound until planned (ours, #22); all = every candidate first (the paper)")
+    lazy_max_rounds: int = param(20, ge=1, help="lazy: solve/plan rounds before every candidate left is planned")
+    solver: Any = component("gtsp", "lkh_noon_bean",
+                            help="GTSP solver of the lazy rounds, the one the next node uses (config: ${gtsp})")
 
     def connector_settings(self) -> ConnectorSettings:
         return self.connector.build().settings()

@@ -24,6 +24,8 @@ from propcover.plugins.gtsp.api import solve_with_stats
 
 @dataclass
 class LKHNoonBeanParams:
+    """LKH-3 on the Noon–Bean ATSP of the GTSP: restarts, trial budget, seed, integer scaling."""
+
     runs: int = param(3, ge=1, help="LKH RUNS (independent restarts; one run misses tours with fewer lift-offs)")
     max_trials: int = param(0, ge=0, help="LKH MAX_TRIALS per run; 0 = max(number of ATSP nodes (LKH default), 100)")
     seed: int = param(1, ge=0, help="LKH SEED (also seeds the upper-bound tour)")
@@ -47,6 +49,8 @@ class LKHNoonBeanParams:
 
 @dataclass
 class GLNSParams:
+    """GLNS-style large neighbourhood search: seed, iteration budgets, annealing, removals."""
+
     seed: int = param(0, ge=0, help="RNG seed")
     max_iterations: int = param(0, ge=0, help="iteration bound; 0 = 400 · number of sets")
     stall_iterations: int = param(0, ge=0, help="stop after this many iterations without a new best; "
@@ -77,25 +81,39 @@ class GLNSParams:
 
 
 class _GTSPStage(Stage):
+    """A GTSP backend as a node (instance → tour) and as a component of the stages that solve
+    GTSPs inside them (``solver: ${gtsp}`` of hl_graph / ll_graph's lazy lift-off loop)."""
+
     family = "gtsp"
     inputs = {"instance": GTSPInstance}
     outputs = {"tour": GTSPTour}
+    usable_as_component = True  # core.params.component("gtsp", ...) may name it
+
+    def solve(self, inst: GTSPInstance, ctx: StageContext) -> tuple[GTSPTour, str]:
+        """(tour, what to tell the user): the tour is an item of the run's cache keyed by the
+        instance's content, this backend's code and its semantic params, so the node that
+        solves an instance a stage already solved with the same solver reuses that tour."""
+        from propcover.core.params import semantic_params
+
+        said: list[str] = []
+
+        def compute() -> dict[str, Any]:
+            res = solve_with_stats(inst, self.name, **dataclasses.asdict(self.params))
+            said.append(_summary(inst, res))
+            return {"tour": res.tour}
+
+        out, hit = ctx.item(f"gtsp/{self.name}", type(self), semantic_params(self.params), {"instance": inst},
+                            compute)
+        tour: GTSPTour = out["tour"]
+        if hit:
+            said.append(f"{inst.n_sets} sets / {inst.n_nodes} nodes: cost {tour.cost:.6g}; the same instance was "
+                        "already solved with these params (the lazy lift-off loop's last round): tour reused")
+        return tour, said[0]
 
     def run(self, inputs: dict[str, Any], ctx: StageContext) -> dict[str, Any]:
-        inst: GTSPInstance = inputs["instance"]
-        res = solve_with_stats(inst, self.name, **dataclasses.asdict(self.params))
-        msg = (f"{inst.n_sets} sets / {inst.n_nodes} nodes: cost {res.tour.cost:.6g} "
-               f"in {res.seconds:.2f} s")
-        if res.stats.get("stopped_by"):
-            msg += f" (stopped by {res.stats['stopped_by']})"
-        if res.stats.get("repaired"):
-            msg += " (LKH tour was not cluster-contiguous: repaired)"
-        passes = res.stats.get("passes") or []
-        if passes:  # the integer resolution of each LKH pass (see noon_bean's re-bounding)
-            msg += ("; LKH pass resolution " + " → ".join(f"{q['resolution']:.3g}" for q in passes)
-                    + " cost units per integer step")
+        tour, msg = self.solve(inputs["instance"], ctx)
         ctx.note(msg)
-        return {"tour": res.tour}
+        return {"tour": tour}
 
     def export(self, outputs: dict[str, Any], folder: Path) -> list[Path]:
         t: GTSPTour = outputs["tour"]
@@ -104,6 +122,20 @@ class _GTSPStage(Stage):
         p.write_text(json.dumps({"backend": t.backend, "cost": t.cost, "open_path": t.open_path,
                                  "instance": t.instance, "nodes": t.nodes.tolist()}, indent=1))
         return [p]
+
+
+def _summary(inst: GTSPInstance, res: Any) -> str:
+    """One line on a solve: size, cost, seconds, how LKH's passes resolved the costs."""
+    msg = f"{inst.n_sets} sets / {inst.n_nodes} nodes: cost {res.tour.cost:.6g} in {res.seconds:.2f} s"
+    if res.stats.get("stopped_by"):
+        msg += f" (stopped by {res.stats['stopped_by']})"
+    if res.stats.get("repaired"):
+        msg += " (LKH tour was not cluster-contiguous: repaired)"
+    passes = res.stats.get("passes") or []
+    if passes:  # the integer resolution of each LKH pass (see noon_bean's re-bounding)
+        msg += ("; LKH pass resolution " + " → ".join(f"{q['resolution']:.3g}" for q in passes)
+                + " cost units per integer step")
+    return msg
 
 
 @register

@@ -20,10 +20,11 @@ from typing import Any
 import numpy as np
 
 from propcover.core.errors import InputError
-from propcover.motion.classes import (HL_NAMES, LIFTOFF, LINEAR, NONE, OTHER, PIECEWISE, assemble_weights,
+from propcover.motion.classes import (HL_NAMES, LINEAR, NONE, OTHER, PIECEWISE, assemble_weights,
                                       class_counts, surface_transit)
 from propcover.motion.cspace import a_norm, a_weights
 from propcover.motion.families import FamilyTable
+from propcover.motion.lazy import Candidates, evaluate
 from propcover.motion.parallel import connect_pairs, pair_seed, plan_liftoffs
 from propcover.plugins.gtsp.artifacts import GTSPInstance
 from propcover.plugins.hl_graph.artifacts import HLGraph
@@ -40,10 +41,12 @@ class HLStats:
     f_S_checks: int = 0  # B checks: the pairs where f_lin failed
     neighbour_liftoff_pairs: int = 0  # E_C cluster pairs with no A, B or T edge (case C)
     cross_component_candidates: int = 0  # cluster pairs of different components within τ_C
-    planner_calls: int = 0
+    liftoff_candidates: int = 0  # C cluster pairs (neighbour + cross-component)
+    planner_calls: int = 0  # candidates planned (all of them unless liftoffs = lazy)
     planner_failures: int = 0
     planner_failure_reasons: list[str] = field(default_factory=list)
-    edges: dict[str, int] = field(default_factory=dict)  # edge count per class name
+    lazy_rounds: list[dict] = field(default_factory=list)  # one record per solve of the lazy loop
+    edges: dict[str, int] = field(default_factory=dict)  # edge count per class name (C: planned or not)
     B: list[float] = field(default_factory=list)  # B_HL,1..3
 
     def as_dict(self) -> dict:
@@ -153,26 +156,48 @@ class HLBuilder:
 
     def liftoff_edges(self, rrt_pairs: np.ndarray) -> None:
         """Case C costs: one lift-off path per cluster pair, between the representatives ξ̄;
-        every family pair of the two clusters without a class gets ℓ_RRT (failures stay D)."""
+        every family pair of the two clusters without a class gets ℓ_RRT (failures stay D).
+
+        ``liftoffs = "lazy"`` (default) plans only the pairs the guide tour uses
+        (``motion/lazy.py``: unplanned pairs cost B_2 + ‖ξ̄_i − ξ̄_j‖_A, a lower bound of ℓ_RRT);
+        ``"all"`` plans every pair first (the paper)."""
         p, xb = self.p, self.xi_bar
-        self.rrt_pairs = rrt_pairs
-        self.stats.planner_calls = int(len(rrt_pairs))
-        seeds = np.array([pair_seed(p.seed, int(i), int(j)) for i, j in rrt_pairs], dtype=np.int64)
-        plans = plan_liftoffs(self.ctx, self.robot, self.model, p.planner, xb[rrt_pairs[:, 0]], xb[rrt_pairs[:, 1]],
-                              seeds, desc="HL lift-off paths", A=self.A) if len(rrt_pairs) else []
+        edges = []
+        for i, j in rrt_pairs:
+            a, b = self._family_pairs(int(i), int(j))
+            free = self.klass[a, b] == OTHER  # not already A, B or T
+            edges.append((a[free], b[free]))
+        cand = Candidates(lower=a_norm(xb[rrt_pairs[:, 1]] - xb[rrt_pairs[:, 0]], self.A) if len(rrt_pairs)
+                          else np.zeros(0), edges=edges)
+
+        def plan(ids: np.ndarray) -> list:
+            pairs = rrt_pairs[ids]
+            seeds = np.array([pair_seed(p.seed, int(i), int(j)) for i, j in pairs], dtype=np.int64)
+            return plan_liftoffs(self.ctx, self.robot, self.model, p.planner, xb[pairs[:, 0]], xb[pairs[:, 1]],
+                                 seeds, desc="HL lift-off paths", A=self.A)
+
+        res = evaluate(self.klass, self.base, cand, plan, self._solve, mode=p.liftoffs,
+                       max_rounds=p.lazy_max_rounds)
+        self.klass, self.base = res.klass, res.base
+        done = res.planned
+        plans = [res.plans[c] for c in done]
+        self.rrt_pairs = rrt_pairs[done].reshape(-1, 2)
         self.rrt_ok = np.array([r[0] for r in plans], dtype=bool)
         self.rrt_len = np.array([r[2] for r in plans], dtype=np.float64)
         self.paths = [r[1] if r[0] else np.zeros((0, self.n)) for r in plans]
-        self.stats.planner_failures = int((~self.rrt_ok).sum())
-        self.stats.planner_failure_reasons = sorted({r[3] for r in plans if not r[0]})
-        for (i, j), ok, length in zip(rrt_pairs, self.rrt_ok, self.rrt_len):
-            if not ok:
-                continue
-            a, b = self._family_pairs(int(i), int(j))
-            free = self.klass[a, b] == OTHER  # not already A, B or T
-            a, b = a[free], b[free]
-            self.klass[a, b] = self.klass[b, a] = LIFTOFF
-            self.base[a, b] = self.base[b, a] = length
+        st = self.stats
+        st.liftoff_candidates = int(len(rrt_pairs))
+        st.planner_calls = int(len(done))
+        st.planner_failures = int((~self.rrt_ok).sum())
+        st.planner_failure_reasons = sorted({r[3] for r in plans if not r[0]})
+        st.lazy_rounds = res.rounds
+
+    def _solve(self, klass: np.ndarray, base: np.ndarray) -> np.ndarray:
+        """The guide tour on these classes/costs, with the guide node's solver (a cache item, so
+        the guide node reuses the last round's tour)."""
+        W, B = assemble_weights(self.table.n_clusters, klass, base, self.p.eps)
+        tour, _ = self.p.solver.build().solve(self.instance(W, B), self.ctx)
+        return np.asarray(tour.nodes, dtype=np.int64)
 
     def weights(self) -> np.ndarray:
         """W_HL from the classes and base costs (B_HL,1..3 from ε); every pair left is D."""
@@ -190,11 +215,13 @@ class HLBuilder:
         W = self.weights()
         return self.instance(W), self.record()
 
-    def instance(self, W: np.ndarray) -> GTSPInstance:
+    def instance(self, W: np.ndarray, B: np.ndarray | None = None) -> GTSPInstance:
+        """The HL-GTSP of weights W (B: its constants, default those of :meth:`weights`)."""
         t = self.table
+        B = self.B if B is None else B
         return GTSPInstance(set_of_node=self.node_cluster, cost=W, open_path=True, name="hl",
                             comment=f"HL-GTSP eq. (6): {t.n_clusters} clusters, {len(self.node_xi)} IK families; "
-                                    f"B = {self.B.tolist()}")
+                                    f"B = {B.tolist()}")
 
     def record(self) -> HLGraph:
         t = self.table

@@ -12,6 +12,7 @@ from propcover.core.stage import Stage
 from propcover.plugins.collision.artifacts import CollisionModel
 from propcover.plugins.connectivity.artifacts import Adjacency
 from propcover.motion.classes import counts_text
+from propcover.motion.lazy import planner_summary
 from propcover.motion.families import family_table
 from propcover.plugins.connector.settings import ConnectionParams
 from propcover.plugins.gtsp.artifacts import GTSPInstance
@@ -51,8 +52,7 @@ class HierarchicalHL(Stage):
                             surfaces=inputs["surfaces"])
         st = hl.stats
         ctx.note(f"HL-GTSP: {st['n_clusters']} clusters, {st['n_nodes']} nodes; directed edges per class "
-                 f"{counts_text(st['edges'])}; {st['planner_calls']} lift-off planner calls "
-                 f"({st['planner_failures']} failed)")
+                 f"{counts_text(st['edges'])}; " + planner_summary(st))
         return {"instance": inst, "hl": hl}
 
     def log(self, outputs, rec, path):

@@ -13,7 +13,7 @@ from propcover.plugins.collision.checker import CollisionChecker
 from propcover.plugins.collision.geometry import nogo_signed_distance
 from propcover.plugins.ik.artifacts import CLEARANCE, COLLISION, NO_GO, NO_IK, OK
 from propcover.plugins.robot.chain import REVOLUTE
-from propcover.plugins.robot.kinematics import Kinematics
+from propcover.plugins.robot.kinematics import Kinematics, cross3
 
 LIMIT_TOL = 1e-9  # slack on ξ_min ≤ ξ ≤ ξ_max (solutions are clipped to the box)
 CLEARANCE_TOL = 1e-9  # slack on (2e)
@@ -23,9 +23,9 @@ def tangent_basis(n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Two unit vectors (B,3) spanning the plane ⊥ n (B,3), continuous away from n ∥ e_x."""
     n = np.atleast_2d(n)
     helper = np.where(np.abs(n[:, :1]) < 0.9, np.array([[1.0, 0, 0]]), np.array([[0, 1.0, 0]]))
-    t1 = np.cross(n, helper)
+    t1 = cross3(n, helper)
     t1 /= np.linalg.norm(t1, axis=1, keepdims=True)
-    t2 = np.cross(n, t1)
+    t2 = cross3(n, t1)
     return t1, t2
 
 

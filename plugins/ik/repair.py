@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from propcover.plugins.ik.problem import tangent_basis
+from propcover.plugins.robot.kinematics import cross3
 
 
 def _sphere_jacobians(kin: Any, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -42,7 +43,7 @@ def _sphere_jacobians(kin: Any, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         Jl, Ja, _ = kin._jacobian(X, jp, fid)
         r = world - p[:, None, :]
         # J_point = J_lin + J_ang × r  (column-wise cross product)
-        Jpt = Jl[:, None] + np.cross(Ja[:, None].transpose(0, 1, 3, 2), r[:, :, None, :]).transpose(0, 1, 3, 2)
+        Jpt = Jl[:, None] + cross3(Ja[:, None], r[:, :, :, None], axis=2)  # (B, s, 3, n)
         C[:, idx] = world
         J[:, idx] = Jpt
     return C, J

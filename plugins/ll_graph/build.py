@@ -29,10 +29,11 @@ from propcover.motion.classes import (LIFTOFF, LIFTOFFS, LINEAR, LL_NAMES, NONE,
                                       assemble_weights, class_counts, surface_transit, transit_chain)
 from propcover.motion.cspace import a_norm, a_weights
 from propcover.motion.families import FamilyTable
+from propcover.motion.lazy import Candidates, evaluate
 from propcover.motion.parallel import connect_pairs, plan_liftoffs_retrying, tools
 from propcover.plugins.gtsp.artifacts import GTSPInstance
 from propcover.plugins.ll_graph.artifacts import LLGraph
-from propcover.plugins.ll_graph.continuation import island_walks
+from propcover.plugins.ll_graph.continuation import island_walks, parallel_walks
 from propcover.plugins.ll_graph.pieces import (components_of, cover_nodes, piece_liftoff_pairs, small_pieces,
                                                surface_cover)
 
@@ -58,11 +59,13 @@ class LLStats:
     n_nodes: int = 0
     piece_liftoff_pairs: int = 0  # G candidates between pieces (beyond the guide's)
     liftoff_candidate_pairs: int = 0  # Ξ_RRT pairs without a class, before the per-lift-off bound
-    planner_calls: int = 0
+    liftoff_candidates: int = 0  # G candidates after the bound (guide + piece pairs)
+    planner_calls: int = 0  # candidates planned (all of them unless liftoffs = lazy)
     planner_first_failures: int = 0
     planner_failures: int = 0
     planner_failure_reasons: list[str] = field(default_factory=list)
-    edges: dict[str, int] = field(default_factory=dict)
+    lazy_rounds: list[dict] = field(default_factory=list)  # one record per solve of the lazy loop
+    edges: dict[str, int] = field(default_factory=dict)  # G: planned or not
     B: list[float] = field(default_factory=list)  # B_LL,1..3
 
     def as_dict(self) -> dict:
@@ -292,9 +295,11 @@ class LLBuilder:
             con = tools(self.robot, self.model, rep_settings, self.surfaces)
         for r in range(p.island_rounds):
             _, islands, main = self.cover
-            ip, seed, walk_ok, walks, walk_len, inward = island_walks(con, E, islands, self.node_point, main,
+            walker = parallel_walks(self.ctx, self.robot, self.model, rep_settings, self.surfaces, p.island_tilt,
+                                    f"LL island walks, round {r + 1}")
+            ip, seed, walk_ok, walks, walk_len, inward = island_walks(walker, E, islands, self.node_point, main,
                                                                       self.node_xi, t, p.island_seed_hops,
-                                                                      p.island_tilt, p.island_outward)
+                                                                      p.island_outward)
             if not len(ip):
                 break
             Pi, Ni = t.points[ip], t.normals[ip]
@@ -410,25 +415,49 @@ class LLBuilder:
 
     def liftoff_edges(self, g_pairs: np.ndarray) -> None:
         """Case G costs: one lift-off path per candidate (retried with other seeds where the
-        first call spent its budget); failed candidates stay H."""
-        p, st = self.p, self.stats
-        st.planner_calls = int(len(g_pairs))
-        plans, tries = plan_liftoffs_retrying(self.ctx, self.robot, self.model, p.planner,
-                                              self.node_xi[g_pairs[:, 0]], self.node_xi[g_pairs[:, 1]],
-                                              self.node_point[g_pairs[:, 0]], self.node_point[g_pairs[:, 1]],
-                                              p.seed, p.liftoff_retries, "LL lift-off paths", A=self.A)
-        st.planner_first_failures = tries["first_failures"]
-        ok = np.array([r[0] for r in plans], dtype=bool)
+        first call spent its budget); failed candidates stay H.
+
+        ``liftoffs = "lazy"`` (default) plans only the candidates the LL tour uses
+        (``motion/lazy.py``: unplanned ones cost B_2 + ‖ξ_i − ξ_j‖_A, a lower bound of ℓ_RRT);
+        ``"all"`` plans every candidate first (the paper)."""
+        p, st, xi = self.p, self.stats, self.node_xi
+        u, v = g_pairs[:, 0], g_pairs[:, 1]
+        cand = Candidates(lower=a_norm(xi[v] - xi[u], self.A) if len(g_pairs) else np.zeros(0),
+                          edges=[(np.array([a]), np.array([b])) for a, b in g_pairs.tolist()])
+        st.planner_first_failures = 0
+        reasons: set[str] = set()
+
+        def plan(ids: np.ndarray) -> list:
+            pairs = g_pairs[ids]
+            plans, tries = plan_liftoffs_retrying(self.ctx, self.robot, self.model, p.planner,
+                                                  xi[pairs[:, 0]], xi[pairs[:, 1]], self.node_point[pairs[:, 0]],
+                                                  self.node_point[pairs[:, 1]], p.seed, p.liftoff_retries,
+                                                  "LL lift-off paths", A=self.A)
+            st.planner_first_failures += tries["first_failures"]
+            reasons.update(r[3] for r in plans if not r[0])
+            return plans
+
+        res = evaluate(self.klass, self.base, cand, plan, self._solve, mode=p.liftoffs,
+                       max_rounds=p.lazy_max_rounds)
+        self.klass, self.base = res.klass, res.base
+        done = res.planned
+        ok = np.array([res.plans[c][0] for c in done], dtype=bool)
+        keep = done[ok]
+        st.liftoff_candidates = int(len(g_pairs))
+        st.planner_calls = int(len(done))
         st.planner_failures = int((~ok).sum())
-        st.planner_failure_reasons = sorted({r[3] for r in plans if not r[0]})
-        keep = np.flatnonzero(ok)
-        self.g_pairs = g_pairs[keep]
-        self.g_len = np.array([plans[i][2] for i in keep], dtype=np.float64)
-        self.g_paths = [plans[i][1] for i in keep]
-        if len(self.g_pairs):
-            u, v = self.g_pairs[:, 0], self.g_pairs[:, 1]
-            self.klass[u, v] = self.klass[v, u] = LIFTOFF
-            self.base[u, v] = self.base[v, u] = self.g_len
+        st.planner_failure_reasons = sorted(reasons)
+        st.lazy_rounds = res.rounds
+        self.g_pairs = g_pairs[keep].reshape(-1, 2)
+        self.g_len = np.array([res.plans[c][2] for c in keep], dtype=np.float64)
+        self.g_paths = [res.plans[c][1] for c in keep]
+
+    def _solve(self, klass: np.ndarray, base: np.ndarray) -> np.ndarray:
+        """The LL tour on these classes/costs, with the tour node's solver (a cache item, so the
+        tour node reuses the last round's tour)."""
+        W, B = assemble_weights(len(self.node_point), klass, base, self.p.eps)
+        tour, _ = self.p.solver.build().solve(self.instance(W, B), self.ctx)
+        return np.asarray(tour.nodes, dtype=np.int64)
 
     def weights(self) -> np.ndarray:
         """W_LL from the classes and base costs (B_LL,1..3 from ε); every pair left is H."""
@@ -451,14 +480,16 @@ class LLBuilder:
         W = self.weights()
         return self.instance(W), self.record()
 
-    def instance(self, W: np.ndarray) -> GTSPInstance:
-        """The GTSP sets are the points, in the order of their first node."""
+    def instance(self, W: np.ndarray, B: np.ndarray | None = None) -> GTSPInstance:
+        """The GTSP sets are the points, in the order of their first node (B: the constants of
+        W, default those of :meth:`weights`)."""
+        B = self.B if B is None else B
         pts_u, first = np.unique(self.node_point, return_index=True)
         set_of_point = np.full(len(self.table.points), -1, dtype=np.int64)
         set_of_point[pts_u[np.argsort(first)]] = np.arange(len(pts_u))
         return GTSPInstance(set_of_node=set_of_point[self.node_point], cost=W, open_path=True, name="ll",
                             comment=f"LL-GTSP eq. (7): {len(pts_u)} points, {len(self.node_point)} nodes; "
-                                    f"beta = {self.p.beta}; B = {self.B.tolist()}")
+                                    f"beta = {self.p.beta}; B = {B.tolist()}")
 
     def record(self) -> LLGraph:
         p, n, hl = self.p, self.n, self.hl

@@ -24,6 +24,9 @@ from propcover.motion.cspace import a_norm
 from propcover.motion.families import FamilyTable
 from propcover.plugins.ll_graph.pieces import continuation_seeds, outward_seeds
 
+WALK_STEP_M = 0.005  # tool travel per walk step [m]
+WALK_CHUNK = 4  # walks per map item (fixed, so results do not depend on the worker count)
+
 
 def _step_ik(con: Any, P: np.ndarray, N: np.ndarray, seeds: np.ndarray, tilt: float) -> np.ndarray:
     """f_IK of one walk step: ``con.ik`` with its collision repair, tilted by ``tilt`` where the
@@ -35,13 +38,19 @@ def _step_ik(con: Any, P: np.ndarray, N: np.ndarray, seeds: np.ndarray, tilt: fl
     return con.ik.solve(P, N, seeds)[0]
 
 
+def walk_steps(PA: np.ndarray, PB: np.ndarray, step_m: float = WALK_STEP_M) -> int:
+    """K of a batch of walks: ceil(max ‖p_b − p_a‖ / step_m), at least 2."""
+    PA, PB = np.atleast_2d(PA), np.atleast_2d(PB)
+    return max(2, int(np.ceil(np.linalg.norm(PB - PA, axis=1).max() / step_m))) if len(PA) else 2
+
+
 def surface_walks(con: Any, XA: np.ndarray, PA: np.ndarray, NA: np.ndarray, PB: np.ndarray, NB: np.ndarray,
-                  step_m: float = 0.005, margin_m: float = 0.02, tilt: float = 0.0
+                  step_m: float = WALK_STEP_M, margin_m: float = 0.02, tilt: float = 0.0, K: int | None = None
                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(ok (B,), paths (B, K+1, n), lengths ‖·‖_A (B,)) of walks from ξ_a at x_a to x_b.
 
     ``con`` is a ``connector.connect.Connector`` (its ``ik`` with repair for our use);
-    K = ceil(max ‖p_b − p_a‖ / step_m), at least 2, for the whole batch. Every step's
+    K steps for every walk of the batch (default :func:`walk_steps`). Every step's
     solution is repaired to keep its spheres ``margin_m`` from obstacles where it can, so
     the walk bends away from them gradually instead of jumping once it hits one. ``tilt``:
     the repair may tilt the tool axis within |σ_t·n + 1| ≤ tilt (``ik.repair``; it must stay
@@ -52,7 +61,7 @@ def surface_walks(con: Any, XA: np.ndarray, PA: np.ndarray, NA: np.ndarray, PB: 
     if B == 0:
         return np.zeros(0, bool), np.zeros((0, 1, n)), np.zeros(0)
     PA, NA, PB, NB = (np.atleast_2d(np.asarray(v, float)) for v in (PA, NA, PB, NB))
-    K = max(2, int(np.ceil(np.linalg.norm(PB - PA, axis=1).max() / step_m)))
+    K = walk_steps(PA, PB, step_m) if K is None else int(K)
     t = np.arange(1, K + 1) / K
     P = PA[:, None] + (PB - PA)[:, None] * t[None, :, None]  # (B, K, 3)
     N = NA[:, None] + (NB - NA)[:, None] * t[None, :, None]
@@ -92,10 +101,46 @@ def surface_walks(con: Any, XA: np.ndarray, PA: np.ndarray, NA: np.ndarray, PB: 
     return ok, path, length
 
 
-def island_walks(con: Any, E: np.ndarray, islands: np.ndarray, node_point: np.ndarray, main: np.ndarray,
-                  node_xi: np.ndarray, table: FamilyTable, max_hops: int, tilt: float, outward: bool = False
+def _walk_chunk(item: tuple) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`surface_walks` of one chunk in a worker (its Connector cached per process)."""
+    from propcover.motion.connect import ConnectorSettings
+    from propcover.motion.parallel import tools
+
+    robot, model, settings, surfaces, XA, PA, NA, PB, NB, K, tilt = item
+    con = tools(robot, model, ConnectorSettings(**settings), surfaces)
+    return surface_walks(con, XA, PA, NA, PB, NB, tilt=tilt, K=K)
+
+
+def parallel_walks(ctx: Any, robot: Any, model: Any, settings: Any, surfaces: Any, tilt: float, desc: str
+                   ) -> Any:
+    """A walker for :func:`island_walks`: :func:`surface_walks` over ``ctx.map`` in chunks of
+    ``WALK_CHUNK`` walks, every chunk with the K of the whole batch (each walk is computed row
+    by row, so a chunk's rows are what the whole batch would give them)."""
+    from dataclasses import asdict
+
+    from propcover.motion.parallel import chunks
+
+    sd = asdict(settings)
+
+    def walker(XA: np.ndarray, PA: np.ndarray, NA: np.ndarray, PB: np.ndarray, NB: np.ndarray
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        K = walk_steps(PA, PB)
+        items = [(robot, model, sd, surfaces, XA[a:b], PA[a:b], NA[a:b], PB[a:b], NB[a:b], K, tilt)
+                 for a, b in chunks(len(XA), WALK_CHUNK)]
+        res = ctx.map(_walk_chunk, items, desc=desc)
+        return (np.concatenate([r[0] for r in res]), np.concatenate([r[1] for r in res]),
+                np.concatenate([r[2] for r in res]))
+
+    return walker
+
+
+def island_walks(walker: Any, E: np.ndarray, islands: np.ndarray, node_point: np.ndarray, main: np.ndarray,
+                  node_xi: np.ndarray, table: FamilyTable, max_hops: int, outward: bool = False
                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[np.ndarray], np.ndarray, np.ndarray]:
     """(target points, seed nodes, walk ok, walk paths, walk lengths, inward) of one continuation round.
+
+    ``walker(XA, PA, NA, PB, NB) -> (ok, paths, lengths)`` walks a batch (:func:`parallel_walks`,
+    or :func:`surface_walks` with its Connector bound).
 
     Walks start at the main-piece nodes next to each island point; an island point that
     none of them reaches is tried again from the nodes 2, …, ``max_hops`` point edges away
@@ -108,8 +153,8 @@ def island_walks(con: Any, E: np.ndarray, islands: np.ndarray, node_point: np.nd
     ips, seeds, oks, paths, lens, inward = [], [], [], [], [], []
 
     def walk(ip: np.ndarray, seed: np.ndarray, into: bool) -> np.ndarray:
-        ok, w, length = surface_walks(con, node_xi[seed], table.points[node_point[seed]],
-                                      table.normals[node_point[seed]], table.points[ip], table.normals[ip], tilt=tilt)
+        ok, w, length = walker(node_xi[seed], table.points[node_point[seed]], table.normals[node_point[seed]],
+                               table.points[ip], table.normals[ip])
         ips.append(ip)
         seeds.append(seed)
         oks.append(ok)

@@ -11,6 +11,7 @@ from propcover.core.stage import Stage
 from propcover.plugins.collision.artifacts import CollisionModel
 from propcover.plugins.connectivity.artifacts import Adjacency
 from propcover.motion.classes import counts_text
+from propcover.motion.lazy import planner_summary
 from propcover.motion.families import family_table
 from propcover.plugins.connector.settings import ConnectionParams
 from propcover.plugins.gtsp.artifacts import GTSPInstance, GTSPTour
@@ -86,8 +87,7 @@ class HierarchicalLL(Stage):
                     f"{', '.join(map(str, dropped))}), " if dropped else "")
                  + f"{st['pruned_nodes']} node(s) outside the fewest cover removed, "
                  f"{st['components']} components, guide lift-offs {st['guide_liftoffs']}; directed edges per class "
-                 f"{counts_text(st['edges'])}; {st['planner_calls']} lift-off planner calls "
-                 f"({st['planner_failures']} failed)")
+                 f"{counts_text(st['edges'])}; " + planner_summary(st))
         return {"instance": inst, "ll": ll}
 
     def log(self, outputs, rec, path):

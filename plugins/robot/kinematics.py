@@ -24,6 +24,15 @@ class JointPoses:
     p: np.ndarray
 
 
+
+def cross3(a: np.ndarray, b: np.ndarray, axis: int = -1) -> np.ndarray:
+    """a × b of broadcast batches of 3-vectors along ``axis``: the products and differences
+    ``np.cross`` computes, in the same order (so the same bits), without its per-call
+    axis shuffling, which was a third of the island walks' time (profiled with py-spy)."""
+    a0, a1, a2 = (np.take(a, k, axis=axis) for k in range(3))
+    b0, b1, b2 = (np.take(b, k, axis=axis) for k in range(3))
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=axis)
+
 class Kinematics:
     """Forward kinematics, Jacobians and limit checks of one robot (numpy, batched)."""
 
@@ -207,7 +216,7 @@ class Kinematics:
             r = p - jp.p[0]
             for k in range(3):
                 Ja[:, :, 3 + k] = W[:, k]
-                Jl[:, :, 3 + k] = np.cross(W[:, k], r)
+                Jl[:, :, 3 + k] = cross3(W[:, k], r)
         for j in ch.ancestors(int(ch.frame_joint[fid])):
             a = jp.R[j] @ ch.axis[j]  # world axis (invariant under the joint's own motion)
             c = ch.xi_index[j]
@@ -215,7 +224,7 @@ class Kinematics:
                 Jl[:, :, c] += a
             else:
                 Ja[:, :, c] += a
-                Jl[:, :, c] += np.cross(a, p - jp.p[j])
+                Jl[:, :, c] += cross3(a, p - jp.p[j])
         return Jl, Ja, R
 
     def tool_jacobians(self, XI: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -223,7 +232,7 @@ class Kinematics:
         XI, single = self._batch(XI)
         Jl, Ja, R = self._jacobian(XI, self.joint_poses(XI), self.tool_id)
         n = R[:, :, 0]
-        Jn = np.cross(Ja, n[:, :, None], axisa=1, axisb=1, axisc=1)
+        Jn = cross3(Ja, n[:, :, None], axis=1)
         return (Jl[0], Jn[0]) if single else (Jl, Jn)
 
     def clearance_jacobian(self, XI: np.ndarray) -> np.ndarray:

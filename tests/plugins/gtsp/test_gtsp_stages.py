@@ -130,3 +130,28 @@ def test_lkh_safety_time_fails_loudly_when_lkh_may_have_been_cut_short(monkeypat
     monkeypatch.setattr(time, "process_time", lambda: float(next(ticks)))
     with pytest.raises(SafetyTimeExceeded, match="LKH on the .*safety time of 600 s"):
         run_stage(LKHNoonBean, {"seed": 2, "runs": 1, "safety_time_s": 600.0}, {"instance": inst})
+
+
+def test_a_solve_is_a_cache_item_that_a_later_node_with_the_same_solver_reuses(tmp_path, monkeypatch):
+    """The lazy lift-off loop of hl_graph / ll_graph solves with ``solver: ${gtsp}``; the guide and
+    tour nodes then find the last round's tour instead of solving the same instance again."""
+    from propcover.core.cache import Cache
+    from propcover.core.executors import SerialExecutor
+    from propcover.core.progress import quiet
+    from propcover.core.stage import StageContext
+    from propcover.plugins.gtsp import stages
+
+    calls = []
+    real = stages.solve_with_stats
+    monkeypatch.setattr(stages, "solve_with_stats", lambda *a, **k: calls.append(1) or real(*a, **k))
+    ctx = StageContext(node="guide", executor=SerialExecutor(), progress=quiet(), cache=Cache(tmp_path))
+    inst = random_instance(4, 6)
+    stage = LKHNoonBean(build_params(LKHNoonBean.Params, {"runs": 1}, "gtsp"))
+    first, _ = stage.solve(inst, ctx)
+    again, msg = stage.solve(inst, ctx)
+    assert len(calls) == 1 and "reused" in msg
+    assert np.array_equal(first.nodes, again.nodes) and first.cost == again.cost
+    other = LKHNoonBean(build_params(LKHNoonBean.Params, {"runs": 1, "seed": 9}, "gtsp"))
+    other.solve(inst, ctx)  # other params: another item
+    LKHNoonBean(build_params(LKHNoonBean.Params, {"runs": 1, "safety_time_s": 5.0}, "gtsp")).solve(inst, ctx)
+    assert len(calls) == 2  # a non-semantic param does not make a new item

@@ -152,16 +152,15 @@ def test_outward_seeds_pair_every_island_node_with_its_main_neighbour_points():
     assert sorted(zip(pts.tolist(), seeds.tolist())) == [(1, 2), (1, 4)]  # point 3 has no main neighbour
 
 
-def test_island_walks_go_outward_only_where_no_inward_walk_holds(monkeypatch):
+def test_island_walks_go_outward_only_where_no_inward_walk_holds():
     from types import SimpleNamespace
 
     from propcover.plugins.ll_graph import continuation
 
-    def walks(con, XA, PA, NA, PB, NB, tilt=0.0):  # a walk holds iff it goes toward smaller x
+    def walks(XA, PA, NA, PB, NB):  # a walk holds iff it goes toward smaller x
         ok = PA[:, 0] > PB[:, 0]
         return ok, [np.stack([a, a]) for a in XA], np.ones(len(XA))
 
-    monkeypatch.setattr(continuation, "surface_walks", walks)
     # chain 0-1-2-3 with main nodes at 0 and 3; island points 1 (reached from 0? no: 0 → 1 goes up)
     # and 2 (reached from 3 → 2, down); so only point 1 is walked out of, into point 0
     E = np.array([(0, 1), (1, 2), (2, 3)])
@@ -169,11 +168,11 @@ def test_island_walks_go_outward_only_where_no_inward_walk_holds(monkeypatch):
     main = np.array([True, False, False, True])
     table = SimpleNamespace(points=np.c_[np.arange(4.0), np.zeros((4, 2))], normals=np.tile([0.0, 0, 1], (4, 1)))
     xi = np.eye(4)
-    ip, seed, ok, _, _, inward = continuation.island_walks(None, E, np.array([1, 2]), node_point, main, xi, table, 1, 0.0,
-                                                     outward=True)
+    ip, seed, ok, _, _, inward = continuation.island_walks(walks, E, np.array([1, 2]), node_point, main, xi, table, 1,
+                                                           outward=True)
     got = sorted(zip(ip.tolist(), seed.tolist(), ok.tolist(), inward.tolist()))
     assert got == [(0, 1, True, False), (1, 0, False, True), (2, 3, True, True)]
-    ip, _, _, _, _, inward = continuation.island_walks(None, E, np.array([1, 2]), node_point, main, xi, table, 1, 0.0)
+    ip, _, _, _, _, inward = continuation.island_walks(walks, E, np.array([1, 2]), node_point, main, xi, table, 1)
     assert inward.all() and sorted(ip.tolist()) == [1, 2]
 
 

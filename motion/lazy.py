@@ -1,0 +1,144 @@
+"""Lazy evaluation of a GTSP's lift-off edges (classes C of eq. 6, G of eq. 7).
+
+The paper plans every candidate lift-off with RRT-Connect before the GTSP is solved; a tour
+uses a handful of them. The lazy scheme (as in LazyPRM, Bohlin & Kavraki 2000) gives every unplanned candidate an admissible lower bound of its cost
+(‖ξ_a − ξ_b‖_A: no lift-off path is shorter than the straight line in ‖·‖_A), solves, plans
+only the candidates the tour uses, puts their planned cost (or, on failure, the class above)
+in, and solves again, until every lift-off of the tour is planned. With an exact GTSP solver
+the tour is then optimal for the exhaustive weights too (its cost is exact, every other
+tour's is bounded from below), up to the constant of the class above lift-offs (B_3 of
+``classes.assemble_weights``), which grows with the largest lift-off cost and so can only be
+larger in the exhaustive instance. ``mode="all"`` is the paper's exhaustive evaluation.
+
+The loop is a function of its inputs: candidates are planned in id order with seeds from
+their ids, and the solver is deterministic, so the rounds and the result do not depend on
+timing or worker count.
+"""
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from propcover.motion.classes import LIFTOFF
+
+UNPLANNED, PLANNED, FAILED = 0, 1, 2
+Plan = tuple[bool, np.ndarray, float, str]  # (ok, path, ℓ, reason) as motion.parallel returns
+
+
+@dataclass
+class Candidates:
+    """Candidate lift-offs: what the planner connects and which GTSP edges each one costs.
+
+    ``edges[c]`` = (a, b) node arrays of the GTSP pairs that get candidate c's cost (HL: every
+    family pair of a cluster pair; LL: one node pair); ``lower[c]`` ≤ any planned ℓ of c."""
+
+    lower: np.ndarray  # (P,) admissible lower bound of ℓ per candidate
+    edges: list[tuple[np.ndarray, np.ndarray]]
+
+    def __len__(self) -> int:
+        return len(self.lower)
+
+    def index(self, n_nodes: int) -> np.ndarray:
+        """(M, M) int32: the candidate of each GTSP pair, −1 where none."""
+        idx = np.full((n_nodes, n_nodes), -1, dtype=np.int32)
+        for c, (a, b) in enumerate(self.edges):
+            idx[a, b] = idx[b, a] = c
+        return idx
+
+
+@dataclass
+class LazyResult:
+    """The plans (None: never planned), the classes/costs of the last round, and a log per round."""
+
+    plans: list[Plan | None]
+    klass: np.ndarray
+    base: np.ndarray
+    rounds: list[dict[str, Any]] = field(default_factory=list)
+
+    @property
+    def planned(self) -> np.ndarray:
+        """Ids of the candidates that were planned, ascending."""
+        return np.array([c for c, r in enumerate(self.plans) if r is not None], dtype=np.int64)
+
+
+def apply_plans(klass: np.ndarray, base: np.ndarray, cand: Candidates, plans: list[Plan | None]
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """Copies of klass/base with every candidate's edges in class LIFTOFF at its planned cost
+    (or its lower bound while unplanned); a failed candidate's edges keep their class (D / H)."""
+    k, b = klass.copy(), base.copy()
+    for c, (a, bb) in enumerate(cand.edges):
+        r = plans[c]
+        if r is not None and not r[0]:
+            continue
+        cost = cand.lower[c] if r is None else r[2]
+        k[a, bb] = k[bb, a] = LIFTOFF
+        b[a, bb] = b[bb, a] = cost
+    return k, b
+
+
+def tour_candidates(nodes: np.ndarray, index: np.ndarray, open_path: bool = True) -> np.ndarray:
+    """The candidates whose edges a tour (node sequence) uses, ascending and unique."""
+    nodes = np.asarray(nodes, dtype=np.int64)
+    if len(nodes) < 2:
+        return np.zeros(0, dtype=np.int64)
+    u, v = nodes[:-1], nodes[1:]
+    if not open_path:
+        u, v = np.append(u, nodes[-1]), np.append(v, nodes[0])
+    c = index[u, v]
+    return np.unique(c[c >= 0]).astype(np.int64)
+
+
+def evaluate(klass: np.ndarray, base: np.ndarray, cand: Candidates, plan: Callable[[np.ndarray], list[Plan]],
+             solve: Callable[[np.ndarray, np.ndarray], np.ndarray], mode: str = "lazy", max_rounds: int = 20,
+             open_path: bool = True) -> LazyResult:
+    """Plan the candidates the tours use (``mode="lazy"``) or all of them (``"all"``).
+
+    ``plan(ids)`` plans candidates ``ids`` (ascending) and returns one Plan each; ``solve(klass,
+    base)`` returns the tour's node sequence on those classes/costs. Lazy: at most
+    ``max_rounds`` rounds of solve → plan the tour's unplanned candidates; if a tour still uses
+    an unplanned one after that, every candidate left is planned (the exhaustive answer) and
+    solved once more. Returns the classes/costs the last solve saw (the caller's instance).
+    """
+    if mode not in ("lazy", "all"):
+        raise ValueError(f"lift-off evaluation mode {mode!r} is not 'lazy' or 'all'")
+    P = len(cand)
+    plans: list[Plan | None] = [None] * P
+    rounds: list[dict[str, Any]] = []
+
+    def run(ids: np.ndarray) -> None:
+        for c, r in zip(ids.tolist(), plan(ids)):
+            plans[c] = r
+
+    if mode == "all" or P == 0:
+        if P:
+            run(np.arange(P, dtype=np.int64))
+        k, b = apply_plans(klass, base, cand, plans)
+        return LazyResult(plans, k, b, rounds)
+    index = cand.index(klass.shape[0])
+    while True:
+        k, b = apply_plans(klass, base, cand, plans)
+        nodes = solve(k, b)
+        used = tour_candidates(nodes, index, open_path)
+        todo = np.array([c for c in used.tolist() if plans[c] is None], dtype=np.int64)
+        rounds.append({"round": len(rounds) + 1, "tour_liftoffs": int(len(used)), "planned_now": int(len(todo))})
+        if not len(todo):
+            return LazyResult(plans, k, b, rounds)
+        if len(rounds) >= max_rounds:  # the exhaustive answer for what is left
+            todo = np.array([c for c in range(P) if plans[c] is None], dtype=np.int64)
+            rounds[-1]["planned_now"] = int(len(todo))
+            rounds[-1]["exhaustive"] = True
+        run(todo)
+        for c in todo.tolist():
+            if not plans[c][0]:
+                rounds[-1]["failed"] = rounds[-1].get("failed", 0) + 1
+
+
+def planner_summary(stats: dict[str, Any]) -> str:
+    """``12 of 224 lift-off candidates planned (3 failed) in 4 lazy rounds`` from a builder's stats."""
+    n, P, f = stats["planner_calls"], stats.get("liftoff_candidates", stats["planner_calls"]), stats["planner_failures"]
+    rounds = stats.get("lazy_rounds") or []
+    how = f" in {len(rounds)} lazy round(s)" if rounds else ""
+    return f"{n} of {P} lift-off candidates planned ({f} failed){how}"
