@@ -103,13 +103,17 @@ def _task_step(kin: Any, X: np.ndarray, P: np.ndarray, N: np.ndarray, damping: f
 
 def repair(kin: Any, sdf: Any, X: np.ndarray, P: np.ndarray, N: np.ndarray, margin_m: float = 0.02,
            iters: int = 150, step: float = 1.0, max_step: float = 0.05, damping: float = 1e-4,
-           polish: int = 10, tilt: float = 0.0, tool_margin_m: float = 0.003) -> np.ndarray:
+           polish: int = 10, tilt: float = 0.0, tool_margin_m: float = 0.003, stall_iters: int = 10,
+           stall_tol_m: float = 1e-4) -> np.ndarray:
     """Push ξ (B,n) out of collision keeping k_t = p, σ_t = −n; ``sdf(points (M,3)) -> (M,)`` [m].
 
     ``step`` scales the null-space move per iteration (times the deepest shortfall),
     ``max_step`` bounds it [m or rad per DOF]; ``polish`` Gauss-Newton steps end it. Rows
-    already clear by ``margin_m`` are left as they are. ``tilt``, ``tool_margin_m``: see the
-    module doc.
+    already clear by ``margin_m`` are left as they are; a row whose deepest shortfall has
+    not shrunk by ``stall_tol_m`` in ``stall_iters`` iterations stops (its margin is out of
+    reach: a quarter of the island walks' repairs ran all ``iters`` for nothing). Every row
+    is computed on its own, so a row's result does not depend on the batch. ``tilt``,
+    ``tool_margin_m``: see the module doc.
     """
     X = np.array(X, dtype=np.float64)
     if len(X) == 0:
@@ -124,27 +128,41 @@ def repair(kin: Any, sdf: Any, X: np.ndarray, P: np.ndarray, N: np.ndarray, marg
     target = np.where(pinned, tool_margin_m, margin_m) if tilt > 0 else np.full(len(pinned), margin_m)
     h = 1e-3
     E = np.eye(3) * h
+    live = np.ones(len(X), dtype=bool)  # rows still being repaired
+    best = np.full(len(X), np.inf)  # deepest shortfall at the last real improvement [m]
+    since = np.zeros(len(X), dtype=np.int64)  # iterations since then
     for _ in range(iters):
-        C, Js = _sphere_jacobians(kin, X)
+        idx = np.flatnonzero(live)
+        if not len(idx):
+            break
+        C, Js = _sphere_jacobians(kin, X[idx])
         B, S = C.shape[:2]
         d = sdf(C.reshape(-1, 3)).reshape(B, S) - radii
         short = np.clip(target - d, 0.0, None)  # (B,S) how far each sphere is from its margin
         if tilt == 0:
             short[:, pinned] = 0.0  # the task fixes the tool's own spheres: nothing can move them
-        rows = np.flatnonzero(short.max(axis=1) > 0)
-        if not len(rows):
+        worst = short.max(axis=1)
+        better = worst < best[idx] - stall_tol_m
+        best[idx[better]] = worst[better]
+        since[idx] = np.where(better, 0, since[idx] + 1)
+        stop = (worst <= 0) | (since[idx] >= stall_iters)
+        live[idx[stop]] = False
+        keep = ~stop
+        idx, C, Js, short = idx[keep], C[keep], Js[keep], short[keep]
+        if not len(idx):
             break
-        c = C[rows]
+        rows = idx
+        c = C
         grad = np.stack([(sdf((c + E[k]).reshape(-1, 3)) - sdf((c - E[k]).reshape(-1, 3))).reshape(len(rows), S)
                          / (2 * h) for k in range(3)], axis=-1)  # (b,S,3) ∇f_SDF
-        g = np.einsum("bs,bsi,bsin->bn", short[rows], grad, Js[rows])  # ascent direction of Σ short·d
+        g = np.einsum("bs,bsi,bsin->bn", short, grad, Js)  # ascent direction of Σ short·d
         if tilt > 0:  # the axis may tilt: keep only the tool position fixed
             Jt = kin.tool_jacobians(X[rows])[0]
         else:
             _, Jt = _task(kin, X[rows], P[rows], T1[rows], T2[rows])
         pinv = _damped_pinv(Jt, damping)  # (b,n,5) or (b,n,3)
         g_null = g - np.einsum("bnk,bk->bn", pinv, np.einsum("bkn,bn->bk", Jt, g))
-        scale = step * short[rows].max(axis=1) / np.maximum(np.linalg.norm(g_null, axis=1), 1e-12)
+        scale = step * short.max(axis=1) / np.maximum(np.linalg.norm(g_null, axis=1), 1e-12)
         dx = g_null * scale[:, None]
         dx = np.clip(dx, -max_step, max_step)
         Xr = X[rows] + dx
