@@ -53,10 +53,12 @@ def main(argv: list[str] | None = None) -> int:
     a = ap.parse_args(argv)
     with tempfile.TemporaryDirectory(prefix="propcover-bench-test2-") as tmp:
         cache = a.cache or Path(tmp) / "cache"
-        rows, ok = [], True
+        rows, ok, per_node, cold_s = [], True, {}, None
         for label, angle in (("cold", a.angle), ("warm", a.angle), ("rudder changed", a.changed_angle)):
             doc, m, wall = run(cache, Path(tmp) / label.replace(" ", "_"), angle)
             nodes = doc["nodes"]
+            per_node[label] = {n: r["seconds"] for n, r in nodes.items()}
+            cold_s = doc["seconds"] if cold_s is None else cold_s
             computed = [n for n, r in nodes.items() if not r["hit"]]
             stage_s = sum(r["seconds"] for r in nodes.values())
             if label == "warm" and computed:
@@ -66,17 +68,24 @@ def main(argv: list[str] | None = None) -> int:
                 ok = False
                 print(f"rudder change recomputed {[n for n in computed if n in PROPELLER_NODES]}", file=sys.stderr)
             reused = [n for n in PROPELLER_NODES if n in nodes and nodes[n]["hit"]]
-            rows.append([label, f"{angle:g}", f"{wall:.1f}", f"{doc['seconds']:.1f}", f"{stage_s:.1f}",
+            rows.append([label, f"{angle:g}", f"{wall:.1f}", f"{doc['seconds']:.1f}",
+                         f"{100 * doc['seconds'] / cold_s:.0f} %", f"{stage_s:.1f}",
                          f"{len(computed)} / {len(nodes)}", ", ".join(reused) or "–",
                          f"{m['lift_offs']} / {m['components']}", f"{m['covered_points']} / {m['total_points']}",
                          str(m["verified"])])
-    head = ["run", "rudder [°]", "wall [s] (process)", "run.json seconds", "Σ stage seconds",
+    head = ["run", "rudder [°]", "wall [s] (process)", "run.json seconds", "of cold", "Σ stage seconds",
             "nodes computed / all", "propeller nodes reused", "lift-offs / components", "covered / total",
             "verified"]
     print("| " + " | ".join(head) + " |")
     print("|" + "---|" * len(head))
     for r in rows:
         print("| " + " | ".join(r) + " |")
+    print("\nper node [s]:\n")
+    labels = list(per_node)
+    print("| node | " + " | ".join(labels) + " |")
+    print("|---|" + "---|" * len(labels))
+    for n in per_node[labels[0]]:
+        print(f"| {n} | " + " | ".join(f"{per_node[k].get(n, float('nan')):.2f}" for k in labels) + " |")
     print(f"\npaper: 4311 ± 40 s per Test 2 run (Intel i9 3.2 GHz); here: {os.cpu_count()} cores")
     return 0 if ok else 1
 

@@ -13,6 +13,10 @@ so ``liftoff=straight_shortcut`` or ``liftoff.seed=3`` changes the planner of ev
 plans lift-offs, and enters their cache keys (the component's plugin name and semantic
 params); ``hl_graph.planner={plugin: straight_shortcut}`` overrides one stage only. In the
 stage the param is a :class:`ComponentSpec`; ``spec.build()`` makes the component.
+
+A stage class that sets ``usable_as_component = True`` may be named too: the GTSP backends
+(``solver: ${gtsp}`` of hl_graph / ll_graph, whose lazy lift-off loop solves with the solver of
+the next node; ``spec.build().solve(instance, ctx)``).
 """
 from __future__ import annotations
 

@@ -37,6 +37,19 @@ class Candidates:
 
     lower: np.ndarray  # (P,) admissible lower bound of ℓ per candidate
     edges: list[tuple[np.ndarray, np.ndarray]]
+    group: np.ndarray | None = None  # (P,) int: candidates that are alternatives of one another
+
+    def companions(self, ids: np.ndarray, unplanned: np.ndarray, batch: int) -> np.ndarray:
+        """``ids`` and, for each of their groups, the ``batch`` unplanned candidates of the group
+        with the smallest lower bounds (ties: smaller id): when a tour takes one lift-off between
+        two components or pieces, its alternatives are what the next round would ask for."""
+        if self.group is None or batch <= 1 or not len(ids):
+            return np.asarray(ids, dtype=np.int64)
+        out = set(np.asarray(ids).tolist())
+        for g in np.unique(self.group[ids]).tolist():
+            mem = np.flatnonzero((self.group == g) & unplanned)
+            out.update(mem[np.lexsort((mem, self.lower[mem]))[:batch]].tolist())
+        return np.array(sorted(out), dtype=np.int64)
 
     def __len__(self) -> int:
         return len(self.lower)
@@ -93,14 +106,20 @@ def tour_candidates(nodes: np.ndarray, index: np.ndarray, open_path: bool = True
 
 def evaluate(klass: np.ndarray, base: np.ndarray, cand: Candidates, plan: Callable[[np.ndarray], list[Plan]],
              solve: Callable[[np.ndarray, np.ndarray], np.ndarray], mode: str = "lazy", max_rounds: int = 20,
-             open_path: bool = True) -> LazyResult:
+             open_path: bool = True, quick: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
+             batch: int = 1) -> LazyResult:
     """Plan the candidates the tours use (``mode="lazy"``) or all of them (``"all"``).
 
     ``plan(ids)`` plans candidates ``ids`` (ascending) and returns one Plan each; ``solve(klass,
-    base)`` returns the tour's node sequence on those classes/costs. Lazy: at most
-    ``max_rounds`` rounds of solve → plan the tour's unplanned candidates; if a tour still uses
-    an unplanned one after that, every candidate left is planned (the exhaustive answer) and
-    solved once more. Returns the classes/costs the last solve saw (the caller's instance).
+    base)`` returns the tour's node sequence on those classes/costs. ``quick`` (optional): a
+    cheaper solver for the rounds in between; once its tour needs nothing new, ``solve``
+    confirms (and if its tour uses an unplanned candidate, the rounds go on), so the result is
+    always a ``solve`` tour whose lift-offs are planned. ``batch``: with each candidate a tour
+    needs, its ``batch`` best unplanned alternatives of its group are planned too (fewer rounds,
+    busier workers; the stopping rule is the same). At most ``max_rounds`` rounds; if a tour
+    still uses an unplanned candidate then, every candidate left is planned (the exhaustive
+    answer) and solved once more. Returns the classes/costs the last ``solve`` saw (the
+    caller's instance).
     """
     if mode not in ("lazy", "all"):
         raise ValueError(f"lift-off evaluation mode {mode!r} is not 'lazy' or 'all'")
@@ -118,22 +137,33 @@ def evaluate(klass: np.ndarray, base: np.ndarray, cand: Candidates, plan: Callab
         k, b = apply_plans(klass, base, cand, plans)
         return LazyResult(plans, k, b, rounds)
     index = cand.index(klass.shape[0])
+
+    def unplanned(nodes: np.ndarray) -> tuple[int, np.ndarray]:
+        used = tour_candidates(nodes, index, open_path)
+        return int(len(used)), np.array([c for c in used.tolist() if plans[c] is None], dtype=np.int64)
+
     while True:
         k, b = apply_plans(klass, base, cand, plans)
-        nodes = solve(k, b)
-        used = tour_candidates(nodes, index, open_path)
-        todo = np.array([c for c in used.tolist() if plans[c] is None], dtype=np.int64)
-        rounds.append({"round": len(rounds) + 1, "tour_liftoffs": int(len(used)), "planned_now": int(len(todo))})
+        which = "quick" if quick is not None else "full"
+        n_used, todo = unplanned((quick or solve)(k, b))
+        if not len(todo) and quick is not None:  # the real solver confirms
+            which = "full"
+            n_used, todo = unplanned(solve(k, b))
+        rounds.append({"round": len(rounds) + 1, "solver": which, "tour_liftoffs": n_used,
+                       "planned_now": int(len(todo))})
         if not len(todo):
             return LazyResult(plans, k, b, rounds)
+        todo = cand.companions(todo, np.array([r is None for r in plans]), batch)
+        rounds[-1]["planned_now"] = int(len(todo))
         if len(rounds) >= max_rounds:  # the exhaustive answer for what is left
             todo = np.array([c for c in range(P) if plans[c] is None], dtype=np.int64)
             rounds[-1]["planned_now"] = int(len(todo))
             rounds[-1]["exhaustive"] = True
+            quick = None  # the next solve is the last
         run(todo)
-        for c in todo.tolist():
-            if not plans[c][0]:
-                rounds[-1]["failed"] = rounds[-1].get("failed", 0) + 1
+        failed = sum(1 for c in todo.tolist() if not plans[c][0])
+        if failed:
+            rounds[-1]["failed"] = failed
 
 
 def planner_summary(stats: dict[str, Any]) -> str:

@@ -136,13 +136,15 @@ def plan_chunk(item: tuple) -> list[tuple[bool, np.ndarray, float, str]]:
 
 
 def plan_liftoffs(ctx: Any, robot: Any, model: Any, planner: Any, XA: np.ndarray, XB: np.ndarray, seeds: np.ndarray, desc: str = "lift-off paths",
-                  A: np.ndarray | None = None) -> list[tuple[bool, np.ndarray, float, str]]:
+                  A: np.ndarray | None = None, chunk: int = CHUNK_PLANS) -> list[tuple[bool, np.ndarray, float, str]]:
     """RRT-Connect (or the configured planner) for every (XA[k], XB[k]) with its own seed.
 
     Returns (ok, path, ℓ, reason) per pair; ℓ is recomputed as Σ‖Δξ‖_A when ``A`` is given.
+    ``chunk``: calls per map item (each call has its own seed, so it changes no result; the
+    lazy rounds plan a few calls at a time and use 1 to keep every worker busy).
     """
     jobs = [(XA[k], XB[k], int(seeds[k])) for k in range(len(XA))]
-    items = [(robot, model, planner, jobs[a:b]) for a, b in chunks(len(jobs), CHUNK_PLANS)]
+    items = [(robot, model, planner, jobs[a:b]) for a, b in chunks(len(jobs), chunk)]
     res = ctx.map(plan_chunk, items, desc=desc)
     out = [r for chunk in res for r in chunk]
     if A is not None:
@@ -153,7 +155,7 @@ def plan_liftoffs(ctx: Any, robot: Any, model: Any, planner: Any, XA: np.ndarray
 
 
 def plan_liftoffs_retrying(ctx: Any, robot: Any, model: Any, planner: Any, XA: np.ndarray, XB: np.ndarray, ids_a: np.ndarray, ids_b: np.ndarray, seed: int,
-                           retries: int, desc: str, A: np.ndarray | None = None
+                           retries: int, desc: str, A: np.ndarray | None = None, chunk: int = CHUNK_PLANS
                            ) -> tuple[list[tuple[bool, np.ndarray, float, str]], dict]:
     """``plan_liftoffs`` for every pair, then again for the calls that failed, up to ``retries``
     times: attempt k seeds pair (i, j) with ``pair_seed(seed, ids_a[i], ids_b[j], k)`` (a query
@@ -170,7 +172,7 @@ def plan_liftoffs_retrying(ctx: Any, robot: Any, model: Any, planner: Any, XA: n
         seeds = np.array([pair_seed(seed, int(ids_a[i]), int(ids_b[i]), attempt) for i in todo],
                          dtype=np.int64)
         res = plan_liftoffs(ctx, robot, model, planner, XA[todo], XB[todo], seeds,
-                            desc=desc if attempt == 0 else f"{desc}, retry {attempt}", A=A)
+                            desc=desc if attempt == 0 else f"{desc}, retry {attempt}", A=A, chunk=chunk)
         for i, r in zip(todo, res):
             out[i] = r
         todo = [i for i in todo if not (out[i][0] and len(out[i][1]) >= 2)]

@@ -79,7 +79,10 @@ class ConnectionParams:
     liftoffs: str = param("lazy", choices=("lazy", "all"),
                           help="lift-off candidates planned: lazy = only those the GTSP tour uses, costed by a "
                                "lower bound until planned (ours, #22); all = every candidate first (the paper)")
-    lazy_max_rounds: int = param(20, ge=1, help="lazy: solve/plan rounds before every candidate left is planned")
+    lazy_max_rounds: int = param(60, ge=1, help="lazy: solve/plan rounds before every candidate left is planned "
+                                                "(Test 2's HL took 18)")
+    lazy_batch: int = param(4, ge=1, help="lazy: with a lift-off the tour needs, plan this many of its best "
+                                          "unplanned alternatives (same pair of components / pieces); 1 = only it")
     solver: Any = component("gtsp", "lkh_noon_bean",
                             help="GTSP solver of the lazy rounds, the one the next node uses (config: ${gtsp})")
 

@@ -25,7 +25,7 @@ from propcover.motion.classes import (HL_NAMES, LINEAR, NONE, OTHER, PIECEWISE, 
 from propcover.motion.cspace import a_norm, a_weights
 from propcover.motion.families import FamilyTable
 from propcover.motion.lazy import Candidates, evaluate
-from propcover.motion.parallel import connect_pairs, pair_seed, plan_liftoffs
+from propcover.motion.parallel import CHUNK_PLANS, connect_pairs, pair_seed, plan_liftoffs
 from propcover.plugins.gtsp.artifacts import GTSPInstance
 from propcover.plugins.hl_graph.artifacts import HLGraph
 
@@ -167,17 +167,23 @@ class HLBuilder:
             a, b = self._family_pairs(int(i), int(j))
             free = self.klass[a, b] == OTHER  # not already A, B or T
             edges.append((a[free], b[free]))
+        kap = self.table.kappa
+        n_comp = int(kap.max()) + 1 if len(kap) else 1
+        lo, hi = np.minimum(kap[rrt_pairs[:, 0]], kap[rrt_pairs[:, 1]]), np.maximum(kap[rrt_pairs[:, 0]], kap[rrt_pairs[:, 1]])
         cand = Candidates(lower=a_norm(xb[rrt_pairs[:, 1]] - xb[rrt_pairs[:, 0]], self.A) if len(rrt_pairs)
-                          else np.zeros(0), edges=edges)
+                          else np.zeros(0), edges=edges, group=lo * n_comp + hi)  # group: the component pair
+
+        chunk = 1 if p.liftoffs == "lazy" else CHUNK_PLANS
 
         def plan(ids: np.ndarray) -> list:
             pairs = rrt_pairs[ids]
             seeds = np.array([pair_seed(p.seed, int(i), int(j)) for i, j in pairs], dtype=np.int64)
             return plan_liftoffs(self.ctx, self.robot, self.model, p.planner, xb[pairs[:, 0]], xb[pairs[:, 1]],
-                                 seeds, desc="HL lift-off paths", A=self.A)
+                                 seeds, desc="HL lift-off paths", A=self.A, chunk=chunk)
 
         res = evaluate(self.klass, self.base, cand, plan, self._solve, mode=p.liftoffs,
-                       max_rounds=p.lazy_max_rounds)
+                       max_rounds=p.lazy_max_rounds, quick=lambda k, b: self._solve(k, b, quick=True),
+                       batch=p.lazy_batch)
         self.klass, self.base = res.klass, res.base
         done = res.planned
         plans = [res.plans[c] for c in done]
@@ -192,11 +198,12 @@ class HLBuilder:
         st.planner_failure_reasons = sorted({r[3] for r in plans if not r[0]})
         st.lazy_rounds = res.rounds
 
-    def _solve(self, klass: np.ndarray, base: np.ndarray) -> np.ndarray:
+    def _solve(self, klass: np.ndarray, base: np.ndarray, quick: bool = False) -> np.ndarray:
         """The guide tour on these classes/costs, with the guide node's solver (a cache item, so
         the guide node reuses the last round's tour)."""
         W, B = assemble_weights(self.table.n_clusters, klass, base, self.p.eps)
-        tour, _ = self.p.solver.build().solve(self.instance(W, B), self.ctx)
+        solver = self.p.solver.build()
+        tour, _ = (solver.quick() if quick else solver).solve(self.instance(W, B), self.ctx)
         return np.asarray(tour.nodes, dtype=np.int64)
 
     def weights(self) -> np.ndarray:

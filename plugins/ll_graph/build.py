@@ -30,12 +30,12 @@ from propcover.motion.classes import (LIFTOFF, LIFTOFFS, LINEAR, LL_NAMES, NONE,
 from propcover.motion.cspace import a_norm, a_weights
 from propcover.motion.families import FamilyTable
 from propcover.motion.lazy import Candidates, evaluate
-from propcover.motion.parallel import connect_pairs, plan_liftoffs_retrying, tools
+from propcover.motion.parallel import CHUNK_PLANS, connect_pairs, plan_liftoffs_retrying, tools
 from propcover.plugins.gtsp.artifacts import GTSPInstance
 from propcover.plugins.ll_graph.artifacts import LLGraph
 from propcover.plugins.ll_graph.continuation import island_walks, parallel_walks
 from propcover.plugins.ll_graph.pieces import (components_of, cover_nodes, piece_liftoff_pairs, small_pieces,
-                                               surface_cover)
+                                               surface_cover, surface_pieces)
 
 
 @dataclass
@@ -422,23 +422,30 @@ class LLBuilder:
         ``"all"`` plans every candidate first (the paper)."""
         p, st, xi = self.p, self.stats, self.node_xi
         u, v = g_pairs[:, 0], g_pairs[:, 1]
+        piece = surface_pieces(self.klass, self.node_point)[0]
+        n_piece = int(piece.max()) + 1 if len(piece) else 1
+        lo, hi = np.minimum(piece[u], piece[v]), np.maximum(piece[u], piece[v])
         cand = Candidates(lower=a_norm(xi[v] - xi[u], self.A) if len(g_pairs) else np.zeros(0),
-                          edges=[(np.array([a]), np.array([b])) for a, b in g_pairs.tolist()])
+                          edges=[(np.array([a]), np.array([b])) for a, b in g_pairs.tolist()],
+                          group=lo * n_piece + hi)  # group: the pair of surface pieces it joins
         st.planner_first_failures = 0
         reasons: set[str] = set()
+
+        chunk = 1 if p.liftoffs == "lazy" else CHUNK_PLANS
 
         def plan(ids: np.ndarray) -> list:
             pairs = g_pairs[ids]
             plans, tries = plan_liftoffs_retrying(self.ctx, self.robot, self.model, p.planner,
                                                   xi[pairs[:, 0]], xi[pairs[:, 1]], self.node_point[pairs[:, 0]],
                                                   self.node_point[pairs[:, 1]], p.seed, p.liftoff_retries,
-                                                  "LL lift-off paths", A=self.A)
+                                                  "LL lift-off paths", A=self.A, chunk=chunk)
             st.planner_first_failures += tries["first_failures"]
             reasons.update(r[3] for r in plans if not r[0])
             return plans
 
         res = evaluate(self.klass, self.base, cand, plan, self._solve, mode=p.liftoffs,
-                       max_rounds=p.lazy_max_rounds)
+                       max_rounds=p.lazy_max_rounds, quick=lambda k, b: self._solve(k, b, quick=True),
+                       batch=p.lazy_batch)
         self.klass, self.base = res.klass, res.base
         done = res.planned
         ok = np.array([res.plans[c][0] for c in done], dtype=bool)
@@ -452,11 +459,12 @@ class LLBuilder:
         self.g_len = np.array([res.plans[c][2] for c in keep], dtype=np.float64)
         self.g_paths = [res.plans[c][1] for c in keep]
 
-    def _solve(self, klass: np.ndarray, base: np.ndarray) -> np.ndarray:
+    def _solve(self, klass: np.ndarray, base: np.ndarray, quick: bool = False) -> np.ndarray:
         """The LL tour on these classes/costs, with the tour node's solver (a cache item, so the
         tour node reuses the last round's tour)."""
         W, B = assemble_weights(len(self.node_point), klass, base, self.p.eps)
-        tour, _ = self.p.solver.build().solve(self.instance(W, B), self.ctx)
+        solver = self.p.solver.build()
+        tour, _ = (solver.quick() if quick else solver).solve(self.instance(W, B), self.ctx)
         return np.asarray(tour.nodes, dtype=np.int64)
 
     def weights(self) -> np.ndarray:

@@ -26,6 +26,10 @@ from propcover.plugins.robot.artifacts import RobotSpec
 
 @dataclass
 class LLParams(ConnectionParams):
+    liftoffs: str = param("all", choices=("lazy", "all"),
+                          help="lift-off candidates planned: all = every candidate first (the paper; default, "
+                               "since one LL-GTSP solve costs 82 s on Test 2 and the lazy rounds need many); "
+                               "lazy = only those the tour uses (#22)")
     beta: float = param(10.0, ge=0.0, help="β of the isoline term Δφ = β|φ_i − φ_j| (paper: 10 isoline, 0 uniform)")
     exemplar_edges: bool = param(True, help="also join the guide's exemplar nodes by their HL A/B connections "
                                             "(E/F edges between non-neighbours; ours, false = the paper)")

@@ -91,3 +91,42 @@ def test_unknown_mode_is_refused():
     son, klass, base, cand, *_ = _graph(0)
     with pytest.raises(ValueError, match="lazy"):
         evaluate(klass, base, cand, lambda ids: [], _exact(son), mode="some")
+
+
+def test_a_quick_solver_in_between_never_decides_the_result():
+    """The rounds may use a cheaper solver (here: the worst tour); the loop ends only on a tour
+    of the real solver whose lift-offs are all planned."""
+    son, klass, base, cand, true, fails = _graph(4)
+    exact = _exact(son)
+
+    def worst(k, b):
+        W, _ = assemble_weights(int(son.max()) + 1, k, b, 1e-3)
+        _, tours = brute_force(GTSPInstance(set_of_node=son, cost=W, open_path=True, name="lazy"))
+        return max(tours, key=lambda t: (t[1], tuple(t[0])))[0]
+
+    def plan(ids):
+        return [(not fails[c], np.zeros((2, 3)), float(true[c]) if not fails[c] else np.inf, "") for c in ids]
+
+    res = evaluate(klass, base, cand, plan, exact, mode="lazy", quick=worst)
+    assert res.rounds[-1]["solver"] == "full" and res.rounds[-1]["planned_now"] == 0
+    used = tour_candidates(exact(res.klass, res.base), cand.index(len(son)))
+    assert all(res.plans[c] is not None for c in used)
+
+
+def test_batches_plan_alternatives_of_the_same_group_and_keep_the_result():
+    son, klass, base, cand, true, fails = _graph(5)
+    fails[:] = False
+    cand.group = np.arange(len(cand)) % 3
+
+    def plan(ids):
+        return [(True, np.zeros((2, 3)), float(true[c]), "") for c in ids]
+
+    one = evaluate(klass, base, cand, plan, _exact(son), mode="lazy")
+    four = evaluate(klass, base, cand, plan, _exact(son), mode="lazy", batch=4)
+    assert len(four.rounds) <= len(one.rounds)
+    W1, _ = assemble_weights(int(son.max()) + 1, one.klass, one.base, 1e-3)
+    W4, _ = assemble_weights(int(son.max()) + 1, four.klass, four.base, 1e-3)
+    t1, t4 = _exact(son)(one.klass, one.base), _exact(son)(four.klass, four.base)
+    assert W1[t1[:-1], t1[1:]].sum() == pytest.approx(W4[t4[:-1], t4[1:]].sum(), rel=1e-12)
+    picked = cand.companions(np.array([0]), np.ones(len(cand), bool), 2)
+    assert 0 in picked and len(picked) <= 3 and (cand.group[picked] == cand.group[0]).all()
