@@ -62,6 +62,14 @@ class Candidates:
         return idx
 
 
+def pair_groups(label_a: np.ndarray, label_b: np.ndarray) -> np.ndarray:
+    """One group id per candidate from the labels of its two ends (components, pieces),
+    the same for (x, y) and (y, x): candidates joining the same two parts are alternatives."""
+    la, lb = np.asarray(label_a, dtype=np.int64), np.asarray(label_b, dtype=np.int64)
+    n = int(max(la.max(), lb.max())) + 1 if len(la) else 1
+    return np.minimum(la, lb) * n + np.maximum(la, lb)
+
+
 @dataclass
 class LazyResult:
     """The plans (None: never planned), the classes/costs of the last round, and a log per round."""

@@ -8,7 +8,7 @@ eps: 0.001  # ε of the constants B_1..3 [cost units]
 planner: ${liftoff}  # the lift-off planner (config: ${liftoff})
 seed: 0  # base seed of the planner calls (each pair gets its own seed)
 liftoffs: lazy  # lift-off candidates planned: lazy = only those the GTSP tour uses, costed by a lower bound until planned (ours, #22); all = every candidate first (the paper)
-lazy_max_rounds: 60  # lazy: solve/plan rounds before every candidate left is planned (Test 2's HL took 18)
+lazy_max_rounds: 60  # lazy: solve/plan rounds before every candidate left is planned (Test 2's HL at 17°: 29)
 lazy_batch: 1  # lazy: with a lift-off the tour needs, plan this many of its best unplanned alternatives (same pair of components / pieces); 1 = only it (fastest measured: default scene HL 100 s at 1, 183 s at 4)
 solver: ${gtsp}  # GTSP solver of the lazy rounds, the one the next node uses (config: ${gtsp})
 tau_c_m: ${paper.tau_c_m}  # τ_C: max exemplar distance of a cross-component lift-off [m]

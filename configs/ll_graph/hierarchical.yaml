@@ -8,7 +8,7 @@ eps: 0.001  # ε of the constants B_1..3 [cost units]
 planner: ${liftoff}  # the lift-off planner (config: ${liftoff})
 seed: 0  # base seed of the planner calls (each pair gets its own seed)
 liftoffs: all  # lift-off candidates planned: all = every candidate first (the paper; default, since one LL-GTSP solve costs 82 s on Test 2 and the lazy rounds need many); lazy = only those the tour uses (#22)
-lazy_max_rounds: 60  # lazy: solve/plan rounds before every candidate left is planned (Test 2's HL took 18)
+lazy_max_rounds: 60  # lazy: solve/plan rounds before every candidate left is planned (Test 2's HL at 17°: 29)
 lazy_batch: 1  # lazy: with a lift-off the tour needs, plan this many of its best unplanned alternatives (same pair of components / pieces); 1 = only it (fastest measured: default scene HL 100 s at 1, 183 s at 4)
 solver: ${gtsp}  # GTSP solver of the lazy rounds, the one the next node uses (config: ${gtsp})
 beta: 10.0  # β of the isoline term Δφ = β|φ_i − φ_j| (paper: 10 isoline, 0 uniform)

@@ -80,7 +80,7 @@ class ConnectionParams:
                           help="lift-off candidates planned: lazy = only those the GTSP tour uses, costed by a "
                                "lower bound until planned (ours, #22); all = every candidate first (the paper)")
     lazy_max_rounds: int = param(60, ge=1, help="lazy: solve/plan rounds before every candidate left is planned "
-                                                "(Test 2's HL took 18)")
+                                                "(Test 2's HL at 17°: 29)")
     lazy_batch: int = param(1, ge=1, help="lazy: with a lift-off the tour needs, plan this many of its best "
                                           "unplanned alternatives (same pair of components / pieces); 1 = only it "
                                           "(fastest measured: default scene HL 100 s at 1, 183 s at 4)")

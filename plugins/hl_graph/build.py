@@ -24,7 +24,7 @@ from propcover.motion.classes import (HL_NAMES, LINEAR, NONE, OTHER, PIECEWISE, 
                                       class_counts, surface_transit)
 from propcover.motion.cspace import a_norm, a_weights
 from propcover.motion.families import FamilyTable
-from propcover.motion.lazy import Candidates, evaluate
+from propcover.motion.lazy import Candidates, evaluate, pair_groups
 from propcover.motion.parallel import CHUNK_PLANS, connect_pairs, pair_seed, plan_liftoffs
 from propcover.plugins.gtsp.artifacts import GTSPInstance
 from propcover.plugins.hl_graph.artifacts import HLGraph
@@ -168,10 +168,9 @@ class HLBuilder:
             free = self.klass[a, b] == OTHER  # not already A, B or T
             edges.append((a[free], b[free]))
         kap = self.table.kappa
-        n_comp = int(kap.max()) + 1 if len(kap) else 1
-        lo, hi = np.minimum(kap[rrt_pairs[:, 0]], kap[rrt_pairs[:, 1]]), np.maximum(kap[rrt_pairs[:, 0]], kap[rrt_pairs[:, 1]])
         cand = Candidates(lower=a_norm(xb[rrt_pairs[:, 1]] - xb[rrt_pairs[:, 0]], self.A) if len(rrt_pairs)
-                          else np.zeros(0), edges=edges, group=lo * n_comp + hi)  # group: the component pair
+                          else np.zeros(0), edges=edges,
+                          group=pair_groups(kap[rrt_pairs[:, 0]], kap[rrt_pairs[:, 1]]))  # the component pair
 
         chunk = 1 if p.liftoffs == "lazy" else CHUNK_PLANS
 

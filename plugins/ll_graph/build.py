@@ -29,7 +29,7 @@ from propcover.motion.classes import (LIFTOFF, LIFTOFFS, LINEAR, LL_NAMES, NONE,
                                       assemble_weights, class_counts, surface_transit, transit_chain)
 from propcover.motion.cspace import a_norm, a_weights
 from propcover.motion.families import FamilyTable
-from propcover.motion.lazy import Candidates, evaluate
+from propcover.motion.lazy import Candidates, evaluate, pair_groups
 from propcover.motion.parallel import CHUNK_PLANS, connect_pairs, plan_liftoffs_retrying, tools
 from propcover.plugins.gtsp.artifacts import GTSPInstance
 from propcover.plugins.ll_graph.artifacts import LLGraph
@@ -417,17 +417,15 @@ class LLBuilder:
         """Case G costs: one lift-off path per candidate (retried with other seeds where the
         first call spent its budget); failed candidates stay H.
 
-        ``liftoffs = "lazy"`` (default) plans only the candidates the LL tour uses
-        (``motion/lazy.py``: unplanned ones cost B_2 + ‖ξ_i − ξ_j‖_A, a lower bound of ℓ_RRT);
-        ``"all"`` plans every candidate first (the paper)."""
+        ``liftoffs = "lazy"`` plans only the candidates the LL tour uses (``motion/lazy.py``:
+        unplanned ones cost B_2 + ‖ξ_i − ξ_j‖_A, a lower bound of ℓ_RRT); ``"all"`` (default)
+        plans every candidate first (the paper)."""
         p, st, xi = self.p, self.stats, self.node_xi
         u, v = g_pairs[:, 0], g_pairs[:, 1]
         piece = surface_pieces(self.klass, self.node_point)[0]
-        n_piece = int(piece.max()) + 1 if len(piece) else 1
-        lo, hi = np.minimum(piece[u], piece[v]), np.maximum(piece[u], piece[v])
         cand = Candidates(lower=a_norm(xi[v] - xi[u], self.A) if len(g_pairs) else np.zeros(0),
                           edges=[(np.array([a]), np.array([b])) for a, b in g_pairs.tolist()],
-                          group=lo * n_piece + hi)  # group: the pair of surface pieces it joins
+                          group=pair_groups(piece[u], piece[v]))  # the pair of surface pieces it joins
         st.planner_first_failures = 0
         reasons: set[str] = set()
 
