@@ -52,7 +52,7 @@ import numpy as np
 
 from propcover.core.errors import InputError
 from propcover.plugins.collision.artifacts import CollisionModel
-from propcover.plugins.collision.geometry import ExactSDF, MeshSDF, exact_signed_distance
+from propcover.plugins.collision.geometry import ExactSDF, MeshSDF, exact_signed_distance, mesh_boxes
 from propcover.plugins.robot.artifacts import RobotSpec
 
 LIPSCHITZ_SAMPLES = 256  # random configurations used to estimate L_i
@@ -106,6 +106,7 @@ class CollisionChecker:
             self._box_hi = self._box_lo + model.spacing_m * (np.array(model.grid.shape) - 1)
         self._exact: ExactSDF | None = None
         self._mesh: MeshSDF | None = None
+        self._mesh_boxes: np.ndarray | None = None  # the meshes' bounding boxes (a bound that skips queries)
         self.exact_queries = 0  # sphere centres answered exactly by the banded query (for benchmarks)
         self._lip: np.ndarray | None = None
         self.states_checked = 0  # configurations evaluated by valid()/motion_valid() (for benchmarks)
@@ -131,9 +132,10 @@ class CollisionChecker:
         if self._mesh is None:
             m = self.model
             self._mesh = MeshSDF(m.vertices, m.faces, m.watertight, occupancy_rays=OCCUPANCY_RAYS)
+            self._mesh_boxes = mesh_boxes(m.vertices)
         p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
         self.exact_queries += len(p)
-        return exact_signed_distance(p, self._mesh, self.model.no_go)
+        return exact_signed_distance(p, self._mesh, self.model.no_go, self._mesh_boxes)
 
     def _grid_lookup(self, flat: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(grid f_SDF (K,) float32, its error bound (K,), the exact band (K,)) at points (K, 3)."""

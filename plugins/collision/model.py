@@ -24,6 +24,7 @@ from propcover.plugins.collision.geometry import (
     exact_signed_distance,
     grid_nodes,
     is_watertight,
+    mesh_boxes,
 )
 from propcover.plugins.scene.artifacts import ObstacleSet, SurfaceSet
 from propcover.plugins.robot.artifacts import RobotSpec
@@ -63,8 +64,10 @@ def grid_bounds(obstacles: ObstacleSet, bounds_min: Sequence[float], bounds_max:
 
 def build_grid(mesh: MeshSDF, no_go: Sequence[dict], lo: np.ndarray, hi: np.ndarray, spacing_m: float,
                max_nodes: int, track: Any = None, what: str = "SDF grid",
-               param: str = "spacing_m") -> tuple[np.ndarray, np.ndarray]:
-    """f_SDF at the nodes of a regular grid covering [lo, hi]: (origin (3,), grid float32)."""
+               param: str = "spacing_m", boxes: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """f_SDF at the nodes of a regular grid covering [lo, hi]: (origin (3,), grid float32).
+    ``boxes``: the meshes' bounding boxes, to skip mesh queries where a no-go region is nearer
+    (same values, see :func:`exact_signed_distance`)."""
     shape = tuple(int(np.ceil((hi[k] - lo[k]) / spacing_m)) + 1 for k in range(3))
     total = shape[0] * shape[1] * shape[2]
     if total > max_nodes:
@@ -79,7 +82,7 @@ def build_grid(mesh: MeshSDF, no_go: Sequence[dict], lo: np.ndarray, hi: np.ndar
     for s in it:
         ix = slice(s, min(s + slab, shape[0]))
         pts = grid_nodes(origin, spacing_m, shape, ix)
-        grid[ix] = exact_signed_distance(pts, mesh, no_go).reshape(-1, shape[1], shape[2]).astype(np.float32)
+        grid[ix] = exact_signed_distance(pts, mesh, no_go, boxes).reshape(-1, shape[1], shape[2]).astype(np.float32)
     return origin, grid
 
 
@@ -149,7 +152,8 @@ def make_model(obstacles: ObstacleSet, method: str, p: Any, track: Any = None,
     if method == "sdf_grid":
         mesh = MeshSDF(verts, faces, closed, occupancy_rays=p.occupancy_rays)
         lo, hi = grid_bounds(obstacles, p.bounds_min, p.bounds_max, p.padding_m)
-        origin, grid = build_grid(mesh, obstacles.no_go, lo, hi, p.spacing_m, p.max_nodes, track)
+        boxes = mesh_boxes(verts)
+        origin, grid = build_grid(mesh, obstacles.no_go, lo, hi, p.spacing_m, p.max_nodes, track, boxes=boxes)
         spacing = float(p.spacing_m)
         top = origin + spacing * (np.array(grid.shape) - 1)
         q = validation_points(obstacles, origin, top, p.validation_points, 2 * spacing, p.seed)
@@ -158,7 +162,7 @@ def make_model(obstacles: ObstacleSet, method: str, p: Any, track: Any = None,
             p.fine_spacing_m > 0 else None
         if box is not None:
             f_origin, f_grid = build_grid(mesh, obstacles.no_go, box[0], box[1], p.fine_spacing_m, p.fine_max_nodes,
-                                          track, what="fine SDF grid", param="fine_spacing_m")
+                                          track, what="fine SDF grid", param="fine_spacing_m", boxes=boxes)
             f_top = f_origin + p.fine_spacing_m * (np.array(f_grid.shape) - 1)
             fq = validation_points(obstacles, f_origin, f_top, p.validation_points, 2 * p.fine_spacing_m, p.seed + 1)
             fq = fq[np.all((fq >= f_origin) & (fq <= f_top), axis=1)]

@@ -213,3 +213,30 @@ def test_fine_grid_answers_inside_its_box_with_its_smaller_error(scene):
     # the banded query is exact where the grid cannot certify, at the fine band near the sheet
     near = np.array([[0.05, 0.02, -0.8 + 0.02]])
     assert ck.sphere_clearance(near[:, None, :], np.array([0.01]))[0, 0] == pytest.approx(0.01, abs=1e-5)
+
+
+def test_bounding_box_shortcut_gives_the_exact_values_of_the_full_query(scene):
+    """exact_signed_distance with the meshes' boxes answers points near a no-go region without
+    a mesh query; every value must equal the full query's, bit for bit: points inside the
+    no-go box and above the halfspace, inside the rudder and the shaft (negative), near and
+    on the boxes' faces, and far away."""
+    from propcover.plugins.collision.geometry import (BOX_BOUND_SLACK_M, MeshSDF, box_distance,
+                                                      exact_signed_distance, mesh_boxes)
+
+    mesh = MeshSDF(scene.vertices, scene.faces, [True] * len(scene.vertices))
+    boxes = mesh_boxes(scene.vertices)
+    rng = np.random.default_rng(7)
+    P = np.concatenate([
+        rng.uniform([-1.6, -1.2, -1.2], [1.6, 1.2, 1.2], size=(4000, 3)),  # everywhere, no-go included
+        RUDDER_CENTER + rng.uniform(-0.6, 0.6, size=(1000, 3)) * RUDDER_EXTENTS,  # in and around the rudder
+        rng.uniform(NOGO_BOX["min"], NOGO_BOX["max"], size=(500, 3)),  # inside the no-go box
+        rng.uniform([-0.6, -0.1, -0.1], [0.0, 0.1, 0.1], size=(500, 3)),  # in and around the shaft
+    ])
+    box = box_distance(P, boxes)
+    assert np.all(box[np.all((P >= boxes[0, 0]) & (P <= boxes[0, 1]), axis=1)] == 0.0)
+    skipped = (box > BOX_BOUND_SLACK_M) & (nogo_signed_distance(P, scene.no_go) <= box - BOX_BOUND_SLACK_M)
+    assert skipped.sum() > 500 and (~skipped).sum() > 500  # both paths are exercised
+    full = exact_signed_distance(P, mesh, scene.no_go)
+    short = exact_signed_distance(P, mesh, scene.no_go, boxes)
+    assert np.array_equal(full, short)
+    assert (full < 0).sum() > 500  # points inside meshes and no-go regions are part of it
