@@ -3,7 +3,7 @@
 # generated from propcover.plugins.gtsp.stages.LKHNoonBeanParams by `make configs`: edit the dataclass, not this file
 plugin: lkh_noon_bean
 runs: 3  # LKH RUNS (independent restarts; one run misses tours with fewer lift-offs)
-max_trials: 100  # LKH MAX_TRIALS per run (each run starts from the warm-start tour); 0 = max(number of ATSP nodes (LKH default), 100)
+max_trials: 0  # LKH MAX_TRIALS per run; 0 = max(number of ATSP nodes (LKH default), 100)
 seed: 1  # LKH SEED (also seeds the upper-bound tour)
 safety_time_s: null  # safety net [s of CPU per LKH pass]: reaching it fails the node; runs × max_trials decide the tour; null = none
 max_candidates: 10  # LKH MAX_CANDIDATES (5 left tiny Noon–Bean instances suboptimal)

@@ -11,15 +11,6 @@ inter-set arcs when cluster-contiguous and ≥ m+1 otherwise, so with costs shif
 ≥ 0, M = UB + 1 (UB = integer cost of a known feasible GTSP tour) is enough; a huge M
 would waste LKH's integer range (see :mod:`propcover.plugins.gtsp.scaling`).
 
-Warm start: every LKH pass starts from its bound tour (INITIAL_TOUR_FILE, the Noon–Bean
-image of the GTSP tour, :func:`atsp_tour`): the construction heuristic's tour (random set
-order, cheapest insertion, move-opt) for the first pass, the best tour so far for a
-re-bounding pass. On Test 2's LL instances (~350 sets, ~420 nodes) it gives one run of 30
-trials the tour cost that three cold runs of N trials reach (2 s instead of 60 s; the
-measurement: docs/stages/gtsp.md). It is not an option: elkai keeps LKH's
-INITIAL_TOUR_FILE from one call to the next in a process (checked: a call without it
-after one with it fails with "Cannot open tour file"), so every call names its own.
-
 Termination: LKH stops after ``runs`` × ``max_trials`` trials from ``seed`` (counts, so the
 tour is a function of the instance and the options). ``safety_time_s`` is passed to LKH as
 TIME_LIMIT only as a safety net: a pass that used that much CPU time raises
@@ -104,11 +95,9 @@ def _problem_text(A: np.ndarray) -> str:
             f"EDGE_WEIGHT_FORMAT : FULL_MATRIX\nEDGE_WEIGHT_SECTION\n{body}\nEOF\n")
 
 
-def _params_text(o: LKHOptions, n_nodes: int, initial_tour: str | None = None) -> str:
+def _params_text(o: LKHOptions, n_nodes: int) -> str:
     lines = ["PROBLEM_FILE = :stdin:", f"RUNS = {o.runs}", f"SEED = {o.seed}",
              f"MAX_CANDIDATES = {o.max_candidates}", f"PRECISION = {o.precision}", "TRACE_LEVEL = 0"]
-    if initial_tour is not None:
-        lines.append(f"INITIAL_TOUR_FILE = {initial_tour}")
     lines.append(f"MAX_TRIALS = {o.max_trials or max(n_nodes, 100)}")
     limits = [t for t in (o.time_limit_s, o.safety_time_s) if t is not None]
     if limits:
@@ -116,29 +105,6 @@ def _params_text(o: LKHOptions, n_nodes: int, initial_tour: str | None = None) -
     if o.initial_period:
         lines.append(f"INITIAL_PERIOD = {o.initial_period}")
     return "\n".join(lines) + "\n"
-
-
-def atsp_tour(cf: Closed, succ: np.ndarray, gtsp_tour: np.ndarray) -> np.ndarray:
-    """The Noon–Bean ATSP tour of a closed GTSP tour: each set entered at its tour node v,
-    then round its zero cycle succ(v), succ²(v), … to pred(v) (the inverse of read_back)."""
-    out = []
-    for v in np.asarray(gtsp_tour, dtype=np.int64):
-        k = len(cf.members[cf.set_of_node[v]])
-        for _ in range(k):
-            out.append(int(v))
-            v = succ[v]
-    return np.asarray(out, dtype=np.int64)
-
-
-def _tour_file(folder: str, tour: np.ndarray) -> str:
-    """``tour`` (0-based ATSP node ids) as an LKH TOUR_SECTION file in ``folder``; its path."""
-    import os
-
-    path = os.path.join(folder, "initial.tour")
-    body = "\n".join(str(int(i) + 1) for i in tour)
-    with open(path, "w") as f:
-        f.write(f"TYPE : TOUR\nDIMENSION : {len(tour)}\nTOUR_SECTION\n{body}\n-1\nEOF\n")
-    return path
 
 
 def read_back(cf: Closed, atsp_tour: np.ndarray) -> tuple[np.ndarray, bool]:
@@ -189,7 +155,7 @@ def _lkh_pass(cf: Closed, opts: LKHOptions, bound: np.ndarray, q: Quantized, bud
 
     ub_edges = q.Q[bound, np.roll(bound, -1)]
     ub_int = int(ub_edges[ub_edges < q.forbidden].sum())  # a bound tour through forbidden edges: its finite part
-    A, succ = noon_bean_matrix(cf, q, ub_int)
+    A, _ = noon_bean_matrix(cf, q, ub_int)
     if int(A.max()) > budget:  # never hand LKH a weight that aborts the process
         raise AssertionError(f"Noon–Bean weight {int(A.max())} exceeds the LKH budget {budget}")
     stats.atsp_nodes = int(A.shape[0])
@@ -197,13 +163,8 @@ def _lkh_pass(cf: Closed, opts: LKHOptions, bound: np.ndarray, q: Quantized, bud
     if A.shape[0] < 3:
         seq = bound
     else:
-        import tempfile
-
         t0, c0 = time.perf_counter(), time.process_time()
-        with tempfile.TemporaryDirectory(prefix="propcover-lkh-") as tmp:
-            init = _tour_file(tmp, atsp_tour(cf, succ, bound))  # the warm start (see the module doc)
-            tour = np.asarray(lkh.solve_problem(_params_text(opts, A.shape[0], init), _problem_text(A)),
-                              dtype=np.int64) - 1
+        tour = np.asarray(lkh.solve_problem(_params_text(opts, A.shape[0]), _problem_text(A)), dtype=np.int64) - 1
         stats.lkh_seconds += time.perf_counter() - t0
         cpu_s = time.process_time() - c0
         if opts.safety_time_s is not None and cpu_s >= opts.safety_time_s:  # LKH's TIME_LIMIT may have cut it short

@@ -131,36 +131,3 @@ def test_from_edges_and_instance_validation():
         GTSPInstance(np.array([0, 1]), np.array([[0, np.nan], [1, 0]]))
     with pytest.raises(InputError, match="set ids"):
         GTSPInstance(np.array([0, 2]), np.zeros((2, 2)))
-
-
-def test_warm_start_tour_is_the_noon_bean_image_of_the_gtsp_tour():
-    """atsp_tour (the LKH warm start) enters each set at its tour node and runs its zero
-    cycle: read_back gives the same GTSP tour, cluster-contiguous, and the ATSP tour costs
-    the GTSP tour's integer cost plus m·M (no forbidden arc)."""
-    from propcover.plugins.gtsp.common import closed_form
-    from propcover.plugins.gtsp.glns import construct
-    from propcover.plugins.gtsp.noon_bean import atsp_tour, noon_bean_matrix, read_back
-    from propcover.plugins.gtsp.scaling import quantize
-
-    for seed in range(5):
-        inst = random_instance(200 + seed, 9, max_size=4, open_path=seed % 2 == 1)
-        cf = closed_form(inst)
-        t = construct(cf, seed=seed)
-        q = quantize(cf.W, cf.set_of_node, 10_000_000, tour=t)
-        ub = int(q.Q[t, np.roll(t, -1)].sum())
-        A, succ = noon_bean_matrix(cf, q, ub)
-        a = atsp_tour(cf, succ, t)
-        assert np.array_equal(np.sort(a), np.arange(len(cf.set_of_node)))
-        back, contiguous = read_back(cf, a)
-        assert contiguous and np.array_equal(back, t)
-        assert int(A[a, np.roll(a, -1)].sum()) == ub + cf.n_sets * (ub + 1)
-
-
-def test_lkh_calls_in_one_process_do_not_leak_into_each_other():
-    """elkai keeps some LKH state between calls (INITIAL_TOUR_FILE): solving other instances
-    in between must not change an instance's tour, and every call names its own warm start."""
-    a, b = random_instance(300, 10, max_size=3), random_instance(301, 14, max_size=4, open_path=True)
-    first = solve(a, "lkh_noon_bean", runs=1, seed=2)
-    solve(b, "lkh_noon_bean", runs=2, seed=4)
-    again = solve(a, "lkh_noon_bean", runs=1, seed=2)
-    assert np.array_equal(first.nodes, again.nodes) and first.cost == again.cost
