@@ -19,7 +19,9 @@ cell's corners), so a sphere whose grid clearance ``g − r`` exceeds the band
 collision, or outside the grid box where the grid is only a lower bound) is answered
 exactly: Open3D ``compute_distance`` to all triangles, sign from the occupancy of each
 watertight mesh (the sign logic of the grid build and of the verifier's exact SDF), the
-analytic no-go distance, minus the radius. This matches :meth:`min_distance` (python-fcl)
+analytic no-go distance, minus the radius (a centre outside every mesh's bounding box whose
+no-go distance is below its box distance takes the no-go value without the mesh query: the
+same number, see ``geometry.exact_signed_distance``). This matches :meth:`min_distance` (python-fcl)
 to float32 rounding (~1e-6 m), so the planner accepts no configuration whose exact d_O is
 ≤ 0, even with tool-body spheres a few millimetres from the blade (a plain margin of the
 grid error could not keep those valid). ``sphere_clearance`` answers per sphere this way;

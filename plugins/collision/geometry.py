@@ -336,8 +336,8 @@ def exact_signed_distance(points: np.ndarray, mesh: MeshSDF, no_go: Sequence[dic
     distance is below its distance to the boxes (minus ``BOX_BOUND_SLACK_M``) takes the no-go
     value without a mesh query: the mesh distance there is at least the box distance and
     the point is inside no mesh, so the minimum is the no-go value, the same number the
-    query would give. (Near the no-go planes this answers most of the planner's exact
-    queries: 96 % on Test 2's lift-offs.)
+    query would give (near the no-go planes, most of the planner's exact queries:
+    docs/stages/motion.md).
     """
     p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
     ng = nogo_signed_distance(p, no_go)

@@ -25,7 +25,7 @@ from propcover.motion.families import FamilyTable
 from propcover.plugins.ll_graph.pieces import continuation_seeds, outward_seeds
 
 WALK_STEP_M = 0.005  # tool travel per walk step [m]
-WALK_CHUNK = 4  # walks per map item (fixed, so results do not depend on the worker count)
+WALK_CHUNK = 4  # walks per map item: fixed, since a walk's bits depend on the other walks of its chunk
 
 
 def _step_ik(con: Any, P: np.ndarray, N: np.ndarray, seeds: np.ndarray, tilt: float) -> np.ndarray:
@@ -114,8 +114,10 @@ def _walk_chunk(item: tuple) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 def parallel_walks(ctx: Any, robot: Any, model: Any, settings: Any, surfaces: Any, tilt: float, desc: str
                    ) -> Any:
     """A walker for :func:`island_walks`: :func:`surface_walks` over ``ctx.map`` in chunks of
-    ``WALK_CHUNK`` walks, every chunk with the K of the whole batch (each walk is computed row
-    by row, so a chunk's rows are what the whole batch would give them)."""
+    ``WALK_CHUNK`` walks, every chunk with the K of the whole batch. The chunk size is fixed,
+    not derived from the worker count: a walk's result depends (in its last bits, through
+    the batched IK and repair iterations) on the other walks of its chunk, so only a fixed
+    chunking keeps the result independent of the workers (docs/stages/ll_graph.md)."""
     from dataclasses import asdict
 
     from propcover.motion.parallel import chunks
