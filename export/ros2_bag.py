@@ -22,6 +22,7 @@ metadata (``qos_profile``).
 """
 from __future__ import annotations
 
+import struct
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -234,23 +235,97 @@ def _marker(stamp: dict[str, int], ns: str, mid: int, mtype: int, action: int, p
             "mesh_use_embedded_materials": False}
 
 
-def contact_markers(stamp: dict[str, int], p: np.ndarray, sigma: np.ndarray, disk_quat: np.ndarray, contact: bool,
-                    radius_m: float) -> dict[str, Any]:
+def marker_numbers(p: np.ndarray, sigma: np.ndarray, disk_quat: np.ndarray) -> np.ndarray:
+    """The float64 numbers of :func:`contact_markers` per instant (M, 19): disk position and
+    orientation, cleaned point, the tool axis's two points, the label's position."""
+    p, sigma, disk_quat = (np.atleast_2d(np.asarray(a, float)) for a in (p, sigma, disk_quat))
+    return np.concatenate([p, disk_quat, p, p - 0.1 * sigma, p, p + np.array([0.0, 0.0, 0.12])], axis=1)
+
+
+def contact_markers(stamp: dict[str, int], p: np.ndarray | None, sigma: np.ndarray | None,
+                    disk_quat: np.ndarray | None, contact: bool, radius_m: float,
+                    points: np.ndarray | None = None) -> dict[str, Any]:
     """The MarkerArray of one instant (frame ``world``): ns ``tool_disk`` (a cylinder of the tool
     radius on σ_t, green on contact, orange on lift-off), ``cleaned_point`` (a 2 cm sphere at k_t,
     the surface point being cleaned; deleted during lift-offs), ``tool_axis`` (an arrow along σ_t
     ending at k_t) and ``state`` (the text ``contact`` / ``lift-off``). ``p`` = k_t [m], ``sigma`` =
-    σ_t, ``disk_quat`` the cylinder's orientation (its z-axis on σ_t)."""
+    σ_t, ``disk_quat`` the cylinder's orientation (its z-axis on σ_t); or ``points``, the
+    instant's :func:`marker_numbers` (each number used once, as the stream template needs)."""
+    f = marker_numbers(p, sigma, disk_quat)[0] if points is None else np.asarray(points, float)
     unit = np.array([0.0, 0.0, 0.0, 1.0])
     color = _GREEN if contact else _ORANGE
     return {"markers": [
-        _marker(stamp, "tool_disk", 0, 3, 0, p, disk_quat, (2 * radius_m, 2 * radius_m, 0.01), color),
-        _marker(stamp, "cleaned_point", 1, 2, 0 if contact else 2, p, unit, (0.02, 0.02, 0.02), _GREEN),
+        _marker(stamp, "tool_disk", 0, 3, 0, f[0:3], f[3:7], (2 * radius_m, 2 * radius_m, 0.01), color),
+        _marker(stamp, "cleaned_point", 1, 2, 0 if contact else 2, f[7:10], unit, (0.02, 0.02, 0.02), _GREEN),
         _marker(stamp, "tool_axis", 2, 0, 0, np.zeros(3), unit, (0.005, 0.01, 0.02), _WHITE,
-                points=(p - 0.1 * sigma, p)),
-        _marker(stamp, "state", 3, 9, 0, p + np.array([0.0, 0.0, 0.12]), unit, (0.0, 0.0, 0.04), color,
+                points=(f[10:13], f[13:16])),
+        _marker(stamp, "state", 3, 9, 0, f[16:19], unit, (0.0, 0.0, 0.04), color,
                 text="contact" if contact else "lift-off"),
     ]}
+
+
+_SEC_SENTINEL = 0x5EC05EC0  # int32 seconds of a template's stamps (a pattern no other field takes)
+_NSEC_SENTINEL = 0x3A5A3A5A  # uint32 nanoseconds of a template's stamps
+
+
+class StreamTemplate:
+    """A stream topic's CDR bytes from a template: one library encoding per message *shape*
+    (everything but the stamps and the float64 numbers: strings, sequence lengths, colours),
+    with the stamps and numbers of each instant packed in at the offsets they take.
+
+    The library encoder (mcap_ros2) is pure Python, field by field; the streams repeat one
+    layout thousands of times (docs/outputs.md). ``make(sec, nanosec, f, shape)``
+    builds the message dict from a stamp, the float64 values ``f`` (each used once) and the
+    shape. A template is learnt by encoding the message with sentinel stamps and distinct
+    sentinel floats, locating each one in the bytes, and checking it: the patched bytes of
+    the first real message must equal the library's, or that shape keeps the library encoder.
+    """
+
+    def __init__(self, encode: Callable[[Any], bytes], make: Callable[..., dict[str, Any]]) -> None:
+        self.encode_library, self.make = encode, make
+        self.templates: dict[Any, tuple[bytes, list[int], list[int], list[int]] | None] = {}
+
+    def _learn(self, shape: Any, n: int) -> tuple[bytes, list[int], list[int], list[int]] | None:
+        floats = [1.0e-200 * (1.0 + k / 7.0 + 1e-6) for k in range(n)]  # distinct, never a real value
+        data = self.encode_library(self.make(_SEC_SENTINEL, _NSEC_SENTINEL, np.asarray(floats), shape))
+
+        def where(pattern: bytes) -> list[int]:
+            out, i = [], data.find(pattern)
+            while i >= 0:
+                out.append(i)
+                i = data.find(pattern, i + 1)
+            return out
+
+        secs, nsecs = where(struct.pack("<i", _SEC_SENTINEL)), where(struct.pack("<I", _NSEC_SENTINEL))
+        offs = [where(struct.pack("<d", v)) for v in floats]
+        if len(secs) != len(nsecs) or any(len(o) != 1 for o in offs):
+            return None  # a sentinel is ambiguous in this layout: keep the library encoder
+        return data, secs, nsecs, [o[0] for o in offs]
+
+    def encode(self, sec: int, nanosec: int, f: np.ndarray, shape: Any) -> bytes:
+        """CDR bytes of ``make(sec, nanosec, f, shape)``."""
+        if shape not in self.templates:  # learn it, and check it on this first real message
+            t = self._learn(shape, len(f))
+            real = self.encode_library(self.make(sec, nanosec, f, shape))
+            if t is not None and self._patch(t, sec, nanosec, f) != real:
+                t = None
+            self.templates[shape] = t
+        t = self.templates[shape]
+        if t is None:
+            return self.encode_library(self.make(sec, nanosec, f, shape))
+        return self._patch(t, sec, nanosec, f)
+
+    @staticmethod
+    def _patch(t: tuple[bytes, list[int], list[int], list[int]], sec: int, nanosec: int, f: np.ndarray) -> bytes:
+        data, secs, nsecs, offs = t
+        buf = bytearray(data)
+        for i in secs:
+            struct.pack_into("<i", buf, i, sec)
+        for i in nsecs:
+            struct.pack_into("<I", buf, i, nanosec)
+        for i, v in zip(offs, np.asarray(f, dtype=np.float64).tolist()):
+            struct.pack_into("<d", buf, i, v)
+        return bytes(buf)
 
 
 class _Writer:
@@ -286,6 +361,16 @@ class _Writer:
         self.w.add_message(cid, log_time=log_time_ns, data=encoder(message), publish_time=log_time_ns,
                            sequence=self.seq[topic])
         self.seq[topic] += 1
+
+    def write_bytes(self, topic: str, data: bytes, log_time_ns: int) -> None:
+        """A message already CDR-encoded (``StreamTemplate``)."""
+        cid, _ = self.channels[topic]
+        self.w.add_message(cid, log_time=log_time_ns, data=data, publish_time=log_time_ns, sequence=self.seq[topic])
+        self.seq[topic] += 1
+
+    def encoder(self, topic: str) -> Callable[[Any], bytes]:
+        """The library's CDR encoder of ``topic``'s message type."""
+        return self.channels[topic][1]
 
     def finish(self) -> None:
         self.w.finish()
@@ -350,22 +435,35 @@ def write_mcap(traj: Trajectory, robot: Robot | None, path: Path, start_time_ns:
         if TOPIC_CONTACT_MARKERS in streams:
             tool = tool_poses(frames, traj)
             disk_quat = (Rotation.from_matrix(tool[:, :3, :3]) * _Z_TO_X).as_quat()
+        na = len(arm)
+        clock = StreamTemplate(w.encoder(TOPIC_CLOCK), lambda sec, nsec, f, shape: {
+            "clock": {"sec": sec, "nanosec": nsec}})
+        joints = StreamTemplate(w.encoder(TOPIC_JOINT_STATES), lambda sec, nsec, f, shape: {
+            "header": {"stamp": {"sec": sec, "nanosec": nsec}, "frame_id": ""}, "name": arm,
+            "position": f[:na].tolist(), "velocity": f[na:].tolist(), "effort": []})
+        links = ([(WORLD_FRAME, root)] if nv else []) + [(j.parent, j.child) for j in moving]
+        tf_stream = StreamTemplate(w.encoder(TOPIC_TF), lambda sec, nsec, f, shape: {"transforms": [
+            _tf({"sec": sec, "nanosec": nsec}, a, b, f[7 * i:7 * i + 3], f[7 * i + 3:7 * i + 7])
+            for i, (a, b) in enumerate(links)]})
+        if TOPIC_CONTACT_MARKERS in streams:
+            markers = StreamTemplate(w.encoder(TOPIC_CONTACT_MARKERS), lambda sec, nsec, f, shape: contact_markers(
+                {"sec": sec, "nanosec": nsec}, None, None, None, shape, frames.tool_radius_m, points=f))
+            marker_f = marker_numbers(tool[:, :3, 3], tool[:, :3, 0], disk_quat)
+        tf_f = np.concatenate(([np.concatenate([traj.xi_u[:, :3], quat_u], axis=1)] if nv else [])
+                              + [np.concatenate([tr, q], axis=1) for _, tr, q in joint_tf], axis=1) \
+            if links else np.zeros((len(traj.t_u), 0))
+        js_f = np.concatenate([traj.xi_u[:, nv:], traj.xi_dot_u[:, nv:]], axis=1)
         for k, t in enumerate(traj.t_u.tolist()):
             ns = start + int(round(t * 1e9))
-            stamp = _stamp(ns)
-            w.write(TOPIC_CLOCK, {"clock": stamp}, ns)
-            w.write(TOPIC_JOINT_STATES, {"header": {"stamp": stamp, "frame_id": ""}, "name": arm,
-                                         "position": traj.xi_u[k, nv:].tolist(),
-                                         "velocity": traj.xi_dot_u[k, nv:].tolist(), "effort": []}, ns)
+            sec, nsec = ns // 1_000_000_000, ns % 1_000_000_000
+            w.write_bytes(TOPIC_CLOCK, clock.encode(sec, nsec, np.zeros(0), None), ns)
+            w.write_bytes(TOPIC_JOINT_STATES, joints.encode(sec, nsec, js_f[k], None), ns)
             if TOPIC_TF in w.channels:
-                tfs = [_tf(stamp, WORLD_FRAME, root, traj.xi_u[k, :3], quat_u[k])] if nv else []
-                tfs += [_tf(stamp, j.parent, j.child, tr[k], q[k]) for j, tr, q in joint_tf]
-                w.write(TOPIC_TF, {"transforms": tfs}, ns)
+                w.write_bytes(TOPIC_TF, tf_stream.encode(sec, nsec, tf_f[k], None), ns)
             contact = bool(traj.contact_u[k])
             w.write(TOPIC_CONTACT, {"data": contact}, ns)
             if TOPIC_CONTACT_MARKERS in w.channels:
-                w.write(TOPIC_CONTACT_MARKERS, contact_markers(stamp, tool[k, :3, 3], tool[k, :3, 0], disk_quat[k],
-                                                               contact, frames.tool_radius_m), ns)
+                w.write_bytes(TOPIC_CONTACT_MARKERS, markers.encode(sec, nsec, marker_f[k], contact), ns)
         for name, record in (metadata or {}).items():
             w.w.add_metadata(name, {str(k): str(v) for k, v in record.items()})
         w.finish()

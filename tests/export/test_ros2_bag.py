@@ -190,3 +190,36 @@ def test_urdf_frames_agree_with_pinocchio_on_every_link(small_traj, uvms):
     q = {name: XI[:, 6 + k] for k, name in enumerate(small_traj.dof_names[6:])}
     for link in tree.links:
         assert np.allclose(tree.link_pose(link, root, q), kin.frame_pose(XI, link), atol=1e-9), link
+
+
+def test_stream_templates_give_the_library_bytes():
+    """StreamTemplate patches stamps and float64 numbers into one library encoding per shape:
+    the bytes must be the library's for every instant, both marker shapes (contact, lift-off)
+    and messages with several stamps (one per marker / transform)."""
+    from mcap_ros2._dynamic import serialize_dynamic
+
+    from propcover.export.ros2_bag import MSGDEFS, StreamTemplate, _tf, contact_markers, marker_numbers
+
+    rng = np.random.default_rng(3)
+    enc = {t: serialize_dynamic(t, MSGDEFS[t])[t] for t in ("visualization_msgs/msg/MarkerArray",
+                                                            "tf2_msgs/msg/TFMessage")}
+    markers = StreamTemplate(enc["visualization_msgs/msg/MarkerArray"], lambda sec, nsec, f, shape: contact_markers(
+        {"sec": sec, "nanosec": nsec}, None, None, None, shape, 0.05, points=f))
+    links = [("world", "base_link"), ("base_link", "arm_link_1"), ("arm_link_1", "tool_link")]
+    tfs = StreamTemplate(enc["tf2_msgs/msg/TFMessage"], lambda sec, nsec, f, shape: {"transforms": [
+        _tf({"sec": sec, "nanosec": nsec}, a, b, f[7 * i:7 * i + 3], f[7 * i + 3:7 * i + 7])
+        for i, (a, b) in enumerate(links)]})
+    for k in range(40):
+        sec, nsec = int(rng.integers(0, 2**31 - 1)), int(rng.integers(0, 10**9))
+        p, sigma = rng.normal(size=3), rng.normal(size=3)
+        q = Rotation.random(random_state=k).as_quat()
+        contact = bool(k % 3)
+        expected = enc["visualization_msgs/msg/MarkerArray"](
+            contact_markers({"sec": sec, "nanosec": nsec}, p, sigma, q, contact, 0.05))
+        assert markers.encode(sec, nsec, marker_numbers(p, sigma, q)[0], contact) == expected
+        f = rng.normal(size=7 * len(links))
+        expected = enc["tf2_msgs/msg/TFMessage"]({"transforms": [
+            _tf({"sec": sec, "nanosec": nsec}, a, b, f[7 * i:7 * i + 3], f[7 * i + 3:7 * i + 7])
+            for i, (a, b) in enumerate(links)]})
+        assert tfs.encode(sec, nsec, f, None) == expected
+    assert all(t is not None for t in markers.templates.values()) and set(markers.templates) == {True, False}
