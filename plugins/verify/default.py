@@ -177,21 +177,33 @@ def jerk_limit(traj: Trajectory, robot: RobotSpec) -> np.ndarray | None:
 
 # ---- exact distances of the exported bodies ------------------------------------------------
 
+def _exact_item(item: tuple) -> ExactReport:
+    """One :func:`check_trajectory` in a worker: the checker is built there (coal's meshes do
+    not pickle), from the robot, the meshes and the no-go regions."""
+    robot, meshes, no_go, t, X, V, args = item
+    bodies = RobotBodies(robot.urdf, robot.dof_names, robot.floating_base, robot.tool_frame)
+    return check_trajectory(ExactChecker(bodies, meshes, no_go), t, X, V, *args)
+
+
 def exact_report(robot: RobotSpec, model: CollisionModel, surfaces: SurfaceSet, traj: Trajectory,
-                 p: VerifyParams) -> ExactReport:
+                 p: VerifyParams, ctx: Any = None) -> ExactReport:
     """Exact distances of the robot's URDF bodies to the obstacle and surface meshes and the
     no-go regions, on the densely resampled trajectory (``exact.py``): the Hermite interpolant
-    of the knots and, with ``check_uniform``, of the exported uniform samples (trajectory.csv)."""
-    bodies = RobotBodies(robot.urdf, robot.dof_names, robot.floating_base, robot.tool_frame)
+    of the knots and, with ``check_uniform``, of the exported uniform samples (trajectory.csv).
+    With a stage context the two run side by side over its pool; each is one sequential check
+    either way, merged in the same order, so the report is the same."""
     surface = model.is_surface or [False] * len(model.obstacle_names)  # the surfaces come below, by their names
     meshes = [Mesh(n, v, f, "obstacle", w) for n, v, f, w, s in zip(model.obstacle_names, model.vertices,
                                                                      model.faces, model.watertight, surface) if not s]
     meshes += [Mesh(n, v, f, "surface") for n, v, f in zip(surfaces.names, surfaces.vertices, surfaces.faces)]
-    checker = ExactChecker(bodies, meshes, model.no_go)
     args = (p.exact_max_step_m, p.exact_max_joint_step_rad, p.exact_band_m)
-    rep = check_trajectory(checker, traj.t, traj.xi, traj.xi_dot, *args)
+    items = [(robot, meshes, list(model.no_go), traj.t, traj.xi, traj.xi_dot, args)]
     if p.check_uniform:
-        rep = rep.merged(check_trajectory(checker, traj.t_u, traj.xi_u, traj.xi_dot_u, *args))
+        items.append((robot, meshes, list(model.no_go), traj.t_u, traj.xi_u, traj.xi_dot_u, args))
+    reps = ctx.map(_exact_item, items, desc="exact distances") if ctx is not None else [_exact_item(i) for i in items]
+    rep = reps[0]
+    for other in reps[1:]:
+        rep = rep.merged(other)
     return rep
 
 
@@ -399,7 +411,7 @@ class DefaultVerify(Stage):
         interval_contact = np.array([seg_kind[int(s)] == "contact" for s in traj.segment[:-1]], dtype=bool)
         samples = checked_samples(traj, fine, interval_contact, robot, kin,
                                   CollisionChecker(model, robot, kinematics=kin), p)
-        exact = exact_report(robot, model, surfaces, traj, p)
+        exact = exact_report(robot, model, surfaces, traj, p, ctx)
         checks += exact_checks(exact, robot.tool_frame, p)
         if robot.floating_base:
             checks.append(clearance_check(samples, robot, p))

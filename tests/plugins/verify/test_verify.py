@@ -205,3 +205,18 @@ class TestVerifyContract(StageContract):
             TestVerifyContract._col = verify_scene.collision(robot)
         return {"trajectory": tr, "path": path, "robot": robot, "collision": TestVerifyContract._col,
                 "surfaces": verify_scene.surfaces(robot)}
+
+
+def test_exact_checks_over_the_process_pool_give_the_serial_report(trajectory, path, robot, collision, surfaces):
+    """The knots' and the uniform samples' exact checks run side by side over the pool (each
+    builds its own coal checker in its worker); the report must be the serial one."""
+    from propcover.core.executors import make_executor
+
+    ex = make_executor("process", 2)
+    try:
+        pooled = run_stage(DefaultVerify, {}, {"trajectory": trajectory, "path": path, "robot": robot,
+                                               "collision": collision, "surfaces": surfaces}, executor=ex)["report"]
+    finally:
+        ex.close()
+    serial = verify(trajectory, path, robot, collision, surfaces)
+    assert pooled.exact == serial.exact and pooled.checks == serial.checks and pooled.passed
