@@ -307,9 +307,8 @@ class StreamTemplate:
         if shape not in self.templates:  # learn it, and check it on this first real message
             t = self._learn(shape, len(f))
             real = self.encode_library(self.make(sec, nanosec, f, shape))
-            if t is not None and self._patch(t, sec, nanosec, f) != real:
-                t = None
-            self.templates[shape] = t
+            self.templates[shape] = t if t is not None and self._patch(t, sec, nanosec, f) == real else None
+            return real
         t = self.templates[shape]
         if t is None:
             return self.encode_library(self.make(sec, nanosec, f, shape))

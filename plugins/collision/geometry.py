@@ -315,8 +315,7 @@ def box_distance(points: np.ndarray, boxes: np.ndarray) -> np.ndarray:
     p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
     out = np.full(len(p), np.inf)
     for lo, hi in np.asarray(boxes, dtype=np.float64).reshape(-1, 2, 3):
-        q = np.maximum(np.maximum(lo - p, p - hi), 0.0)
-        np.minimum(out, np.sqrt(np.einsum("ij,ij->i", q, q)), out=out)
+        np.minimum(out, np.linalg.norm(np.maximum(0.0, np.maximum(lo - p, p - hi)), axis=1), out=out)
     return out
 
 

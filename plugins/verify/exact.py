@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 
 from propcover.core.errors import InputError
-from propcover.plugins.collision.geometry import nogo_signed_distance
+from propcover.plugins.collision.geometry import box_distance, nogo_signed_distance
 
 BOUND_SLACK_M = 1e-5  # float32 broad phase: keep pairs whose lower bound is within this of the band
 
@@ -306,7 +306,8 @@ class ExactChecker:
         closed = [m.watertight if m.watertight is not None else is_watertight(m.vertices, m.faces) for m in self.meshes]
         self.closed = closed
         self.coal_meshes = [_coal_mesh(m.vertices, m.faces) for m in self.meshes]
-        self.aabb = [(np.asarray(m.vertices).min(axis=0), np.asarray(m.vertices).max(axis=0)) for m in self.meshes]
+        self.aabb = np.array([(np.asarray(m.vertices).min(axis=0), np.asarray(m.vertices).max(axis=0))
+                              for m in self.meshes])  # (M, 2, 3): each mesh's (min, max) corners
         self._all = MeshSDF([m.vertices for m in self.meshes], [m.faces for m in self.meshes], [False] * len(closed))
         self._inside = [MeshSDF([m.vertices], [m.faces], [True]) if c else None for m, c in zip(self.meshes, closed)]
         self.no_go = [dict(r) for r in no_go]
@@ -373,8 +374,7 @@ class ExactChecker:
             for target in range(targets):
                 inside = np.zeros((K, G), dtype=bool)
                 if target < M:
-                    lo, hi = self.aabb[target]
-                    box = np.linalg.norm(np.maximum(0.0, np.maximum(lo - flat, flat - hi)), axis=1).reshape(K, G)
+                    box = box_distance(flat, self.aabb[target:target + 1]).reshape(K, G)
                     lb = np.maximum(lb_all, box - R_b)
                     if self._inside[target] is not None:
                         inbox = np.flatnonzero((box == 0).ravel())
