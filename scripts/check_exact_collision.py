@@ -3,7 +3,8 @@
 
 Reads only what the run hands out: ``scene/robot.urdf`` (its ``<collision>`` geometry,
 loaded by pinocchio as coal shapes), every ``scene/*.stl`` mesh, ``trajectory.csv`` (t, ξ,
-ξ̇ per row) and, if present, ``scene/no_go.json``. Between CSV rows it follows the cubic
+ξ̇ per row) and, if present, ``scene/no_go.json`` and ``scene/robot.srdf`` (link pairs that
+may touch; every other two bodies on non-adjacent links are checked against each other). Between CSV rows it follows the cubic
 Hermite interpolant of (t, ξ, ξ̇), resampled so that the tool frame moves at most
 ``--max-step-m`` and every joint at most ``--max-joint-step-rad`` between checked
 configurations, and measures the exact distance (coal) from every collision body to every
@@ -59,6 +60,7 @@ def main(argv: list[str] | None = None) -> int:
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("run_dir", type=Path, help="a propcover run folder (scene/robot.urdf, scene/*.stl, trajectory.csv)")
     ap.add_argument("--urdf", type=Path, help="check this URDF instead of the run's scene/robot.urdf")
+    ap.add_argument("--srdf", type=Path, help="link pairs that may touch (default: the run's scene/robot.srdf if any)")
     ap.add_argument("--tool-frame", default="tool_link", help="the URDF frame of the tool (default tool_link)")
     ap.add_argument("--max-step-m", type=float, default=0.002, help="largest tool/base step between checks [m]")
     ap.add_argument("--max-joint-step-rad", type=float, default=0.005, help="largest joint step between checks [rad]")
@@ -79,18 +81,22 @@ def main(argv: list[str] | None = None) -> int:
     floating = names[:6] == BASE
     bodies = RobotBodies(urdf.read_text(), names, floating, a.tool_frame, package_dirs=[str(urdf.parent)])
     meshes = read_meshes(run / "scene")
+    srdf = a.srdf or (run / "scene" / "robot.srdf")
+    from propcover.plugins.robot.self_collision import read_srdf_disabled
+
+    disabled = read_srdf_disabled(srdf) if srdf.exists() else []
     ng = run / "scene" / "no_go.json"
     no_go = json.loads(ng.read_text())["regions"] if ng.exists() else []
-    rep = check_trajectory(ExactChecker(bodies, meshes, no_go), t, X, V, a.max_step_m, a.max_joint_step_rad, a.band_m)
+    rep = check_trajectory(ExactChecker(bodies, meshes, no_go, self_disabled=disabled), t, X, V, a.max_step_m, a.max_joint_step_rad, a.band_m)
     tool_links = {link for _, link in bodies.bodies if link == a.tool_frame}
     worst = rep.pairs[0] if rep.pairs else None
-    tool = rep.closest(links=sorted(tool_links)) if tool_links else None
+    tool = next((q for q in rep.pairs if q.link in tool_links and q.role == "mesh"), None) if tool_links else None
     ok = worst is None or worst.distance_m > 0
     ok_tool = tool is None or tool.distance_m >= a.tool_margin_m
     print(f"{run}: {rep.samples} configurations (tool steps ≤ {1000 * a.max_step_m:g} mm, joints ≤ "
           f"{1000 * a.max_joint_step_rad:g} mrad), {rep.pairs_measured} exact distances, "
           f"{len(bodies.bodies)} bodies × {len(meshes)} meshes + {len(no_go)} no-go regions")
-    print(f"{'mesh':<28} {'closest body':<22} {'distance [mm]':>14} {'t [s]':>10}")
+    print(f"{'mesh (or body)':<28} {'closest body':<22} {'distance [mm]':>14} {'t [s]':>10}")
     seen = set()
     for p in rep.pairs:
         if p.mesh in seen:

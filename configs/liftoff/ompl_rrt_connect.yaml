@@ -11,3 +11,4 @@ safety_time_s: 120.0  # wall-clock safety net per query [s]: reaching it fails t
 seed: 0  # base seed, combined with the seed of each plan() call
 range: 0.0  # RRT-Connect extension length in C-space (0 = OMPL default)
 simplify: true  # shortcut and reduce the path with OMPL's PathSimplifier
+retract_m: 0.0  # first back the tool off the surface by this along its axis, plan between the backed-off configurations, approach at the end [m] (0 = off, the paper; for arms in concave parts: see docs/examples.md)

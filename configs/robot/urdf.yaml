@@ -1,8 +1,5 @@
 # robot/urdf: A robot from the user's URDF file (fixed or floating base).
-# The base class of the class hierarchy.
-#
-# When called, it accepts no arguments and returns a new featureless
-# instance that has no instance attributes and cannot be given any.
+# Any robot from its URDF: frames, limits, collision spheres, self-collision pairs.
 # generated from propcover.plugins.robot.user_urdf.URDFParams by `make configs`: edit the dataclass, not this file
 plugin: urdf
 urdf_path: ''  # path of the robot's URDF file
@@ -21,10 +18,14 @@ base_jerk: [0.5, 0.5, 0.5, 0.5, 0.5, 0.5]  # floating base jerk limits [m/s³, r
 joint_jerk: 5.0  # joint jerk limit, all joints [rad/s³ | m/s³] (10 × joint_acc per s)
 continuous_range_rad: 6.283185307179586  # continuous joints without override are limited to ± this
 home: []  # home ξ (empty: base at zero, joints mid-range)
-sphere_cell_m: 0.14  # max cell edge of the sphere cover of boxes/meshes [m]
+sphere_cell_m: 0.14  # max cell edge of the sphere cover of boxes/meshes [m] (a box's spheres reach up to 0.37 × this past its faces)
+cylinder_tolerance_m: 0.02  # the spheres covering a cylinder reach at most this far beyond it [m] (smaller: more spheres; 0 = one sphere per slab, up to the radius past each end cap)
 exclude_links: []  # links whose collision geometry is not in P_R
 extra_spheres: []  # more spheres: [{frame, center: [x,y,z], radius}] [m]
 tool_cover_bulge_m: 0.003  # the tool link's spheres reach at most this far beyond its collision geometry toward the contact plane (tool x) [m]
 tool_cover_sphere_radius_m: 0.025  # largest sphere of the tool link's one-sided cover [m]
 tool_radius_m: 0.05  # r_t: radius of the cleaning disk [m]
-d_safe_m: 0.5  # vehicle-arm clearance of eq. (2e) [m]
+d_safe_m: 0.5  # vehicle-arm clearance of eq. (2e) [m] (floating base only)
+self_collision: true  # the planner keeps non-adjacent links apart (sphere pairs); the verifier checks the URDF bodies exactly either way
+srdf_path: ''  # an SRDF whose <disable_collisions> pairs may touch (empty: none)
+self_collision_disabled: []  # more link pairs that may touch: [[link_a, link_b], ...]

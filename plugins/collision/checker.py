@@ -6,6 +6,7 @@ Shared API (other families rely on these names)::
     ck.sdf(points)            # (K,3) → (K,)  f_SDF of obstacles ∪ no-go (grid: trilinear)
     ck.d_O(XI)                # (B,n) → (B,)  min over spheres of f_SDF(centre) − radius (banded exact)
     ck.valid(XI)              # (B,n) → bool (B,): limits ∧ clearance (2e) ≥ d_safe + δ ∧ d_O > δ
+                              #   ∧ self-collision gap > δ (robots with ``self_pairs``)
     ck.motion_valid(a, b)     # bool: the straight C-space segment a → b is valid
     ck.min_distance(XI)       # (B,) exact d_O with python-fcl (for verification)
 
@@ -45,6 +46,11 @@ worst-case error above it). The segment is first sampled with
 test are bisected until δ ≤ ``model.motion_min_step_m``, where the plain sample check at
 that resolution is accepted. So the certificate is continuous where clearance allows and
 discrete at ``motion_min_step_m`` of sphere motion in tight spots.
+
+Self-collision (``RobotSpec.self_pairs``, see ``robot/self_collision.py``): a state is valid
+only if every listed pair of spheres keeps a gap ‖c_i − c_j‖ − r_i − r_j > δ. The gap of a
+pair changes by at most 2δ_s when each sphere moves by δ_s, so the motion certificate
+takes δ + (gap − δ)/2 as the state's bound beside the obstacle bound.
 """
 from __future__ import annotations
 
@@ -60,6 +66,7 @@ from propcover.plugins.robot.artifacts import RobotSpec
 LIPSCHITZ_SAMPLES = 256  # random configurations used to estimate L_i
 LIPSCHITZ_SAFETY = 1.25  # factor on the sampled maximum
 EXACT_BAND_SLACK_M = 1e-3  # added to the grid's worst-case error to give the exact band [m]
+SELF_BROAD_M = 0.05  # bodies whose bounding spheres are farther apart skip the sphere-pair self check [m]
 OCCUPANCY_RAYS = 3  # rays per inside test of the exact query (as ExactSDF, the verifier's)
 
 
@@ -112,6 +119,10 @@ class CollisionChecker:
         self.exact_queries = 0  # sphere centres answered exactly by the banded query (for benchmarks)
         self._lip: np.ndarray | None = None
         self.states_checked = 0  # configurations evaluated by valid()/motion_valid() (for benchmarks)
+        pairs = getattr(robot, "self_pairs", None)
+        #: (P, 2) sphere pairs kept apart (self-collision), or None: no self check
+        self.self_pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2) if pairs is not None and len(pairs) else None
+        self._self_bodies: list | None = None
 
     # ------------------------------------------------------------------ helpers
     @property
@@ -248,6 +259,56 @@ class CollisionChecker:
             np.minimum.at(lower, k, ex)
         return d, lower
 
+    def _self_groups(self) -> list[tuple[np.ndarray, np.ndarray, np.ndarray, float]]:
+        """Per pair of rigid bodies in ``self_pairs``: (the two bodies' sphere indices (nA,), (nB,),
+        the radius sums (nA, nB) of their checked sphere pairs, inf for pairs not checked, the
+        sum of the two bodies' bounding radii about the mean of their sphere centres)."""
+        if self._self_bodies is None:
+            chain = self.kin.chain
+            body = np.array([chain.frame_joint[chain.frame_id(f)] for f in self.robot.sphere_frame])
+            r = self.radii.astype(np.float64)
+            # each body's bounding sphere about the mean of its sphere centres (a rigid image of it)
+            X = self.kin.sphere_centers(np.asarray(self.robot.home, float)[None])[0]
+            members = {int(b): np.flatnonzero(body == b) for b in np.unique(body)}
+            radius = {b: float(np.max(np.linalg.norm(X[m] - X[m].mean(axis=0), axis=1) + r[m])) for b, m in members.items()}
+            groups: dict[tuple[int, int], list[tuple[int, int]]] = {}
+            for i, j in self.self_pairs.tolist():
+                a, b = int(body[i]), int(body[j])
+                groups.setdefault((a, b) if a < b else (b, a), []).append((i, j) if a < b else (j, i))
+            out = []
+            for (a, b), ps in sorted(groups.items()):
+                ma, mb = members[a], members[b]
+                rsum = np.full((len(ma), len(mb)), np.inf)
+                pa, pb = np.array(ps).T
+                ia, ib = np.searchsorted(ma, pa), np.searchsorted(mb, pb)
+                rsum[ia, ib] = r[pa] + r[pb]
+                out.append((ma, mb, rsum, radius[a] + radius[b]))
+            self._self_bodies = out
+        return self._self_bodies
+
+    def self_distance(self, centers: np.ndarray) -> np.ndarray | None:
+        """Self-collision gap [m] from sphere centres (B, S, 3) (B,), or None when the robot has
+        no pairs to check: the min over ``self_pairs`` of ‖c_i − c_j‖ − r_i − r_j where two
+        bodies' bounding spheres come within ``SELF_BROAD_M``; elsewhere the gap of the two
+        bounding spheres (≥ SELF_BROAD_M, a lower bound of their pairs')."""
+        if self.self_pairs is None:
+            return None
+        C = np.asarray(centers, dtype=np.float64)
+        out = np.full(C.shape[0], np.inf)
+        for ma, mb, rsum, rbody in self._self_groups():
+            CA, CB = C[:, ma], C[:, mb]
+            gap = np.linalg.norm(CA.mean(axis=1) - CB.mean(axis=1), axis=1) - rbody
+            close = gap < SELF_BROAD_M
+            np.minimum(out, np.where(close, np.inf, gap), out=out)  # far bodies: their bound (≥ SELF_BROAD_M)
+            near = np.flatnonzero(close)
+            if len(near):
+                A, Bc = CA[near], CB[near]
+                d2 = np.einsum("bik,bik->bi", A, A)[:, :, None] + np.einsum("bjk,bjk->bj", Bc, Bc)[:, None, :] \
+                    - 2.0 * (A @ Bc.transpose(0, 2, 1))  # (b, nA, nB): one batched product, no pair gather
+                g = np.sqrt(np.maximum(d2, 0.0)) - rsum
+                out[near] = np.minimum(out[near], g.reshape(len(near), -1).min(axis=1))
+        return out
+
     def min_distance(self, XI: np.ndarray) -> np.ndarray:
         """Exact d_O(ξ) [m] with python-fcl (any model kind): (B,n) → (B,) float64."""
         X, single = self._batch(XI)
@@ -261,7 +322,9 @@ class CollisionChecker:
 
     def evaluate_bounds(self, XI: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(valid (B,), d_O (B,), lower (B,)): ``lower`` ≤ the exact d_O (grid values minus
-        their worst-case error; exact values as they are), for motion certificates."""
+        their worst-case error; exact values as they are), for motion certificates. With
+        self-collision pairs, valid also needs every pair's gap > δ, and ``lower`` is at most
+        δ + (gap − δ)/2 (both spheres of a pair move: see the module doc)."""
         X, _ = self._batch(XI)
         self.states_checked += len(X)
         kin = self.kin
@@ -275,6 +338,10 @@ class CollisionChecker:
             clear = kin.clearance(X) if self.robot.floating_base else None
         d, lower = self._d_O_from_centers(centers)
         ok = finite & kin.within_limits(X) & (d > self.margin_m)
+        d_self = self.self_distance(centers)
+        if d_self is not None:  # two spheres approach at up to twice a sphere's travel: half the gap certifies
+            ok &= d_self > self.margin_m
+            lower = np.minimum(lower, self.margin_m + 0.5 * (d_self - self.margin_m))
         if clear is not None:
             ok &= clear >= self.d_safe + self.margin_m
         return ok, d, lower

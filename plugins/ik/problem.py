@@ -65,18 +65,43 @@ def drop_near_duplicates(kin: Kinematics, XI: np.ndarray, tol: float) -> np.ndar
 YAW = 5  # index of the vehicle yaw in ξ of a floating-base robot (chain.py chart)
 
 
+def full_turn_joints(kin: Kinematics) -> np.ndarray:
+    """DOFs of revolute joints whose limits span at least a full turn (q and q ± 2π both allowed)."""
+    from propcover.plugins.robot.chain import REVOLUTE
+
+    ch = kin.chain
+    cols = [int(ch.xi_index[j]) for j in range(1, len(ch.parent)) if ch.kind[j] == REVOLUTE]
+    return np.array([c for c in cols if kin.upper[c] - kin.lower[c] >= 2 * np.pi - 1e-9], dtype=np.int64)
+
+
+def _wrap_into(XI: np.ndarray, cols: np.ndarray, centre: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """Columns ``cols`` moved by multiples of 2π into [centre − π, centre + π), then back inside
+    [lo, hi] by ±2π where the window reaches past a limit."""
+    v = centre - np.pi + np.mod(XI[..., cols] - (centre - np.pi), 2 * np.pi)
+    v = np.where(v > hi, v - 2 * np.pi, v)
+    XI[..., cols] = np.where(v < lo, v + 2 * np.pi, v)
+    return XI
+
+
 def wrap_yaw(kin: Kinematics, XI: np.ndarray, center: float) -> np.ndarray:
     """ξ with the vehicle yaw moved into the window [c − π, c + π) (same physical state).
 
     Yaw and yaw ± 2π are the same heading, but a straight C-space line between them
     spins the vehicle by a full turn; so every exemplar solution is represented in one
     window, and neighbouring headings get neighbouring yaw values unless they straddle
-    the cut at c ± π. Fixed-base robots: unchanged.
+    the cut at c ± π. Fixed-base robots: the same for every joint that turns a full turn
+    or more (``full_turn_joints``, e.g. a UR5's ±2π joints), in the window around its home
+    angle, so two families that are one physical configuration 2π apart become one (a lift-off
+    between them would unwind a joint by a full turn for nothing).
     """
     XI = np.array(XI, dtype=float)
     if kin.chain.floating_base:
         lo = center - np.pi
         XI[..., YAW] = lo + np.mod(XI[..., YAW] - lo, 2 * np.pi)
+    else:
+        cols = full_turn_joints(kin)
+        if len(cols):
+            XI = _wrap_into(XI, cols, np.asarray(kin.spec.home, float)[cols], kin.lower[cols], kin.upper[cols])
     return XI
 
 
@@ -85,12 +110,17 @@ def wrap_yaw_near(kin: Kinematics, XI: np.ndarray, REF: np.ndarray) -> np.ndarra
 
     Used after propagation: family k at point j stays on the yaw branch of family k at
     the exemplar (the solver moves continuously, so this only guards against a solver
-    that reports an equivalent heading on another branch).
+    that reports an equivalent heading on another branch). Fixed base: the same for its
+    full-turn joints (``wrap_yaw``).
     """
     XI = np.array(XI, dtype=float)
     if kin.chain.floating_base:
         ref = np.asarray(REF, dtype=float)[..., YAW]
         XI[..., YAW] = ref + np.mod(XI[..., YAW] - ref + np.pi, 2 * np.pi) - np.pi
+    else:  # fixed base: each full-turn joint within π of the reference's (inside its limits)
+        cols = full_turn_joints(kin)
+        if len(cols):
+            XI = _wrap_into(XI, cols, np.asarray(REF, dtype=float)[..., cols], kin.lower[cols], kin.upper[cols])
     return XI
 
 
@@ -180,8 +210,9 @@ class IKValidator:
 
     A configuration ξ solves f_IK for (p_a, n_a) iff
       ‖k_t(ξ) − p_a‖ ≤ τ_p, |σ_t(ξ)·n_a + 1| ≤ τ_o, ξ_min ≤ ξ ≤ ξ_max        (2b)–(2d)
-      σ_v(ξ)·(k_t(ξ) − η_p) ≥ d_safe                                          (2e)
-      every collision sphere outside the no-go regions, and d_O(ξ) > 0.
+      σ_v(ξ)·(k_t(ξ) − η_p) ≥ d_safe  (a vehicle only)                       (2e)
+      every collision sphere outside the no-go regions, d_O(ξ) > 0, and (robots with
+      self-collision pairs) every pair apart.
     Failures are reported by the first test that fails in that order.
     """
 
@@ -204,7 +235,10 @@ class IKValidator:
         ori_err = np.abs(np.einsum("bi,bi->b", ev["n_t"], np.broadcast_to(n_a, (B, 3))) + 1.0)
         pose_ok = finite & (pos_err <= self.tau_p) & (ori_err <= self.tau_o) & self.kin.within_limits(X, LIMIT_TOL)
         margin = self.checker.margin_m  # the collision model's planning margin δ
-        clear_ok = ev["clearance"] >= self.d_safe + margin - CLEARANCE_TOL
+        if self.kin.spec.vehicle_clearance_applies:
+            clear_ok = ev["clearance"] >= self.d_safe + margin - CLEARANCE_TOL
+        else:
+            clear_ok = np.ones(B, dtype=bool)
         centres = self.kin.sphere_centers(X)
         if self.no_go:
             ng = (nogo_signed_distance(centres.reshape(-1, 3), self.no_go).reshape(B, -1) - self.radii).min(axis=1)
@@ -213,6 +247,9 @@ class IKValidator:
         d = self.checker.sphere_clearance(centres).min(axis=1).astype(float)
         code = np.full(B, OK, dtype=np.int64)
         code[d <= margin] = COLLISION
+        d_self = self.checker.self_distance(centres)
+        if d_self is not None:  # the arm folded into itself counts as a collision
+            code[d_self <= margin] = COLLISION
         code[ng <= margin] = NO_GO
         code[~clear_ok] = CLEARANCE
         code[~pose_ok] = NO_IK

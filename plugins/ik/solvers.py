@@ -46,7 +46,8 @@ class CasadiIKSolver:
         nt, sv = Rt[:, 0], Rv[:, 0]
         f = ca.sum1(w * (xi - ref) ** 2)
         g = ca.vertcat(pt - p_a, ca.dot(nt, t1), ca.dot(nt, t2), ca.dot(nt, n_a), ca.dot(sv, pt - pv))
-        self.lbg = np.r_[np.zeros(5), -np.inf, spec.d_safe_m + CLEARANCE_MARGIN]
+        d_min = spec.d_safe_m + CLEARANCE_MARGIN if spec.vehicle_clearance_applies else -np.inf  # (2e)
+        self.lbg = np.r_[np.zeros(5), -np.inf, d_min]
         self.ubg = np.r_[np.zeros(5), SIGN_BOUND, np.inf]
         opts = {"ipopt.print_level": 0, "print_time": 0, "ipopt.sb": "yes", "ipopt.max_iter": max_iter,
                 "ipopt.tol": tol, "ipopt.constr_viol_tol": 1e-9, "ipopt.bound_relax_factor": 0.0,
@@ -100,7 +101,7 @@ class DLSIKSolver:
         spec = kin.spec
         self.lo = np.where(np.isfinite(spec.pos_lower), spec.pos_lower, -1e19)
         self.hi = np.where(np.isfinite(spec.pos_upper), spec.pos_upper, 1e19)
-        self.target_c = spec.d_safe_m + 1e-4
+        self.target_c = spec.d_safe_m + 1e-4 if spec.vehicle_clearance_applies else -np.inf  # (2e): vehicles only
         self.solves = 0
 
     def solve(self, P: np.ndarray, N: np.ndarray, X0: np.ndarray, REF: np.ndarray, W: np.ndarray) -> np.ndarray:

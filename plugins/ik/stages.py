@@ -139,7 +139,8 @@ class _IKStage(Stage):
         add_geometry(out, robot, setup.points)
         counts = {REASONS[c]: int((out.removed_reason == c).sum()) for c in range(1, len(REASONS))}
         if len(out.removed) == N:
-            raise InputError(no_valid_ik_message(N, counts, robot.d_safe_m, reach_m))
+            raise InputError(no_valid_ik_message(N, counts, robot.d_safe_m if robot.vehicle_clearance_applies else 0.0,
+                                                 reach_m))
         ctx.note(f"{len(out.exemplars)} clusters ({len(cl.exemplars)} in), {int(out.n_families.sum())} families, "
                  f"{len(out.removed)} of {N} points removed"
                  + (" (" + ", ".join(f"{n} {why}" for why, n in counts.items() if n) + ")" if len(out.removed) else "")

@@ -43,6 +43,8 @@ from propcover.core.registry import register
 from propcover.plugins.liftoff import LiftoffPlanner, LiftoffResult, path_length
 
 NAME = "ompl_rrt_connect"
+BACKOFF_ITERS = 30  # damped least-squares steps to the backed-off tool pose (retract_m)
+BACKOFF_W_ORIENT = 0.2  # weight of the tool-axis residual against the position's [m per unit]
 
 
 @dataclass
@@ -57,6 +59,9 @@ class RRTConnectParams:
     seed: int = param(0, ge=0, help="base seed, combined with the seed of each plan() call")
     range: float = param(0.0, ge=0.0, help="RRT-Connect extension length in C-space (0 = OMPL default)")
     simplify: bool = param(True, help="shortcut and reduce the path with OMPL's PathSimplifier")
+    retract_m: float = param(0.0, ge=0.0, help="first back the tool off the surface by this along its axis, plan "
+                                               "between the backed-off configurations, approach at the end [m] "
+                                               "(0 = off, the paper; for arms in concave parts: see docs/examples.md)")
 
 
 def ompl_seed(base: int, call: int) -> int:
@@ -78,6 +83,9 @@ def state_reason(checker: Any, xi: np.ndarray, which: str) -> str:
         c = float(kin.clearance(xi))
         if c < checker.d_safe:
             return f"{which} configuration violates the clearance (2e): {c:.3f} m < d_safe {checker.d_safe} m"
+    d_self = checker.self_distance(kin.sphere_centers(xi[None]))
+    if d_self is not None and float(d_self[0]) <= checker.margin_m:
+        return f"{which} configuration in self-collision: sphere gap {float(d_self[0]):.4f} m"
     return f"{which} configuration in collision: d_O = {checker.d_O(xi):.4f} m"
 
 
@@ -233,10 +241,46 @@ class RRTConnectPlanner:
     def plan(self, xi_a: np.ndarray, xi_b: np.ndarray, seed: int = 0) -> LiftoffResult:
         """A collision-free path from ``xi_a`` to ``xi_b``, or a recorded failure.
 
-        Raises only ``SafetyTimeExceeded`` (the safety net fired: see the module doc)."""
+        With ``retract_m``: the tool first backs off the surface along −σ_t (a configuration
+        found by a few damped least-squares steps, same tool orientation), RRT-Connect joins
+        the two backed-off configurations, and the tool approaches along σ_t at the end; where
+        a back-off cannot be found or its straight segment is not valid, the query plans from
+        the contact configuration itself. Raises only ``SafetyTimeExceeded`` (the safety net
+        fired: see the module doc)."""
         clock = SafetyClock(self.params.safety_time_s)
-        return plan_guarded(self, xi_a, xi_b, seed,
-                            lambda a, b: self._solve(a, b, seed, self.params.simplify, clock))
+
+        def solve(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray | None, dict]:
+            ar, br = (self.backed_off(x) for x in (a, b)) if self.params.retract_m > 0 else (None, None)
+            ends = [x if r is None else r for x, r in ((a, ar), (b, br))]
+            Q, stats = self._solve(ends[0], ends[1], seed, self.params.simplify, clock)
+            stats["retracted"] = int(ar is not None) + int(br is not None)
+            if Q is None:
+                return None, stats
+            parts = ([a[None]] if ar is not None else []) + [Q] + ([b[None]] if br is not None else [])
+            return np.concatenate(parts), stats
+
+        return plan_guarded(self, xi_a, xi_b, seed, solve)
+
+    def backed_off(self, xi: np.ndarray) -> np.ndarray | None:
+        """ξ with the tool ``retract_m`` back along −σ_t, its orientation kept, and the straight
+        segment from ξ valid; None where the steps do not reach it within 0.5 mm."""
+        ck, d = self.checker, float(self.params.retract_m)
+        kin = ck.kin
+        x = np.asarray(xi, float).copy()
+        ev = kin.evaluate(x[None])
+        target, axis = ev["p_t"][0] - d * ev["n_t"][0], ev["n_t"][0]
+        for _ in range(BACKOFF_ITERS):
+            ev = kin.evaluate(x[None])
+            r = np.r_[ev["p_t"][0] - target, BACKOFF_W_ORIENT * (ev["n_t"][0] - axis)]
+            if np.linalg.norm(r[:3]) < 1e-5 and np.linalg.norm(r[3:]) < 1e-5:
+                break
+            Jp, Jn = kin.tool_jacobians(x[None])
+            J = np.vstack([Jp[0], BACKOFF_W_ORIENT * Jn[0]])
+            x = np.clip(x - J.T @ np.linalg.solve(J @ J.T + 1e-6 * np.eye(6), r), self.lower, self.upper)
+        ev = kin.evaluate(x[None])
+        if np.linalg.norm(ev["p_t"][0] - target) > 5e-4 or not ck.motion_valid(xi, x):
+            return None
+        return x
 
 
 def budget_reason(params: Any) -> str:

@@ -15,6 +15,7 @@ class RobotSpec:
 
     ξ = [η_p (3), η_o (3, roll-pitch-yaw), q (m)] for a floating base; ξ = q for a fixed
     one. Spheres are given in the frame named by ``sphere_frame`` (a URDF link/frame).
+    Self-collision: ``self_pairs`` and ``self_disabled`` (see ``self_collision.py``).
     ``jerk_max`` is optional (None: the robot states no jerk limit; robot artifacts stored
     before it existed decode with None), so only a jerk-limited planner needs it.
     """
@@ -35,3 +36,16 @@ class RobotSpec:
     tool_radius_m: float  # r_t
     d_safe_m: float  # vehicle-arm clearance of eq. (2e)
     jerk_max: np.ndarray | None = None  # (n,) [m/s³ | rad/s³], or None: no jerk limit stated
+    #: (P, 2) sphere index pairs the planner keeps apart (self-collision, ``self_collision.py``);
+    #: None: the planner checks no self-collision (the verifier still does, on the URDF bodies)
+    self_pairs: np.ndarray | None = None
+    #: link pairs whose bodies may touch beyond adjacent ones: SRDF / param pairs and pairs in
+    #: contact at home; None: none (robot artifacts stored before it existed)
+    self_disabled: list[list[str]] | None = None
+
+    @property
+    def vehicle_clearance_applies(self) -> bool:
+        """Whether eq. (2e) (tool at least d_safe ahead of the vehicle) constrains this robot:
+        only a floating base is a vehicle; a fixed-base arm has none to keep clear of (its own
+        links are kept apart by the self-collision pairs instead)."""
+        return bool(self.floating_base)

@@ -21,8 +21,16 @@ class RobotStage(Stage):
         log_robot(outputs["robot"], rec, path)
 
     def export(self, outputs: dict[str, Any], folder: Path) -> list[Path]:
-        """``scene/robot.urdf``: the robot the trajectory's columns refer to (docs/outputs.md)."""
+        """``scene/robot.urdf``: the robot the trajectory's columns refer to, and
+        ``scene/robot.srdf``: the link pairs its self-collision check skips (docs/outputs.md)."""
+        import xml.etree.ElementTree as ET
+
+        from propcover.plugins.robot.self_collision import srdf_text
+
+        spec = outputs["robot"]
         out = folder / "scene" / "robot.urdf"
         out.parent.mkdir(parents=True, exist_ok=True)
-        out.write_text(outputs["robot"].urdf)
-        return [out]
+        out.write_text(spec.urdf)
+        srdf = folder / "scene" / "robot.srdf"
+        srdf.write_text(srdf_text(ET.fromstring(spec.urdf).get("name", "robot"), spec.self_disabled or []))
+        return [out, srdf]

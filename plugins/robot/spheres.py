@@ -7,7 +7,10 @@ containment on sampled points of every primitive):
 * box: a grid of ceil(size / cell_m) spheres per axis, each the circumscribed sphere of
   its cell;
 * cylinder (axis = local z): ceil(length / (2·radius)) spheres along the axis, each the
-  circumscribed sphere of its slab;
+  circumscribed sphere of its slab (up to 41 % larger than the radius, and as far as the
+  radius past an end cap); or, with a tolerance t (``robot/urdf.cylinder_tolerance_m``),
+  a cover that reaches at most t beyond the cylinder anywhere (:func:`cover_cylinder_tight`:
+  axis spheres in the core, ring layers at the caps);
 * sphere: itself;
 * mesh: the covering spheres of its axis-aligned bounding box in the link frame.
 
@@ -72,6 +75,108 @@ def cover_cylinder(radius: float, length: float) -> tuple[np.ndarray, np.ndarray
     return c, np.full(k, math.hypot(radius, h))
 
 
+def _fewest_circles(R: float, rho: float) -> int:
+    """The fewest circles of radius ``rho`` on a ring that can reach radius ``R`` all round (≥ 3)."""
+    return max(3, math.ceil(math.pi / math.asin(min(1.0, rho / R)) - 1e-9))
+
+
+def _ring_radius(R: float, rho: float, m: int) -> float | None:
+    """Radius a of a ring of m circles of radius ``rho`` whose points midway between two
+    neighbouring centres (angular offset π/m) lie at radius ``R`` (r² + a² − 2ra·cos(π/m) = ρ²,
+    the smaller root, ≥ 0); None if m circles cannot reach R."""
+    phi = math.pi / m
+    disc = rho * rho - (R * math.sin(phi)) ** 2
+    if disc < 0:
+        return None
+    return max(0.0, R * math.cos(phi) - math.sqrt(disc))
+
+
+def _tight_rings(r: float, t: float, depth: float, max_h: float) -> list[tuple[float, int, float, float]]:
+    """Rings (a, m, R, h) whose slab stacks cover the disk of radius ``r`` over ``depth`` from a
+    cap: m spheres of radius R at radius a, in slabs of half-height h = R − t (so the sphere
+    nearest the cap, centred h deep, reaches exactly t past it), each covering the circle of
+    ρ = √(R² − h²) around its centre over its slab; a + R ≤ r + t keeps them within t radially.
+    Rings go from the rim inward; each takes the (R, m) covering the most disk area per sphere."""
+    rings: list[tuple[float, int, float, float]] = []
+    rem = r
+    while rem > 1e-12:
+        best = None
+        R_hi = min(r + t, max_h + t)
+        for R in np.linspace(t * 1.05, R_hi, 48):
+            h = R - t
+            rho = math.sqrt(max(0.0, R * R - h * h))
+            a_max = r + t - R
+            if a_max < -1e-12 or h <= 0:
+                continue
+            layers = max(1, math.ceil(depth / (2 * h) - 1e-9))
+            if rho >= rem:  # one sphere on the axis covers what is left
+                cand = (rem * rem / layers, 0.0, 1, R, h, 0.0)
+            else:
+                cand = None
+                for m in range(_fewest_circles(rem, rho), _fewest_circles(rem, rho) + 48):
+                    phi = math.pi / m
+                    a = _ring_radius(rem, rho, m)  # the smallest ring radius whose circles still reach rem
+                    if a is None or a > a_max + 1e-12:
+                        continue
+                    d2 = rho * rho - (a * math.sin(phi)) ** 2
+                    lo = max(0.0, a * math.cos(phi) - math.sqrt(max(0.0, d2)))
+                    score = (rem * rem - lo * lo) / (m * layers)
+                    if cand is None or score > cand[0]:
+                        cand = (score, a, m, R, h, lo)
+                if cand is None:
+                    continue
+            if best is None or cand[0] > best[0] + 1e-15:
+                best = cand
+        if best is None:
+            raise ValueError(f"no sphere cover within {t} m of a disk of radius {r} m")
+        _, a, m, R, h, lo = best
+        rings.append((a, m, R, h))
+        if lo >= rem - 1e-12:
+            raise ValueError(f"sphere cover of a disk of radius {r} m within {t} m makes no progress")
+        rem = lo
+    return rings
+
+
+def cover_cylinder_tight(radius: float, length: float, tol_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """Spheres covering a cylinder of axis z centred at the origin that reach at most ``tol_m``
+    beyond it anywhere (radially and past both end caps).
+
+    Core: spheres on the axis of radius R_a = r + t (radial overshoot t), centred at least r
+    deep from each cap (cap overshoot R_a − r ≤ t), each covering the full disk over
+    ±h_a = ±√(R_a² − r²) of its centre, spaced ≤ 2·h_a. Caps: the zone closer than r − h_a to
+    a cap (the whole cylinder when it is shorter than 2r) is covered ring by ring
+    (:func:`_tight_rings`): each ring's spheres are stacked in slabs from the cap, the first
+    reaching t past it (and, over the whole length, the last t past the other cap).
+    """
+    r, L, t = float(radius), float(length), float(tol_m)
+    if not (r > 0 and L > 0 and t > 0):
+        raise ValueError(f"cover_cylinder_tight needs radius, length, tolerance > 0, got {r}, {L}, {t}")
+    Ra = r + t
+    ha = math.sqrt(Ra * Ra - r * r)
+    centres, radii = [], []
+    if L >= 2 * r:
+        lo, hi = -L / 2 + r, L / 2 - r  # axis-sphere centres, ≥ r deep
+        k = max(1, math.ceil((hi - lo) / (2 * ha) - 1e-9)) + 1 if hi > lo else 1
+        z = np.linspace(lo, hi, k) if k > 1 else np.array([0.5 * (lo + hi)])
+        centres.append(np.c_[np.zeros((len(z), 2)), z])
+        radii.append(np.full(len(z), Ra))
+        zones = [(1.0, r - ha, L), (-1.0, r - ha, L)]  # (which cap, depth to cover, length)
+    else:
+        zones = [(1.0, L, L)]  # the whole length, stacked from the +z cap down to the −z cap
+    for sign, depth, length_ in zones:
+        if depth <= 1e-12:
+            continue
+        for a, m, R, h in _tight_rings(r, t, depth, min(length_ / 2, max(depth, t))):
+            layers = max(1, math.ceil(depth / (2 * h) - 1e-9))
+            ang = 2 * math.pi * np.arange(m) / m
+            ring = np.c_[a * np.cos(ang), a * np.sin(ang)] if a > 0 else np.zeros((1, 2))
+            for j in range(layers):
+                d = min(h + 2 * h * j, L - h)  # slab centre depth; the last slab ends at the far cap at most
+                centres.append(np.c_[ring, np.full(len(ring), sign * (L / 2 - d))])
+                radii.append(np.full(len(ring), R))
+    return np.concatenate(centres), np.concatenate(radii)
+
+
 def ring_cover(radius: float, rho: float) -> np.ndarray:
     """Centres (K, 2) of circles of radius ``rho`` whose union covers the disk of ``radius``.
 
@@ -88,13 +193,12 @@ def ring_cover(radius: float, rho: float) -> np.ndarray:
     R = float(radius)
     while R > rho:
         best = None
-        m_min = max(3, math.ceil(math.pi / math.asin(min(1.0, rho / R)) - 1e-9))
+        m_min = _fewest_circles(R, rho)
         for m in range(m_min, m_min + 64):
             phi = math.pi / m
-            disc = rho * rho - (R * math.sin(phi)) ** 2
-            if disc < 0:
+            a = _ring_radius(R, rho, m)
+            if a is None:
                 continue
-            a = max(0.0, R * math.cos(phi) - math.sqrt(disc))
             r_lo = max(0.0, 2 * a * math.cos(phi) - R)
             score = (R * R - r_lo * r_lo) / m
             if best is None or score > best[0] + 1e-15:
@@ -266,12 +370,14 @@ def collision_primitives(urdf: str, urdf_dir: Path | None = None,
     return out
 
 
-def cover_primitive(p: Primitive, cell_m: float) -> tuple[np.ndarray, np.ndarray]:
-    """Covering spheres (centres (K,3) in the link frame, radii (K,)) of one primitive."""
+def cover_primitive(p: Primitive, cell_m: float, cylinder_tol_m: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Covering spheres (centres (K,3) in the link frame, radii (K,)) of one primitive;
+    cylinders within ``cylinder_tol_m`` of their surface (:func:`cover_cylinder_tight`) when
+    it is given, else one sphere per slab (:func:`cover_cylinder`)."""
     if p.kind == "box":
         c, r = cover_box(np.asarray(p.dims), cell_m)
     elif p.kind == "cylinder":
-        c, r = cover_cylinder(*p.dims)
+        c, r = cover_cylinder_tight(*p.dims, cylinder_tol_m) if cylinder_tol_m else cover_cylinder(*p.dims)
     elif p.kind == "sphere":
         c, r = np.zeros((1, 3)), np.array([p.dims[0]])
     else:
@@ -281,7 +387,8 @@ def cover_primitive(p: Primitive, cell_m: float) -> tuple[np.ndarray, np.ndarray
     return c @ p.R.T + p.xyz, r
 
 
-def _cover_front_link(prims: list[Primitive], limit: FrontLimit, cell_m: float) -> tuple[list[np.ndarray], list[np.ndarray]]:
+def _cover_front_link(prims: list[Primitive], limit: FrontLimit, cell_m: float,
+                      cylinder_tol_m: float | None = None) -> tuple[list[np.ndarray], list[np.ndarray]]:
     """Spheres of the tool link's primitives under ``limit`` (see the module doc)."""
     u = np.asarray(limit.axis, float)
     u = u / np.linalg.norm(u)
@@ -304,7 +411,7 @@ def _cover_front_link(prims: list[Primitive], limit: FrontLimit, cell_m: float) 
                 c[:, axis] = -c[:, axis]
             c = c @ p.R.T + p.xyz
         else:
-            c, r = cover_primitive(p, cell_m)
+            c, r = cover_primitive(p, cell_m, cylinder_tol_m)
         over = float(np.max(c @ u + r) - top)
         if over > 1e-9:
             raise InputError(f"link {limit.link!r}: the sphere cover of its <{p.kind}> collision primitive reaches "
@@ -317,10 +424,11 @@ def _cover_front_link(prims: list[Primitive], limit: FrontLimit, cell_m: float) 
 
 
 def spheres_from_urdf(urdf: str, cell_m: float, exclude_links: tuple[str, ...] = (),
-                      urdf_dir: Path | None = None, front: FrontLimit | None = None
-                      ) -> tuple[list[str], np.ndarray, np.ndarray]:
+                      urdf_dir: Path | None = None, front: FrontLimit | None = None,
+                      cylinder_tol_m: float | None = None) -> tuple[list[str], np.ndarray, np.ndarray]:
     """(frame names (S,), centres (S,3) in those frames, radii (S,)) covering all collision
-    geometry; the primitives of ``front.link`` are covered under its contact-face rule."""
+    geometry; the primitives of ``front.link`` are covered under its contact-face rule;
+    cylinders within ``cylinder_tol_m`` (None: one sphere per slab)."""
     prims = collision_primitives(urdf, urdf_dir, exclude_links)
     frames: list[str] = []
     centres: list[np.ndarray] = []
@@ -329,9 +437,9 @@ def spheres_from_urdf(urdf: str, cell_m: float, exclude_links: tuple[str, ...] =
     for link in links:
         own = [p for p in prims if p.link == link]
         if front is not None and link == front.link:
-            cs, rs = _cover_front_link(own, front, cell_m)
+            cs, rs = _cover_front_link(own, front, cell_m, cylinder_tol_m)
         else:
-            cs, rs = zip(*(cover_primitive(p, cell_m) for p in own))
+            cs, rs = zip(*(cover_primitive(p, cell_m, cylinder_tol_m) for p in own))
         for c, r in zip(cs, rs):
             centres.append(c)
             radii.append(r)

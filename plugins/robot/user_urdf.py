@@ -30,12 +30,15 @@ from propcover.core.params import param
 from propcover.core.registry import register
 from propcover.plugins.robot.common import RobotStage
 from propcover.plugins.robot.chain import build_chain
+from propcover.plugins.robot.self_collision import read_srdf_disabled, with_self_collision
 from propcover.plugins.robot.spheres import FrontLimit, spheres_from_urdf
 from propcover.plugins.robot.artifacts import RobotSpec
 
 
 @dataclass
 class URDFParams:
+    """Any robot from its URDF: frames, limits, collision spheres, self-collision pairs."""
+
     urdf_path: str = param("", help="path of the robot's URDF file")
     tool_frame: str = param("tool_link", help="URDF link/frame of the tool frame F_t")
     vehicle_frame: str = param("base_link", help="URDF link/frame of the vehicle frame F_v")
@@ -57,7 +60,11 @@ class URDFParams:
     continuous_range_rad: float = param(2 * math.pi, gt=0.0,
                                         help="continuous joints without override are limited to ± this")
     home: list[float] = param([], help="home ξ (empty: base at zero, joints mid-range)")
-    sphere_cell_m: float = param(0.14, gt=0.0, help="max cell edge of the sphere cover of boxes/meshes [m]")
+    sphere_cell_m: float = param(0.14, gt=0.0, help="max cell edge of the sphere cover of boxes/meshes [m] (a box's "
+                                                    "spheres reach up to 0.37 × this past its faces)")
+    cylinder_tolerance_m: float = param(0.02, ge=0.0, help="the spheres covering a cylinder reach at most this far "
+                                                           "beyond it [m] (smaller: more spheres; 0 = one sphere per "
+                                                           "slab, up to the radius past each end cap)")
     exclude_links: list[str] = param([], help="links whose collision geometry is not in P_R")
     extra_spheres: list[dict] = param([], help="more spheres: [{frame, center: [x,y,z], radius}] [m]")
     tool_cover_bulge_m: float = param(0.003, gt=0.0,
@@ -66,7 +73,11 @@ class URDFParams:
     tool_cover_sphere_radius_m: float = param(0.025, gt=0.0,
                                               help="largest sphere of the tool link's one-sided cover [m]")
     tool_radius_m: float = param(0.05, gt=0.0, help="r_t: radius of the cleaning disk [m]")
-    d_safe_m: float = param(0.5, ge=0.0, help="vehicle-arm clearance of eq. (2e) [m]")
+    d_safe_m: float = param(0.5, ge=0.0, help="vehicle-arm clearance of eq. (2e) [m] (floating base only)")
+    self_collision: bool = param(True, help="the planner keeps non-adjacent links apart (sphere pairs); the "
+                                            "verifier checks the URDF bodies exactly either way")
+    srdf_path: str = param("", help="an SRDF whose <disable_collisions> pairs may touch (empty: none)")
+    self_collision_disabled: list[list[str]] = param([], help="more link pairs that may touch: [[link_a, link_b], ...]")
 
 
 def check_urdf_xml(urdf: str, label: str) -> None:
@@ -121,8 +132,9 @@ def _vec(name: str, values: list[float], k: int) -> np.ndarray:
     return np.array(values, dtype=float)
 
 
-def build_urdf_spec(p: URDFParams) -> RobotSpec:
-    """Read, validate and convert the user's URDF into a RobotSpec (InputError on bad input)."""
+def build_urdf_spec(p: URDFParams, notes: list[str] | None = None) -> RobotSpec:
+    """Read, validate and convert the user's URDF into a RobotSpec (InputError on bad input);
+    what the user should know (self-collision pairs left out) is appended to ``notes``."""
     if not p.urdf_path:
         raise InputError("robot/urdf.urdf_path is empty: name the robot's URDF file")
     path = Path(p.urdf_path).expanduser()
@@ -183,8 +195,12 @@ def build_urdf_spec(p: URDFParams) -> RobotSpec:
         jmax = np.full(m, p.joint_jerk)
     if p.home:
         home = _vec("home", p.home, chain.n)
-        if np.any(home < lower) or np.any(home > upper):
-            raise ConfigError(f"robot/urdf.home = {p.home} is outside the limits")
+        bad = np.flatnonzero((home < lower) | (home > upper))
+        if len(bad):
+            i = int(bad[0])
+            raise ConfigError(f"robot/urdf.home = {p.home}: {chain.dof_names[i]!r} = {home[i]:g} is outside its limits "
+                              f"[{lower[i]:g}, {upper[i]:g}]" + (f" ({len(bad) - 1} more DOF outside theirs)" if len(bad) > 1
+                                                                else ""))
     else:
         home = np.r_[np.zeros(6) if p.floating_base else np.zeros(0), (lo + hi) / 2]
         if p.floating_base:
@@ -193,7 +209,8 @@ def build_urdf_spec(p: URDFParams) -> RobotSpec:
         raise ConfigError(f"robot/urdf.tool_cover_sphere_radius_m = {p.tool_cover_sphere_radius_m} must exceed "
                           f"tool_cover_bulge_m = {p.tool_cover_bulge_m}")
     front = FrontLimit(p.tool_frame, p.tool_cover_bulge_m, p.tool_cover_sphere_radius_m)
-    frames, centres, radii = spheres_from_urdf(text, p.sphere_cell_m, tuple(p.exclude_links), path.parent, front)
+    frames, centres, radii = spheres_from_urdf(text, p.sphere_cell_m, tuple(p.exclude_links), path.parent, front,
+                                               p.cylinder_tolerance_m or None)
     for i, s in enumerate(p.extra_spheres):
         try:
             f, c, r = s["frame"], np.array(s["center"], dtype=float).reshape(3), float(s["radius"])
@@ -212,13 +229,20 @@ def build_urdf_spec(p: URDFParams) -> RobotSpec:
                          f"collision checking would see nothing")
     for f in set(frames):
         chain.frame_id(f)
-    return RobotSpec(
+    spec = RobotSpec(
         urdf=text, tool_frame=p.tool_frame, vehicle_frame=p.vehicle_frame, floating_base=p.floating_base,
         dof_names=chain.dof_names, pos_lower=lower, pos_upper=upper, vel_max=vmax, acc_max=amax, home=home,
         sphere_frame=list(frames), sphere_center=np.asarray(centres, dtype=float),
         sphere_radius=np.asarray(radii, dtype=float), tool_radius_m=float(p.tool_radius_m), d_safe_m=float(p.d_safe_m),
         jerk_max=jmax,
     )
+    disabled = [list(x) for x in p.self_collision_disabled]
+    if p.srdf_path:
+        disabled += read_srdf_disabled(p.srdf_path)
+    spec, msgs = with_self_collision(spec, p.self_collision, disabled, [str(path.parent)])
+    if notes is not None:
+        notes.extend(msgs)
+    return spec
 
 
 @register
@@ -233,7 +257,7 @@ class URDFRobot(RobotStage):
     def input_files(self):
         """The URDF's content is part of the cache key (mesh files it names are not: rename
         or bump them when you edit one)."""
-        return [Path(self.params.urdf_path)] if self.params.urdf_path else []
+        return [Path(x) for x in (self.params.urdf_path, self.params.srdf_path) if x]
 
     def validate(self) -> None:
         """Read and check the URDF (XML, frames, limits, collision geometry) before any node
@@ -241,5 +265,9 @@ class URDFRobot(RobotStage):
         build_urdf_spec(self.params)
 
     def run(self, inputs, ctx):
-        return {"robot": build_urdf_spec(self.params)}
+        notes: list[str] = []
+        spec = build_urdf_spec(self.params, notes)
+        for msg in notes:
+            ctx.note(msg)
+        return {"robot": spec}
 

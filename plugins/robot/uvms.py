@@ -108,6 +108,9 @@ class UVMSParams:
     arm_jerk: float = param(5.0, gt=0.0, help="arm joint jerk limit [rad/s³] (assumed: 10 × arm_acc per s)")
     home_q_rad: list[float] = param([3.1416, 1.5708, 1.5708, 3.1416], help="arm home configuration [rad]")
     sphere_cell_m: float = param(0.14, gt=0.0, help="max cell edge of the sphere cover of boxes [m]")
+    self_collision: bool = param(False, help="the planner also keeps non-adjacent links apart (sphere pairs; off: "
+                                             "the Alpha 5's limits and (2e) keep them apart, and the verifier "
+                                             "checks the URDF bodies exactly either way)")
 
     def validate(self, where: str) -> None:
         for name, k in (("hull_size_m", 3), ("arm_mount_xyz_m", 3), ("arm2_mount_xyz_m", 3),
@@ -250,8 +253,12 @@ class UVMSRobot(RobotStage):
     description = "generated URDF of the VideoRay Defender + Reach Alpha 5 UVMS with the cleaning tool"
 
     def run(self, inputs, ctx):
-        spec = build_uvms_spec(self.params)
         from propcover.plugins.robot.kinematics import Kinematics
+        from propcover.plugins.robot.self_collision import with_self_collision
+
+        spec, notes = with_self_collision(build_uvms_spec(self.params), self.params.self_collision)
+        for msg in notes:
+            ctx.note(msg)
 
         kin = Kinematics(spec)
         c = kin.clearance(spec.home)

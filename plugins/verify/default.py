@@ -27,6 +27,8 @@ Checks (``checks.py`` for the sampling rules), all on what the trajectory states
                                      keep ≥ ``tool_margin_m`` from every mesh
   no_go                              the same bodies outside every no-go region (coal: box /
                                      half-space solids)
+  self_collision                     every two bodies on non-adjacent links (not an SRDF / disabled
+                                     pair, not touching at home) keep an exact distance > 0 (coal)
   clearance                          eq. (2e) σ_v·(k_t − η_p) ≥ d_safe (floating base only)
   contact_position, contact_orientation
                                      on contact intervals: ‖k_t − closest pressed-face point‖ ≤ τ_p
@@ -182,7 +184,8 @@ def _exact_item(item: tuple) -> ExactReport:
     not pickle), from the robot, the meshes and the no-go regions."""
     robot, meshes, no_go, t, X, V, args = item
     bodies = RobotBodies(robot.urdf, robot.dof_names, robot.floating_base, robot.tool_frame)
-    return check_trajectory(ExactChecker(bodies, meshes, no_go), t, X, V, *args)
+    disabled = list(getattr(robot, "self_disabled", None) or [])
+    return check_trajectory(ExactChecker(bodies, meshes, no_go, self_disabled=disabled), t, X, V, *args)
 
 
 def exact_report(robot: RobotSpec, model: CollisionModel, surfaces: SurfaceSet, traj: Trajectory,
@@ -207,9 +210,10 @@ def exact_report(robot: RobotSpec, model: CollisionModel, surfaces: SurfaceSet, 
     return rep
 
 
-def _pair_check(name: str, pair: PairMin | None, limit: float, strict: bool, samples: int, rule: str) -> Check:
-    if pair is None:
-        return _check(name, True, np.inf, limit, None, "nothing within the band", "m", samples, rule)
+def _pair_check(name: str, pair: PairMin | None, limit: float, strict: bool, samples: int, rule: str,
+                band_m: float) -> Check:
+    if pair is None:  # no such pair (e.g. a scene without obstacle meshes): nothing to be closer than the band
+        return _check(name, True, band_m, limit, None, "no pair of this kind", "m", samples, rule)
     ok = pair.distance_m > limit if strict else pair.distance_m >= limit
     return _check(name, ok, pair.distance_m, limit, pair.time_s, f"{pair.body} ({pair.link}) to {pair.mesh}", "m",
                   samples, rule)
@@ -217,7 +221,7 @@ def _pair_check(name: str, pair: PairMin | None, limit: float, strict: bool, sam
 
 def _tool_pair(rep: ExactReport, tool_link: str) -> PairMin | None:
     """The closest pair of the tool link's bodies to any mesh (pairs are sorted by distance)."""
-    return next((q for q in rep.pairs if q.link == tool_link and q.role != "no_go"), None)
+    return next((q for q in rep.pairs if q.link == tool_link and q.role in ("obstacle", "surface")), None)
 
 
 def exact_checks(rep: ExactReport, tool_link: str, p: VerifyParams) -> list[Check]:
@@ -227,25 +231,28 @@ def exact_checks(rep: ExactReport, tool_link: str, p: VerifyParams) -> list[Chec
            f"{rep.pairs_measured} exact (coal) distances")
     return [
         _pair_check("collision_exact", rep.closest("obstacle"), p.d_min_m, True, rep.samples,
-                    f"every URDF collision body > d_min_m from every obstacle mesh ({res})"),
+                    f"every URDF collision body > d_min_m from every obstacle mesh ({res})", rep.band_m),
         _pair_check("surface_exact", rep.closest("surface"), p.d_min_m, True, rep.samples,
-                    f"every URDF collision body > d_min_m from every surface being cleaned ({res})"),
+                    f"every URDF collision body > d_min_m from every surface being cleaned ({res})", rep.band_m),
         _pair_check("tool_body_margin", _tool_pair(rep, tool_link), p.tool_margin_m, False, rep.samples,
-                    f"the tool body behind its contact face ≥ tool_margin_m from every mesh ({res})"),
+                    f"the tool body behind its contact face ≥ tool_margin_m from every mesh ({res})", rep.band_m),
         _pair_check("no_go", rep.closest("no_go"), 0.0, True, rep.samples,
-                    f"every URDF collision body outside every no-go region ({res})"),
+                    f"every URDF collision body outside every no-go region ({res})", rep.band_m),
+        _pair_check("self_collision", rep.closest("self"), 0.0, True, rep.samples,
+                    f"every two URDF collision bodies on non-adjacent links, not a disabled pair, apart ({res})", rep.band_m),
     ]
 
 
 def distance_metrics(rep: ExactReport, tool_link: str, min_sphere_m: float) -> dict:
     """Exact minimum distances [cm] of the exported bodies (and the planner's sphere model's)."""
-    def cm(pair: PairMin | None) -> float:
-        return 100.0 * pair.distance_m if pair is not None else 100.0 * rep.band_m
+    def cm(pair: PairMin | None) -> float | None:  # None: no such pair (a scene without obstacle meshes)
+        return 100.0 * pair.distance_m if pair is not None else None
 
     return {
         "min_obstacle_distance_cm": cm(rep.closest("obstacle")),
         "min_surface_distance_cm": cm(rep.closest("surface")),
         "min_tool_body_distance_cm": cm(_tool_pair(rep, tool_link)),
+        "min_self_distance_cm": cm(rep.closest("self")),
         "min_sphere_distance_cm": 100.0 * float(min_sphere_m),
     }
 
@@ -413,7 +420,7 @@ class DefaultVerify(Stage):
                                   CollisionChecker(model, robot, kinematics=kin), p)
         exact = exact_report(robot, model, surfaces, traj, p, ctx)
         checks += exact_checks(exact, robot.tool_frame, p)
-        if robot.floating_base:
+        if robot.vehicle_clearance_applies:
             checks.append(clearance_check(samples, robot, p))
         contact = contact_poses(samples, traj, kin)
         checks += contact_checks(contact, surfaces, p)
@@ -432,11 +439,14 @@ class DefaultVerify(Stage):
             metrics=metrics, tool_t=traj.t_u[pb].copy(), tool_p=np.asarray(pb_p).reshape(-1, 3),
             tool_axis=np.asarray(pb_n).reshape(-1, 3), tool_contact=traj.contact_u[pb].astype(np.int8),
             sphere_centers=kin.sphere_centers(traj.xi_u[pb]), sphere_radius=np.asarray(robot.sphere_radius, float))
+        def cm(key: str) -> str:
+            return "–" if metrics.get(key) is None else f"{metrics[key]:.2f} cm"
+
         ctx.note("verification " + ("passed" if report.passed else f"FAILED: {', '.join(failed)}")
-                 + f"; exact distance of the robot's bodies {metrics['min_obstacle_distance_cm']:.2f} cm "
-                 f"to obstacles, {metrics['min_surface_distance_cm']:.2f} cm to the surfaces, tool body "
-                 f"{metrics['min_tool_body_distance_cm']:.2f} cm ({exact.samples} configurations); "
-                 f"planner's spheres {metrics['min_sphere_distance_cm']:.2f} cm")
+                 + f"; exact distance of the robot's bodies {cm('min_obstacle_distance_cm')} to obstacles, "
+                 f"{cm('min_surface_distance_cm')} to the surfaces, tool body {cm('min_tool_body_distance_cm')}, "
+                 f"to itself {cm('min_self_distance_cm')} ({exact.samples} configurations); "
+                 f"planner's spheres {cm('min_sphere_distance_cm')}")
         return {"report": report}
 
     def check(self, outputs: dict[str, Any]) -> None:

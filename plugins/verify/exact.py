@@ -23,6 +23,11 @@ What a user can check with the files a run hands out (``scene/robot.urdf``, ``sc
   for a body wholly inside a closed mesh, so a body whose bounding-sphere centre lies inside
   a watertight mesh (Open3D occupancy) counts as penetrating, at minus that distance.
 
+Self-collision (with ``self_disabled``): every pair of bodies the rule of
+``robot/self_collision.py`` names (non-adjacent links, not a disabled pair) is measured the
+same way (bounding spheres' gap as the broad phase, coal distance within the band); such a
+pair is reported with role "self" and the other body (and link) as its "mesh".
+
 Results: the closest (body, mesh) pair overall, per mesh and per link, with the sample's time.
 Nothing here knows the planner: a wrong sphere cover, SDF or kinematics shows up as a
 negative distance.
@@ -294,8 +299,14 @@ def _no_go_solid(region: dict) -> tuple[Any, Any]:
 class ExactChecker:
     """Exact distances of a robot's URDF bodies to scene meshes and no-go regions (module doc)."""
 
-    def __init__(self, bodies: RobotBodies, meshes: Sequence[Mesh], no_go: Sequence[dict] = ()) -> None:
+    def __init__(self, bodies: RobotBodies, meshes: Sequence[Mesh], no_go: Sequence[dict] = (),
+                 self_disabled: Sequence[Sequence[str]] | None = None) -> None:
+        """``self_disabled``: link pairs that may touch (``RobotSpec.self_disabled``); with it (a
+        list, maybe empty) the bodies are also checked against each other by the rule of
+        ``robot/self_collision.py`` (role "self"); None checks no self-collision."""
         import open3d as o3d
+
+        from propcover.plugins.robot.self_collision import geometry_pairs
 
         from propcover.plugins.collision.geometry import MeshSDF, is_watertight
 
@@ -313,6 +324,8 @@ class ExactChecker:
         self.no_go = [dict(r) for r in no_go]
         self._no_go = [_no_go_solid(r) for r in self.no_go]
         self._o3d = o3d
+        #: (body, body) index pairs checked for self-collision
+        self.self_pairs = [] if self_disabled is None else geometry_pairs(bodies.model, bodies.geom, self_disabled)
 
     def _distance(self, g: int, target: int, R: np.ndarray, t: np.ndarray, inside: bool = False) -> float:
         """Exact distance of body ``g`` placed at (R, t) to mesh / no-go region ``target``."""
@@ -340,6 +353,45 @@ class ExactChecker:
         shape, T2 = self._no_go[target - len(self.meshes)]
         return bool(coal.collide(self.bodies.shapes[g], T, shape, T2, req, res))
 
+    def _body_distance(self, g: int, h: int, Rg: np.ndarray, tg: np.ndarray, Rh: np.ndarray, th: np.ndarray,
+                       margin_m: float | None = None) -> float | bool:
+        """Exact distance of bodies g and h at their placements, or (``margin_m`` given) whether
+        they may be closer than it (coal's collision test with that security margin)."""
+        import coal
+
+        Tg, Th = coal.Transform3s(Rg, tg), coal.Transform3s(Rh, th)
+        if margin_m is None:
+            return float(coal.distance(self.bodies.shapes[g], Tg, self.bodies.shapes[h], Th, self._req,
+                                       coal.DistanceResult()))
+        req = coal.CollisionRequest()
+        req.security_margin = float(margin_m)
+        return bool(coal.collide(self.bodies.shapes[g], Tg, self.bodies.shapes[h], Th, req, coal.CollisionResult()))
+
+    def _self_chunk(self, a: int, Rs: np.ndarray, ts: np.ndarray, cw: np.ndarray, band_m: float,
+                    best: dict, bounds: list) -> int:
+        """Self-collision pairs on one chunk of samples, as :meth:`check` does for meshes: the
+        bounding spheres' gap is the broad phase, pairs within the band are measured."""
+        if not self.self_pairs:
+            return 0
+        P = np.array(self.self_pairs, dtype=np.int64)
+        R = self.bodies.radius
+        lb = np.linalg.norm(cw[:, P[:, 0]] - cw[:, P[:, 1]], axis=-1) - (R[P[:, 0]] + R[P[:, 1]])  # (K, P)
+        near = lb < band_m + BOUND_SLACK_M
+        measured = 0
+        ks, ps = np.nonzero(near)
+        for i in np.argsort(lb[ks, ps], kind="stable"):
+            k, q = int(ks[i]), int(ps[i])
+            g, h = int(P[q, 0]), int(P[q, 1])
+            d_b = best.get(q, (None,))[0]
+            if d_b is not None and not self._body_distance(g, h, Rs[k, g], ts[k, g], Rs[k, h], ts[k, h], max(d_b, 0.0)):
+                continue
+            d = self._body_distance(g, h, Rs[k, g], ts[k, g], Rs[k, h], ts[k, h])
+            if q not in best or d < best[q][0]:
+                best[q] = (d, a + k)
+            measured += 1
+        bounds.append(np.where(near, np.inf, lb - BOUND_SLACK_M).astype(np.float32))
+        return measured
+
     def check(self, TS: np.ndarray, XS: np.ndarray, band_m: float = 0.05, chunk: int = 4096) -> ExactReport:
         """Exact (body, mesh) minima over the samples (times TS (K,), ξ XS (K, n)).
 
@@ -365,10 +417,13 @@ class ExactChecker:
                 best[(g, target)] = (d, k)
 
         R_b = self.bodies.radius[None, :]
+        best_self: dict[int, tuple[float, int]] = {}
+        bounds_self: list[np.ndarray] = []
         for a in range(0, len(XS), chunk):
             Rs, ts = self.bodies.placements(XS[a:a + chunk])
             K = len(ts)
             cw = np.einsum("kgij,gj->kgi", Rs, self.bodies.centre_local) + ts  # bounding-sphere centres
+            measured += self._self_chunk(a, Rs, ts, cw, band_m, best_self, bounds_self)
             flat = cw.reshape(-1, 3)
             lb_all = self._all.unsigned(flat).reshape(K, G) - R_b
             for target in range(targets):
@@ -405,7 +460,22 @@ class ExactChecker:
                 keep(g, target, self._distance(g, target, Rk[0, g], tk[0, g]), k)
                 far.add((g, target))
                 measured += 1
+        far_self: set[int] = set()
+        lbs = np.concatenate(bounds_self) if bounds_self else np.zeros((0, 0), np.float32)
+        for q in range(len(self.self_pairs)):
+            if q in best_self or not len(lbs):
+                continue
+            k = int(np.argmin(lbs[:, q]))
+            g, h = self.self_pairs[q]
+            Rk, tk = self.bodies.placements(XS[k:k + 1])
+            best_self[q] = (self._body_distance(g, h, Rk[0, g], tk[0, g], Rk[0, h], tk[0, h]), k)
+            far_self.add(q)
+            measured += 1
         pairs = []
+        for q, (d, k) in best_self.items():
+            g, h = self.self_pairs[q]
+            (body, link), (other, other_link) = self.bodies.bodies[g], self.bodies.bodies[h]
+            pairs.append(PairMin(body, link, f"{other} ({other_link})", "self", d, float(TS[k]), k, q not in far_self))
         for (g, target), (d, k) in best.items():
             if target < M:
                 mname, role = self.meshes[target].name, self.meshes[target].role

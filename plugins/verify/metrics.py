@@ -18,6 +18,9 @@ Keys of the dict :func:`table_metrics` returns (``metrics.json``, docs/outputs.m
   interior point p_i where the angle between the incoming displacement p_i − p_{i−1} and
   the outgoing one p_{i+1} − p_i exceeds the threshold. Turns through a lift-off (between
   segments) are not counted: the tool is off the surface.
+* ``joint_movement_rad`` [rad]: Σ_j Σ_i |Δq_j| of the arm's joints along the path's
+  configurations (the trajectory follows the piecewise-linear path, so this is its total
+  joint travel; a floating base's x … yaw are left out).
 * ``trajectory_time_s`` [s]; ``contact_time_s`` and ``liftoff_time_s`` split it by the
   kind of each fine step (the time on the surface vs in the water).
 * ``covered_points`` / ``total_points`` (distinct non-negative ``point_ids`` on contact
@@ -120,6 +123,9 @@ def area_coverage(surfaces: SurfaceSet, centres: np.ndarray, axes: np.ndarray, r
     return float(covered.mean())
 
 
+BASE_DOFS = ("x", "y", "z", "roll", "pitch", "yaw")  # a floating base's DOFs (not joints of the arm)
+
+
 def table_metrics(path: CSpacePath, tool_path_rows: np.ndarray, tool_fine: np.ndarray, fine_t: np.ndarray,
                   fine_contact: np.ndarray, duration_s: float, sharp_turn_deg: float = 30.0,
                   min_step_m: float = 1e-3) -> dict:
@@ -142,7 +148,10 @@ def table_metrics(path: CSpacePath, tool_path_rows: np.ndarray, tool_fine: np.nd
     on_contact = np.array([kinds[s] == "contact" for s in seg])
     pid = np.asarray(path.point_ids)
     covered = int(len(np.unique(pid[on_contact & (pid >= 0)])))
+    arm = [k for k, name in enumerate(path.dof_names) if name not in BASE_DOFS]
+    joint_move = float(np.abs(np.diff(np.asarray(path.xi)[:, arm], axis=0)).sum()) if arm else 0.0
     return {
+        "joint_movement_rad": joint_move,
         "tool_path_length_m": float(steps.sum()),
         "tool_path_length_contact_m": float(steps[c].sum()),
         "liftoff_path_length_m": float(steps[~c].sum()),
@@ -191,6 +200,8 @@ EXTRA = [Row("wall time [s]", "wall_time_s", 0),
          Row("area coverage [%]", "area_coverage", 1, 100.0),
          Row("min. dist. to surfaces [cm]", "min_surface_distance_cm", 2),
          Row("min. dist. of tool body [cm]", "min_tool_body_distance_cm", 2),
+         Row("min. dist. robot to itself [cm]", "min_self_distance_cm", 2),
+         Row("joint movement [rad]", "joint_movement_rad", 1),
          Row("min. dist. planner model [cm]", "min_sphere_distance_cm", 2)]
 INT_KEYS = {"sharp_turns", "covered_points", "lift_offs", "components", "surface_pieces", "dropped_points"}
 
