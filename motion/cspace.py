@@ -60,14 +60,26 @@ def slerp_each(na: np.ndarray, nb: np.ndarray, t: np.ndarray) -> np.ndarray:
     return out / np.linalg.norm(out, axis=-1, keepdims=True).clip(1e-12)
 
 
-def a_weights(weights: list[float] | np.ndarray | None, n: int) -> np.ndarray:
-    """Diagonal of A as an (n,) array; empty/None means A = I (the paper's choice)."""
+def a_weights(weights: list[float] | np.ndarray | None, n: int, vel_max: np.ndarray | None = None) -> np.ndarray:
+    """Diagonal of A as an (n,) array; empty/None means A = I (the paper's choice).
+
+    With ``vel_max`` (n,) [m/s | rad/s] (``connector.a_from_velocity``): A = diag(1 / v_max²),
+    so ‖Δξ‖_A [s] is the time each DOF needs at its top speed, summed in quadrature: a
+    joint-space cost for arms whose joints have different speeds (the paper allows any A).
+    """
+    from propcover.core.errors import ConfigError
+
+    if vel_max is not None:
+        if weights is not None and len(weights):
+            raise ConfigError("connector: give a_weights or a_from_velocity, not both")
+        v = np.asarray(vel_max, dtype=np.float64)
+        if v.shape != (n,) or not np.all(v > 0):
+            raise ConfigError(f"connector.a_from_velocity needs n = {n} positive velocity limits, got {v.tolist()}")
+        return 1.0 / (v * v)
     if weights is None or len(weights) == 0:
         return np.ones(n)
     w = np.asarray(weights, dtype=np.float64)
     if w.shape != (n,):
-        from propcover.core.errors import ConfigError
-
         raise ConfigError(f"a_weights has {w.size} entries, the robot has n = {n} DOFs")
     return w
 

@@ -253,6 +253,21 @@ def assemble(ll: LLGraph, tour: GTSPTour, ctx, p: AssemblyParams, robot, model) 
     return cp, stats
 
 
+def write_path_csv(cp: CSpacePath, tool_xyz: np.ndarray, path: Path) -> Path:
+    """``path.csv``: the C-space path Ξ before time parameterisation, one configuration per row:
+    its segment and kind, the surface sample it covers (−1 between samples), the tool
+    position k_t(ξ) [m] and ξ by DOF name [m | rad] (docs/outputs.md)."""
+    import csv
+
+    kinds = list(cp.segment_kind)
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["index", "segment", "kind", "point_id", "tool_x", "tool_y", "tool_z", *cp.dof_names])
+        for i, (seg, pid, p, x) in enumerate(zip(cp.segment, cp.point_ids, tool_xyz, cp.xi)):
+            w.writerow([i, int(seg), kinds[int(seg)], int(pid), *(f"{v:.9g}" for v in p), *(f"{v:.9g}" for v in x)])
+    return path
+
+
 @register
 class DefaultAssembly(Stage):
     """Concatenate the E/F/G/H pieces of the LL tour into Ξ with contact / lift-off labels."""
@@ -309,5 +324,6 @@ class DefaultAssembly(Stage):
         n_lift = int((kinds == "liftoff").sum())
         on = np.asarray(cp.point_ids) >= 0
         title = f"planned tool path: {len(kinds)} segments, {n_lift} lift-offs"
-        return [plot_tool_path(xyz, contact, folder / "plots" / "assembly_tool_path.png", title=title,
+        return [write_path_csv(cp, xyz, folder / "path.csv"),
+                plot_tool_path(xyz, contact, folder / "plots" / "assembly_tool_path.png", title=title,
                                outlines=scene_outlines(folder), points=xyz[on])]

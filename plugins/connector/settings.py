@@ -27,6 +27,8 @@ class ConnectorParams:
     tau_o: float = param(0.2, gt=0.0, le=2.0, link="paper.tau_o",
                          help="τ_o: tool orientation tolerance |σ_t·n + 1| (4b)")
     a_weights: list[float] = param([], help="diagonal of A in ‖ξ‖_A (n values); [] = identity (paper)")
+    a_from_velocity: bool = param(False, help="A = diag(1/v_max²) from the robot's velocity limits: ‖Δξ‖_A is "
+                                              "time-like [s] (a joint-space cost for arms; not with a_weights)")
     motion_check: bool = param(True, help="also certify every linear segment with the collision "
                                           "checker's motion check (beyond eq. 4's N_lin states)")
     contact_check: bool = param(True, help="also check (4a)/(4b) densely along every linear segment, and the "
@@ -46,6 +48,8 @@ class ConnectorParams:
     def validate(self, where: str) -> None:
         if any(w <= 0 for w in self.a_weights):
             raise ConfigError(f"{where}.a_weights = {self.a_weights}: A must be positive definite (all > 0)")
+        if self.a_weights and self.a_from_velocity:
+            raise ConfigError(f"{where}: a_weights = {self.a_weights} and a_from_velocity = true: choose one")
 
 
 @register
@@ -60,7 +64,8 @@ class DefaultConnector(Component):
     def settings(self) -> ConnectorSettings:
         p = self.params
         return ConnectorSettings(n_lin=p.n_lin, tau_p_m=p.tau_p_m, tau_o=p.tau_o, motion_check=p.motion_check,
-                                 a_diag=tuple(p.a_weights), ik_solver=p.ik_solver, contact_check=p.contact_check,
+                                 a_diag=tuple(p.a_weights), a_from_velocity=bool(p.a_from_velocity),
+                                 ik_solver=p.ik_solver, contact_check=p.contact_check,
                                  contact_step_m=p.contact_step_m, contact_step_rad=p.contact_step_rad,
                                  edge_tol_m=p.edge_tol_m, crease_angle_deg=p.crease_angle_deg)
 
@@ -94,6 +99,13 @@ class ConnectionParams:
     def a_weights(self) -> list[float]:
         """diag(A) of the connector (the ‖·‖_A the stage's costs use)."""
         return list(self.connector.params.a_weights)
+
+    def a_diag(self, robot: Any) -> Any:
+        """diag(A) (n,) for ``robot``: the connector's weights, or 1/v_max² with a_from_velocity."""
+        from propcover.motion.cspace import a_weights
+
+        p = self.connector.params
+        return a_weights(list(p.a_weights), len(robot.dof_names), robot.vel_max if p.a_from_velocity else None)
 
     @property
     def tau_o(self) -> float:

@@ -22,7 +22,7 @@ import numpy as np
 from propcover.core.errors import InputError
 from propcover.motion.classes import (HL_NAMES, LINEAR, NONE, OTHER, PIECEWISE, assemble_weights,
                                       class_counts, surface_transit)
-from propcover.motion.cspace import a_norm, a_weights
+from propcover.motion.cspace import a_norm
 from propcover.motion.families import FamilyTable
 from propcover.motion.lazy import Candidates, evaluate, pair_groups
 from propcover.motion.parallel import CHUNK_PLANS, connect_pairs, pair_seed, plan_liftoffs
@@ -77,7 +77,7 @@ class HLBuilder:
         self.table, self.robot, self.model, self.p, self.ctx = table, robot, model, p, ctx
         self.kin, self.surfaces = kin, surfaces
         self.n = table.xi[0].shape[2]
-        self.A = a_weights(p.a_weights, self.n)
+        self.A = p.a_diag(self.robot)
         self.settings = p.connector_settings()
 
     def nodes(self) -> None:

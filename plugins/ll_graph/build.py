@@ -27,7 +27,7 @@ import numpy as np
 from propcover.core.errors import InputError
 from propcover.motion.classes import (LIFTOFF, LIFTOFFS, LINEAR, LL_NAMES, NONE, OTHER, PIECEWISE, TRANSIT,
                                       assemble_weights, class_counts, surface_transit, transit_chain)
-from propcover.motion.cspace import a_norm, a_weights
+from propcover.motion.cspace import a_norm
 from propcover.motion.families import FamilyTable
 from propcover.motion.lazy import Candidates, evaluate, pair_groups
 from propcover.motion.parallel import CHUNK_PLANS, connect_pairs, plan_liftoffs_retrying, tools
@@ -219,7 +219,7 @@ class LLBuilder:
         self.table, self.hl, self.robot, self.model, self.p, self.ctx = table, hl, robot, model, p, ctx
         self.kin, self.surfaces = kin, surfaces
         self.n = table.xi[0].shape[2]
-        self.A = a_weights(p.a_weights, self.n)
+        self.A = p.a_diag(self.robot)
         self.settings = p.connector_settings()
         self.G, self.J, self.K_rrt, self.hl_nodes = guide_from_tour(hl, tour)
         self.beta_phi = p.beta * table.phi

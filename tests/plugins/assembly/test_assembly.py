@@ -125,8 +125,15 @@ def test_exports_and_rerun_logging(assembled, ll_solved, hl_solved, tmp_path):
     files += HierarchicalHL().export({"instance": hl_inst, "hl": hl}, tmp_path)
     files += HierarchicalLL().export({"instance": ll_inst, "ll": ll}, tmp_path)
     names = sorted(str(f.relative_to(tmp_path)) for f in files)
-    assert names == ["gtsp/hl.gtsp", "gtsp/ll.gtsp", "plots/assembly_tool_path.png"]
+    assert names == ["gtsp/hl.gtsp", "gtsp/ll.gtsp", "path.csv", "plots/assembly_tool_path.png"]
     assert all(f.stat().st_size > 0 for f in files)
+    import csv
+
+    rows = list(csv.DictReader(open(tmp_path / "path.csv")))
+    cp = assembled["path"]
+    assert len(rows) == len(cp.xi) and [int(r["point_id"]) for r in rows] == cp.point_ids.tolist()
+    assert {r["kind"] for r in rows} <= {"contact", "liftoff"}
+    np.testing.assert_allclose([[float(r[n]) for n in cp.dof_names] for r in rows], cp.xi, rtol=1e-8, atol=1e-9)
     from propcover.plugins.gtsp.gtsplib import read_gtsp
 
     assert read_gtsp(tmp_path / "gtsp" / "ll.gtsp").n_nodes >= ll_inst.n_nodes
