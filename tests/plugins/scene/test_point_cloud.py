@@ -1,0 +1,94 @@
+"""scene/point_cloud: a noisy scan of the wok example (a sheet to clean and a box obstacle)
+reconstructed into meshes that match the originals, and bad clouds refused clearly."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+
+from propcover.core.errors import ConfigError, InputError
+from propcover.plugins.scene.point_cloud import PointCloudSceneParams, load_point_cloud_scene
+
+ROOT = Path(__file__).resolve().parents[3]
+WOK = ROOT / "examples" / "ur5_wok" / "wok.stl"
+WOK_BOX = {"name": "wok", "role": "surface", "min": [0.3, -0.05, -0.16], "max": [0.6, 0.25, -0.09],
+           "toward": [0.45, 0.1, 0.5]}
+
+
+def scan(tmp_path: Path, sigma_m: float = 0.001, holes: bool = False) -> tuple[Path, trimesh.Trimesh, trimesh.Trimesh]:
+    """A noisy cloud (σ = ``sigma_m``) of the wok (3 mm spacing) and a 10 cm box (4 mm), plus
+    50 stray points; with ``holes``, two 1.5 cm discs of the wok left unscanned."""
+    rng = np.random.default_rng(0)
+    wok = trimesh.load(str(WOK))
+    box = trimesh.creation.box(extents=(0.1, 0.1, 0.1))
+    box.apply_translation([0.45, 0.35, -0.05])
+    P = [trimesh.sample.sample_surface_even(m, int(m.area / s ** 2), seed=1)[0] for m, s in ((wok, 0.003), (box, 0.004))]
+    if holes:
+        for c in ([0.40, 0.10], [0.50, 0.05]):
+            P[0] = P[0][np.linalg.norm(P[0][:, :2] - c, axis=1) > 0.015]
+    P = np.vstack(P)
+    P = P + rng.normal(scale=sigma_m, size=P.shape)
+    P = np.vstack([P, rng.uniform([0.2, -0.2, -0.3], [0.8, 0.5, 0.2], size=(50, 3))])
+    path = tmp_path / "scan.xyz"
+    np.savetxt(path, P, fmt="%.6f")
+    return path, wok, box
+
+
+def distances(mesh: trimesh.Trimesh, P: np.ndarray) -> np.ndarray:
+    import open3d as o3d
+
+    s = o3d.t.geometry.RaycastingScene()
+    s.add_triangles(o3d.core.Tensor(np.asarray(mesh.vertices, np.float32)), o3d.core.Tensor(np.asarray(mesh.faces, np.uint32)))
+    return s.compute_distance(o3d.core.Tensor(np.asarray(P, np.float32))).numpy()
+
+
+@pytest.mark.parametrize("holes", [False, True])
+def test_noisy_scan_is_reconstructed_close_to_the_meshes(tmp_path, holes):
+    path, wok, box = scan(tmp_path, holes=holes)
+    surfaces, obstacles, notes = load_point_cloud_scene(PointCloudSceneParams(path=str(path), objects=[WOK_BOX]))
+    assert surfaces.names == ["wok"] and obstacles.names == ["object_0"]
+    rec = trimesh.Trimesh(surfaces.vertices[0], surfaces.faces[0], process=False)
+    # every point of the true wok is near the reconstruction (holes of 1.5 cm are bridged or left open)
+    true_pts = trimesh.sample.sample_surface_even(wok, 20000, seed=2)[0]
+    assert np.quantile(distances(rec, true_pts), 0.99) < (0.01 if holes else 0.006)  # an unbridged hole: ≤ its radius
+    assert distances(wok, trimesh.sample.sample_surface_even(rec, 20000, seed=3)[0]).max() < 0.02
+    assert rec.area == pytest.approx(wok.area, rel=0.10)
+    # the triangles face the scanned side (up, into the wok)
+    fn = rec.face_normals
+    assert np.mean(fn[:, 2] > 0) > 0.99
+    ob = trimesh.Trimesh(obstacles.vertices[0], obstacles.faces[0], process=False)
+    assert ob.is_watertight
+    assert distances(box, np.asarray(ob.vertices)).max() < 0.02
+    assert ob.volume == pytest.approx(box.volume, rel=0.25)
+    assert any("after outlier removal" in n for n in notes)
+
+
+def test_the_same_scan_gives_the_same_meshes(tmp_path):
+    path, _, _ = scan(tmp_path)
+    a = load_point_cloud_scene(PointCloudSceneParams(path=str(path), objects=[WOK_BOX]))
+    b = load_point_cloud_scene(PointCloudSceneParams(path=str(path), objects=[WOK_BOX]))
+    for x, y in zip(a[0].vertices + a[1].vertices, b[0].vertices + b[1].vertices):
+        assert np.array_equal(x, y)
+
+
+def test_bad_clouds_and_params_are_refused(tmp_path):
+    with pytest.raises(InputError, match="path is empty"):
+        load_point_cloud_scene(PointCloudSceneParams(objects=[WOK_BOX]))
+    f = tmp_path / "cloud.las"
+    f.write_text("x")
+    with pytest.raises(InputError, match="unknown format '.las'"):
+        load_point_cloud_scene(PointCloudSceneParams(path=str(f), objects=[WOK_BOX]))
+    f = tmp_path / "empty.xyz"
+    f.write_text("")
+    with pytest.raises(InputError, match="has no points"):
+        load_point_cloud_scene(PointCloudSceneParams(path=str(f), objects=[WOK_BOX]))
+    path, _, _ = scan(tmp_path)
+    far = dict(WOK_BOX, min=[5, 5, 5], max=[6, 6, 6])
+    with pytest.raises(InputError, match=r"object 'wok': its box .* holds 0 points"):
+        load_point_cloud_scene(PointCloudSceneParams(path=str(path), objects=[far]))
+    with pytest.raises(ConfigError, match="no object has role: surface"):
+        load_point_cloud_scene(PointCloudSceneParams(path=str(path), objects=[dict(WOK_BOX, role="obstacle")]))
+    with pytest.raises(ConfigError, match="needs name, role, min, max"):
+        load_point_cloud_scene(PointCloudSceneParams(path=str(path), objects=[{"name": "x"}]))
