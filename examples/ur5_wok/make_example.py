@@ -5,7 +5,9 @@
 arm's base (triangles face up, into the wok: the side the tool cleans). ``targets.csv``:
 target poses on concentric rings of that face, ~2.5 cm apart, in the pose format of a
 published coverage planner (``time,target-POS_X..Z,target-ROT_X..W``, the tool's z axis
-pointing into the surface). Deterministic: the files in this folder are its output.
+pointing into the surface). ``scan.xyz``: a simulated scan of the wok (3 mm spacing, σ = 2 mm,
+50 stray points) for ``+experiment=ur5_wok_scan``. Deterministic: the files in this folder
+are its output.
 
     .venv/bin/python examples/ur5_wok/make_example.py [--out examples/ur5_wok]
 """
@@ -100,6 +102,19 @@ def targets() -> tuple[np.ndarray, np.ndarray]:
     return P, np.stack([x, y, z], axis=-1)
 
 
+def scan(V: np.ndarray, F: np.ndarray, spacing_m: float = 0.003, sigma_m: float = 0.002, strays: int = 50) -> np.ndarray:
+    """A simulated laser scan of the wok: area-uniform points ~``spacing_m`` apart with
+    Gaussian noise σ = ``sigma_m`` and ``strays`` outliers in the box around it (seeded)."""
+    import trimesh
+
+    m = trimesh.Trimesh(V, F, process=False)
+    P = np.asarray(trimesh.sample.sample_surface_even(m, int(m.area / spacing_m ** 2), seed=1)[0])
+    rng = np.random.default_rng(0)
+    P = P + rng.normal(scale=sigma_m, size=P.shape)
+    lo, hi = V.min(axis=0) - 0.05, V.max(axis=0) + 0.05
+    return np.vstack([P, rng.uniform(lo, hi, size=(strays, 3))])
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=Path(__file__).resolve().parent)
@@ -108,13 +123,15 @@ def main() -> None:
 
     V, F = wok_mesh()
     trimesh.Trimesh(V, F, process=False).export(a.out / "wok.stl")
+    np.savetxt(a.out / "scan.xyz", scan(V, F), fmt="%.5f")
     P, R = targets()
     q = quaternion_from_matrix(R)
     with open(a.out / "targets.csv", "w") as f:
         f.write("time,target-POS_X,target-POS_Y,target-POS_Z,target-ROT_X,target-ROT_Y,target-ROT_Z,target-ROT_W\n")
         for k in range(len(P)):
             f.write(f"{k:d}," + ",".join(f"{v:.6f}" for v in (*P[k], *q[k])) + "\n")
-    print(f"wrote {a.out / 'wok.stl'} ({len(F)} triangles) and {a.out / 'targets.csv'} ({len(P)} targets)")
+    print(f"wrote {a.out / 'wok.stl'} ({len(F)} triangles), {a.out / 'scan.xyz'} and {a.out / 'targets.csv'} "
+          f"({len(P)} targets)")
 
 
 if __name__ == "__main__":

@@ -168,3 +168,35 @@ def test_urdf_cover_with_a_tolerance_contains_every_primitive():
 
     spec = ur5()
     assert assert_cover_contains_primitives(spec.urdf, spec.sphere_frame, spec.sphere_center, spec.sphere_radius) >= 9
+
+
+def test_a_from_velocity_is_time_like_and_exclusive():
+    from propcover.core.errors import ConfigError
+    from propcover.motion.cspace import a_norm, a_weights
+
+    spec = ur5()
+    A = a_weights([], 6, spec.vel_max)
+    step = np.zeros(6)
+    step[0] = spec.vel_max[0] * 2.0  # two seconds of the first joint at its top speed
+    assert a_norm(step, A) == pytest.approx(2.0)
+    with pytest.raises(ConfigError, match="not both"):
+        a_weights([1.0] * 6, 6, spec.vel_max)
+
+
+def test_lift_off_back_off_moves_the_tool_along_its_axis(small_model):
+    from propcover.core.params import build_params
+    from propcover.core.registry import REGISTRY
+    from propcover.plugins.collision.checker import CollisionChecker
+
+    spec = ur5()
+    ck = CollisionChecker(small_model, spec)
+    cls = REGISTRY.get("liftoff", "ompl_rrt_connect")
+    planner = cls(build_params(cls.Params, {"retract_m": 0.03, "max_states_checked": 20000}, "liftoff")).planner(ck)
+    x = HOME + np.array([0.2, 0.1, -0.1, 0.0, 0.0, 0.0])
+    xb = planner.backed_off(x)
+    e0, e1 = ck.kin.evaluate(x[None]), ck.kin.evaluate(xb[None])
+    np.testing.assert_allclose(e1["p_t"][0], e0["p_t"][0] - 0.03 * e0["n_t"][0], atol=5e-4)
+    np.testing.assert_allclose(e1["n_t"][0], e0["n_t"][0], atol=5e-3)
+    r = planner.plan(x, HOME, seed=3)
+    assert r.ok and r.stats["retracted"] == 2
+    np.testing.assert_allclose(r.path[1], xb)  # the path leaves along the back-off
