@@ -261,7 +261,7 @@ class CollisionChecker:
 
     def _self_groups(self) -> list[tuple[np.ndarray, np.ndarray, np.ndarray, float]]:
         """Per pair of rigid bodies in ``self_pairs``: (the two bodies' sphere indices (nA,), (nB,),
-        the radius sums (nA, nB) of their checked sphere pairs, inf for pairs not checked, the
+        the radius sums (nA, nB) of their checked sphere pairs, −inf for pairs not checked (their gap is +inf), the
         sum of the two bodies' bounding radii about the mean of their sphere centres)."""
         if self._self_bodies is None:
             chain = self.kin.chain
@@ -278,7 +278,7 @@ class CollisionChecker:
             out = []
             for (a, b), ps in sorted(groups.items()):
                 ma, mb = members[a], members[b]
-                rsum = np.full((len(ma), len(mb)), np.inf)
+                rsum = np.full((len(ma), len(mb)), -np.inf)  # pairs not checked: a gap of +inf
                 pa, pb = np.array(ps).T
                 ia, ib = np.searchsorted(ma, pa), np.searchsorted(mb, pb)
                 rsum[ia, ib] = r[pa] + r[pb]

@@ -200,3 +200,28 @@ def test_lift_off_back_off_moves_the_tool_along_its_axis(small_model):
     r = planner.plan(x, HOME, seed=3)
     assert r.ok and r.stats["retracted"] == 2
     np.testing.assert_allclose(r.path[1], xb)  # the path leaves along the back-off
+
+
+def test_broad_phase_equals_the_sphere_pairs_when_some_pairs_of_a_body_pair_are_skipped(small_model):
+    """At the URDF's own home (all joints 0) and a 2 cm cover, 3 base–upper-arm sphere pairs
+    overlap and are skipped while the rest of that body pair is checked: the batched gap must
+    still be the minimum over exactly the listed pairs."""
+    from propcover.plugins.collision.checker import SELF_BROAD_M, CollisionChecker
+
+    spec = build_urdf_spec(URDFParams(urdf_path=str(UR5), floating_base=False, tool_radius_m=0.03,
+                                      cylinder_tolerance_m=0.02))
+    frames = np.asarray(spec.sphere_frame)
+    base, arm = np.flatnonzero(frames == "base_link"), np.flatnonzero(frames == "upper_arm_link")
+    listed = {tuple(p) for p in spec.self_pairs.tolist()}
+    skipped = [(i, j) for i in base for j in arm if (i, j) not in listed]
+    assert 0 < len(skipped) < len(base) * len(arm)
+    ck = CollisionChecker(small_model, spec)
+    X = np.random.default_rng(4).uniform(spec.pos_lower, spec.pos_upper, size=(300, 6))
+    X[0] = 0.0  # home: the skipped pairs overlap here
+    C = ck.kin.sphere_centers(X)
+    full = sphere_distances(C, ck.radii.astype(np.float64), spec.self_pairs).min(axis=1)
+    fast = ck.self_distance(C)
+    near = full < SELF_BROAD_M
+    np.testing.assert_allclose(fast[near], full[near], atol=1e-9)
+    assert np.all(fast <= full + 1e-9) and np.all(fast[~near] >= SELF_BROAD_M - 1e-9)
+    assert fast[0] > 0  # only the listed pairs count
