@@ -13,7 +13,7 @@ rest: obstacles  # points in no box: DBSCAN-clustered into obstacles, or dropped
 dbscan_eps_m: 0.0  # DBSCAN neighbourhood [m] (0 = 3 × median spacing)
 dbscan_core_points: 6  # DBSCAN: neighbours within ε that make a core point
 dbscan_min_points: 30  # points of the smallest obstacle cluster (smaller ones are dropped)
-smooth_neighbours: 32  # surfaces: each point is moved onto the least-squares plane of this many neighbours before ball pivoting (scan noise; 0 = off)
+smooth_neighbours: 32  # surfaces: each point is moved onto the least-squares plane of this many neighbours before triangulating (scan noise; 0 = off)
 surface_method: heightfield  # surfaces: Delaunay triangulation over the best-fit plane (a sheet that is a height field over it, as a blade face or a shell), or ball pivoting (any sheet)
 surface_spacing_factor: 2.0  # surfaces: triangulate the smoothed points thinned to this × the scan's spacing (longer edges: less tilt from the noise left along the normal)
 max_edge_factor: 3.0  # heightfield: drop triangles with an edge longer than this × the triangulated spacing

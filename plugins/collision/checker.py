@@ -119,7 +119,7 @@ class CollisionChecker:
         self.exact_queries = 0  # sphere centres answered exactly by the banded query (for benchmarks)
         self._lip: np.ndarray | None = None
         self.states_checked = 0  # configurations evaluated by valid()/motion_valid() (for benchmarks)
-        pairs = getattr(robot, "self_pairs", None)
+        pairs = robot.self_pairs
         #: (P, 2) sphere pairs kept apart (self-collision), or None: no self check
         self.self_pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2) if pairs is not None and len(pairs) else None
         self._self_bodies: list | None = None
@@ -259,13 +259,14 @@ class CollisionChecker:
             np.minimum.at(lower, k, ex)
         return d, lower
 
-    def _self_groups(self) -> list[tuple[np.ndarray, np.ndarray, np.ndarray, float]]:
-        """Per pair of rigid bodies in ``self_pairs``: (the two bodies' sphere indices (nA,), (nB,),
+    def _self_groups(self) -> list[tuple[int, int, np.ndarray, np.ndarray, np.ndarray, float]]:
+        """Per pair of rigid bodies in ``self_pairs``: (the two bodies, their sphere indices (nA,), (nB,),
         the radius sums (nA, nB) of their checked sphere pairs, −inf for pairs not checked (their gap is +inf), the
         sum of the two bodies' bounding radii about the mean of their sphere centres)."""
         if self._self_bodies is None:
-            chain = self.kin.chain
-            body = np.array([chain.frame_joint[chain.frame_id(f)] for f in self.robot.sphere_frame])
+            from propcover.plugins.robot.self_collision import sphere_bodies
+
+            body = sphere_bodies(self.robot.sphere_frame, self.kin.chain)
             r = self.radii.astype(np.float64)
             # each body's bounding sphere about the mean of its sphere centres (a rigid image of it)
             X = self.kin.sphere_centers(np.asarray(self.robot.home, float)[None])[0]
@@ -282,7 +283,7 @@ class CollisionChecker:
                 pa, pb = np.array(ps).T
                 ia, ib = np.searchsorted(ma, pa), np.searchsorted(mb, pb)
                 rsum[ia, ib] = r[pa] + r[pb]
-                out.append((ma, mb, rsum, radius[a] + radius[b]))
+                out.append((a, b, ma, mb, rsum, radius[a] + radius[b]))
             self._self_bodies = out
         return self._self_bodies
 
@@ -295,14 +296,19 @@ class CollisionChecker:
             return None
         C = np.asarray(centers, dtype=np.float64)
         out = np.full(C.shape[0], np.inf)
-        for ma, mb, rsum, rbody in self._self_groups():
-            CA, CB = C[:, ma], C[:, mb]
-            gap = np.linalg.norm(CA.mean(axis=1) - CB.mean(axis=1), axis=1) - rbody
+        groups = self._self_groups()
+        mean = {}  # each body's bounding-sphere centre, once per call
+        for a, b, ma, mb, _, _ in groups:
+            for body, m in ((a, ma), (b, mb)):
+                if body not in mean:
+                    mean[body] = C[:, m].mean(axis=1)
+        for a, b, ma, mb, rsum, rbody in groups:
+            gap = np.linalg.norm(mean[a] - mean[b], axis=1) - rbody
             close = gap < SELF_BROAD_M
             np.minimum(out, np.where(close, np.inf, gap), out=out)  # far bodies: their bound (≥ SELF_BROAD_M)
             near = np.flatnonzero(close)
             if len(near):
-                A, Bc = CA[near], CB[near]
+                A, Bc = C[np.ix_(near, ma)], C[np.ix_(near, mb)]
                 d2 = np.einsum("bik,bik->bi", A, A)[:, :, None] + np.einsum("bjk,bjk->bj", Bc, Bc)[:, None, :] \
                     - 2.0 * (A @ Bc.transpose(0, 2, 1))  # (b, nA, nB): one batched product, no pair gather
                 g = np.sqrt(np.maximum(d2, 0.0)) - rsum

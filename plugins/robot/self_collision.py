@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import xml.etree.ElementTree as ET
 from collections.abc import Callable, Sequence
+from typing import Any
 from pathlib import Path
 
 import numpy as np
@@ -92,11 +93,17 @@ def geometry_pairs(model, geom, disabled_links: Sequence[Sequence[str]]) -> list
     return [(int(i), int(j)) for i, j in element_pairs(elem, parent, dis)]
 
 
+def sphere_bodies(frames: Sequence[str], chain: Any) -> np.ndarray:
+    """The rigid body (joint of the chain) each collision sphere's frame moves with."""
+    return np.array([chain.frame_joint[chain.frame_id(f)] for f in frames], dtype=np.int64)
+
+
 def links_touching_at(urdf: str, q: np.ndarray, disabled_links: Sequence[Sequence[str]] = (),
-                      package_dirs: Sequence[str] = ()) -> list[list[str]]:
+                      package_dirs: Sequence[str] = (), chain: Any = None) -> list[list[str]]:
     """Link pairs whose URDF collision bodies touch (coal) at the joint angles ``q`` (fixed
-    root, ξ order of the joints): pairs in contact at home are disabled, as MoveIt's setup
-    assistant does ("Default": they collide by construction, e.g. overlapping link shells)."""
+    root, ξ order of the joints; ``chain``: the URDF's fixed-root chain, if already built):
+    pairs in contact at home are disabled, as MoveIt's setup assistant does ("Default": they
+    collide by construction, e.g. overlapping link shells)."""
     import pinocchio as pin
 
     from propcover.plugins.robot.chain import build_chain, to_pinocchio_q
@@ -107,7 +114,7 @@ def links_touching_at(urdf: str, q: np.ndarray, disabled_links: Sequence[Sequenc
     for i, j in pairs:
         geom.addCollisionPair(pin.CollisionPair(i, j))
     data, gdata = model.createData(), pin.GeometryData(geom)
-    chain = build_chain(urdf, False)
+    chain = chain if chain is not None and not chain.floating_base else build_chain(urdf, False)
     pin.computeCollisions(model, data, geom, gdata, to_pinocchio_q(chain, np.asarray(q, float)), False)
     out: set[tuple[str, str]] = set()
     for k, cp in enumerate(geom.collisionPairs):
@@ -132,7 +139,7 @@ def with_self_collision(spec, planner_check: bool, disabled_links: Sequence[Sequ
     from propcover.plugins.robot.chain import build_chain
     from propcover.plugins.robot.kinematics import Kinematics
 
-    chain = build_chain(spec.urdf, spec.floating_base)
+    chain = build_chain(spec.urdf, False)  # the fixed-root chain: bodies, frames and home q are the same either way
     for pair in disabled_links:
         if len(pair) != 2:
             raise InputError(f"self-collision: a disabled pair needs two link names, got {list(pair)!r}")
@@ -142,7 +149,7 @@ def with_self_collision(spec, planner_check: bool, disabled_links: Sequence[Sequ
                                  f"are: {sorted(set(chain.frame_names) - {'universe'})}")
     off = 6 if spec.floating_base else 0
     home_q = np.asarray(spec.home, float)[off:]
-    touching = links_touching_at(spec.urdf, home_q, disabled_links, package_dirs)
+    touching = links_touching_at(spec.urdf, home_q, disabled_links, package_dirs, chain)
     notes = []
     if touching:
         notes.append(f"self-collision: {len(touching)} link pair(s) touch at home and are not checked (as MoveIt's "
@@ -151,8 +158,7 @@ def with_self_collision(spec, planner_check: bool, disabled_links: Sequence[Sequ
     pairs = None
     if planner_check:
         joint_of = lambda link: int(chain.frame_joint[chain.frame_id(link)])  # noqa: E731
-        elem = [joint_of(f) for f in spec.sphere_frame]
-        pairs = element_pairs(elem, chain.parent, disabled_joints(disabled, joint_of))
+        pairs = element_pairs(sphere_bodies(spec.sphere_frame, chain), chain.parent, disabled_joints(disabled, joint_of))
         kin = Kinematics(spec)
         gap = sphere_distances(kin.sphere_centers(np.asarray(spec.home, float)[None])[0], spec.sphere_radius, pairs)
         overlap = gap <= 0

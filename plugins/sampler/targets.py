@@ -162,8 +162,10 @@ def project_targets(targets: TargetFile, surfaces: SurfaceSet, p: TargetsParams,
         raise InputError("sampler/targets: the scene has no surface to clean to project the targets onto")
     best = np.full(K, np.inf)
     which = np.zeros(K, dtype=np.int64)
+    landing = []  # per surface: every target's closest point on it
     for i, (V, F) in enumerate(zip(surfaces.vertices, surfaces.faces)):
-        _, _, d = _closest(V, F, targets.points)
+        Q, _, d = _closest(V, F, targets.points)
+        landing.append(Q)
         closer = d < best
         best[closer], which[closer] = d[closer], i
     far = np.flatnonzero(best > p.max_offset_m)
@@ -183,8 +185,7 @@ def project_targets(targets: TargetFile, surfaces: SurfaceSet, p: TargetsParams,
                         "isoline_id": np.zeros(0, np.int64), "rows": np.zeros(0, np.int64), "h": h, "n_rim": 0})
             continue
         Vc, Fc, _ = geodesic.check_mesh(name, V, F, root)
-        Q, _, _ = _closest(Vc, Fc, targets.points[sel])
-        on = geodesic.face_normals(Vc, Fc, Q, p.crease_angle_deg, p.rim_tol_m, p.rim_inset_m)
+        on = geodesic.face_normals(Vc, Fc, landing[i][sel], p.crease_angle_deg, p.rim_tol_m, p.rim_inset_m)
         if targets.normals is not None:
             cos = np.einsum("ij,ij->i", on.normals, targets.normals[sel])
             lim = np.cos(np.radians(p.max_normal_angle_deg))
@@ -211,12 +212,11 @@ def project_targets(targets: TargetFile, surfaces: SurfaceSet, p: TargetsParams,
 
 def _median_spacing(P: np.ndarray) -> float:
     """Median distance of each target to its nearest other target [m]."""
-    from scipy.spatial import cKDTree
+    from propcover.plugins.scene.point_cloud import median_spacing
 
     if len(P) < 2:
         raise InputError("sampler/targets: one target is not a coverage task; give more, or spacing_m")
-    d, _ = cKDTree(P).query(P, k=2)
-    h = float(np.median(d[:, 1]))
+    h = median_spacing(P)
     if not h > 0:
         raise InputError("sampler/targets: the targets coincide (median spacing 0); remove duplicates or set spacing_m")
     return h

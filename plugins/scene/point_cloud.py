@@ -68,7 +68,7 @@ class PointCloudSceneParams:
     dbscan_core_points: int = param(6, ge=1, help="DBSCAN: neighbours within ε that make a core point")
     dbscan_min_points: int = param(30, ge=1, help="points of the smallest obstacle cluster (smaller ones are dropped)")
     smooth_neighbours: int = param(32, ge=0, help="surfaces: each point is moved onto the least-squares plane of this "
-                                                  "many neighbours before ball pivoting (scan noise; 0 = off)")
+                                                  "many neighbours before triangulating (scan noise; 0 = off)")
     surface_method: str = param("heightfield", choices=("heightfield", "bpa"),
                                 help="surfaces: Delaunay triangulation over the best-fit plane (a sheet that is a "
                                      "height field over it, as a blade face or a shell), or ball pivoting (any sheet)")
@@ -156,35 +156,30 @@ def clean_cloud(pcd: Any, p: PointCloudSceneParams) -> tuple[Any, dict]:
 
 
 def _oriented(pcd: Any, toward: Any) -> Any:
-    """Normals flipped to face ``toward`` (a point), or away from the centroid."""
-    P, N = np.asarray(pcd.points), np.asarray(pcd.normals)
-    ref = np.asarray(toward, float) - P if toward is not None else P - P.mean(axis=0)
-    flip = np.einsum("ij,ij->i", N, ref) < 0
-    N = np.where(flip[:, None], -N, N)
-    out = pcd.select_by_index(np.arange(len(P)).tolist())
+    """A copy with the normals flipped to face ``toward`` (a point), or away from the centroid."""
     import open3d as o3d
 
-    out.normals = o3d.utility.Vector3dVector(N)
+    P, N = np.asarray(pcd.points), np.asarray(pcd.normals)
+    ref = np.asarray(toward, float) - P if toward is not None else P - P.mean(axis=0)
+    out = o3d.geometry.PointCloud(pcd)
+    out.normals = o3d.utility.Vector3dVector(np.where((np.einsum("ij,ij->i", N, ref) < 0)[:, None], -N, N))
     return out
+
+
+def _compact(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(V, F) without the vertices no triangle uses, F renumbered."""
+    used = np.unique(F)
+    remap = np.full(len(V), -1, np.int64)
+    remap[used] = np.arange(len(used))
+    return V[used], remap[F]
 
 
 def _largest_part(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The connected part of (V, F) with the most triangles, unused vertices dropped."""
     if not len(F):
         return V, F
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
-
-    a = np.concatenate([F[:, 0], F[:, 1], F[:, 2]])
-    b = np.concatenate([F[:, 1], F[:, 2], F[:, 0]])
-    _, label = connected_components(coo_matrix((np.ones(len(a)), (a, b)), shape=(len(V), len(V))), directed=False)
-    face_part = label[F[:, 0]]
-    keep = face_part == np.bincount(face_part).argmax()
-    F = F[keep]
-    used = np.unique(F)
-    remap = np.full(len(V), -1, np.int64)
-    remap[used] = np.arange(len(used))
-    return V[used], remap[F]
+    part = val.face_parts(F, len(V))
+    return _compact(V, F[part == np.bincount(part).argmax()])
 
 
 def plane_smoothed(P: np.ndarray, k: int) -> np.ndarray:
@@ -213,11 +208,7 @@ def heightfield_mesh(P: np.ndarray, max_edge_m: float) -> tuple[np.ndarray, np.n
     uv = (P - c) @ vt[:2].T
     F = np.asarray(Delaunay(uv).simplices, dtype=np.int64)
     e = np.stack([np.linalg.norm(P[F[:, i]] - P[F[:, (i + 1) % 3]], axis=1) for i in range(3)], axis=1)
-    F = F[e.max(axis=1) <= max_edge_m]
-    used = np.unique(F)
-    remap = np.full(len(P), -1, np.int64)
-    remap[used] = np.arange(len(used))
-    return P[used], remap[F]
+    return _compact(P, F[e.max(axis=1) <= max_edge_m])
 
 
 def reconstruct_surface(pcd: Any, h: float, p: PointCloudSceneParams, name: str) -> tuple[np.ndarray, np.ndarray]:
@@ -226,7 +217,7 @@ def reconstruct_surface(pcd: Any, h: float, p: PointCloudSceneParams, name: str)
     import open3d as o3d
 
     if p.smooth_neighbours:
-        pcd = pcd.select_by_index(np.arange(len(pcd.points)).tolist())
+        pcd = o3d.geometry.PointCloud(pcd)
         pcd.points = o3d.utility.Vector3dVector(plane_smoothed(np.asarray(pcd.points), p.smooth_neighbours))
     if p.surface_spacing_factor > 1.0:
         pcd = pcd.voxel_down_sample(p.surface_spacing_factor * h)
@@ -242,8 +233,10 @@ def reconstruct_surface(pcd: Any, h: float, p: PointCloudSceneParams, name: str)
         mesh.remove_unreferenced_vertices()
         V, F = np.asarray(mesh.vertices, float), np.asarray(mesh.triangles, np.int64)
     if len(F) == 0:
-        raise InputError(f"point cloud object {name!r}: ball pivoting made no triangles from {len(pcd.points)} points; "
-                         f"raise scene.bpa_radius_factors (now {p.bpa_radius_factors} × {h:.4f} m)")
+        knob = (f"scene.max_edge_factor (now {p.max_edge_factor} × {h:.4f} m)" if p.surface_method == "heightfield"
+                else f"scene.bpa_radius_factors (now {p.bpa_radius_factors} × {h:.4f} m)")
+        raise InputError(f"point cloud object {name!r}: {p.surface_method} made no triangles from {len(pcd.points)} "
+                         f"points; raise {knob}")
     V, F = _largest_part(V, F)
     # face the side the points' normals give (the side to clean), by majority
     N = np.asarray(pcd.normals)

@@ -152,8 +152,8 @@ def check_surface(V: np.ndarray, F: np.ndarray, label: str) -> list[str]:
     return [warn] if warn else []
 
 
-def mesh_parts(F: np.ndarray, n_vertices: int) -> np.ndarray:
-    """Triangle counts of the connected parts (through shared vertices), largest first."""
+def face_parts(F: np.ndarray, n_vertices: int) -> np.ndarray:
+    """The connected part (through shared vertices) of every triangle: labels (F,)."""
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
 
@@ -161,7 +161,12 @@ def mesh_parts(F: np.ndarray, n_vertices: int) -> np.ndarray:
     b = np.concatenate([F[:, 1], F[:, 2], F[:, 0]])
     graph = coo_matrix((np.ones(len(a)), (a, b)), shape=(n_vertices, n_vertices))
     _, label = connected_components(graph, directed=False)
-    return np.sort(np.bincount(label[F[:, 0]]))[::-1]
+    return label[F[:, 0]]
+
+
+def mesh_parts(F: np.ndarray, n_vertices: int) -> np.ndarray:
+    """Triangle counts of the connected parts (through shared vertices), largest first."""
+    return np.sort(np.bincount(face_parts(F, n_vertices)))[::-1]
 
 
 def _segment_crosses(P0: np.ndarray, P1: np.ndarray, A: np.ndarray, B: np.ndarray, C: np.ndarray,

@@ -184,7 +184,7 @@ def _exact_item(item: tuple) -> ExactReport:
     not pickle), from the robot, the meshes and the no-go regions."""
     robot, meshes, no_go, t, X, V, args = item
     bodies = RobotBodies(robot.urdf, robot.dof_names, robot.floating_base, robot.tool_frame)
-    disabled = list(getattr(robot, "self_disabled", None) or [])
+    disabled = list(robot.self_disabled or [])
     return check_trajectory(ExactChecker(bodies, meshes, no_go, self_disabled=disabled), t, X, V, *args)
 
 

@@ -327,45 +327,42 @@ class ExactChecker:
         #: (body, body) index pairs checked for self-collision
         self.self_pairs = [] if self_disabled is None else geometry_pairs(bodies.model, bodies.geom, self_disabled)
 
+    def _target(self, target: int) -> tuple[Any, Any]:
+        """(coal shape, placement) of mesh / no-go region ``target`` (meshes in the world frame)."""
+        import coal
+
+        if target < len(self.meshes):
+            return self.coal_meshes[target], coal.Transform3s()
+        return self._no_go[target - len(self.meshes)]
+
+    def _pair_distance(self, a: Any, Ta: Any, b: Any, Tb: Any) -> float:
+        """Exact distance between two placed coal shapes."""
+        import coal
+
+        return float(coal.distance(a, Ta, b, Tb, self._req, coal.DistanceResult()))
+
+    @staticmethod
+    def _pair_closer_than(a: Any, Ta: Any, b: Any, Tb: Any, margin_m: float) -> bool:
+        """True if two placed coal shapes may be closer than ``margin_m`` (≥ 0): coal's collision
+        test with that security margin, much cheaper than a distance when they are far apart."""
+        import coal
+
+        req = coal.CollisionRequest()
+        req.security_margin = float(margin_m)
+        return bool(coal.collide(a, Ta, b, Tb, req, coal.CollisionResult()))
+
     def _distance(self, g: int, target: int, R: np.ndarray, t: np.ndarray, inside: bool = False) -> float:
         """Exact distance of body ``g`` placed at (R, t) to mesh / no-go region ``target``."""
         import coal
 
-        T = coal.Transform3s(R, t)
-        res = coal.DistanceResult()
-        if target < len(self.meshes):
-            d = coal.distance(self.bodies.shapes[g], T, self.coal_meshes[target], coal.Transform3s(), self._req, res)
-            return -d if inside and d > 0 else float(d)  # wholly inside a closed mesh
-        shape, T2 = self._no_go[target - len(self.meshes)]
-        return float(coal.distance(self.bodies.shapes[g], T, shape, T2, self._req, res))
+        d = self._pair_distance(self.bodies.shapes[g], coal.Transform3s(R, t), *self._target(target))
+        return -d if inside and d > 0 and target < len(self.meshes) else d  # wholly inside a closed mesh
 
     def _closer_than(self, g: int, target: int, R: np.ndarray, t: np.ndarray, margin_m: float) -> bool:
-        """True if body ``g`` at (R, t) may be closer than ``margin_m`` (≥ 0) to ``target``: coal's
-        collision test with that security margin, much cheaper than a distance when it is far."""
+        """True if body ``g`` at (R, t) may be closer than ``margin_m`` (≥ 0) to ``target``."""
         import coal
 
-        req = coal.CollisionRequest()
-        req.security_margin = float(margin_m)
-        res = coal.CollisionResult()
-        T = coal.Transform3s(R, t)
-        if target < len(self.meshes):
-            return bool(coal.collide(self.bodies.shapes[g], T, self.coal_meshes[target], coal.Transform3s(), req, res))
-        shape, T2 = self._no_go[target - len(self.meshes)]
-        return bool(coal.collide(self.bodies.shapes[g], T, shape, T2, req, res))
-
-    def _body_distance(self, g: int, h: int, Rg: np.ndarray, tg: np.ndarray, Rh: np.ndarray, th: np.ndarray,
-                       margin_m: float | None = None) -> float | bool:
-        """Exact distance of bodies g and h at their placements, or (``margin_m`` given) whether
-        they may be closer than it (coal's collision test with that security margin)."""
-        import coal
-
-        Tg, Th = coal.Transform3s(Rg, tg), coal.Transform3s(Rh, th)
-        if margin_m is None:
-            return float(coal.distance(self.bodies.shapes[g], Tg, self.bodies.shapes[h], Th, self._req,
-                                       coal.DistanceResult()))
-        req = coal.CollisionRequest()
-        req.security_margin = float(margin_m)
-        return bool(coal.collide(self.bodies.shapes[g], Tg, self.bodies.shapes[h], Th, req, coal.CollisionResult()))
+        return self._pair_closer_than(self.bodies.shapes[g], coal.Transform3s(R, t), *self._target(target), margin_m)
 
     def _self_chunk(self, a: int, Rs: np.ndarray, ts: np.ndarray, cw: np.ndarray, band_m: float,
                     best: dict, bounds: list) -> int:
@@ -378,14 +375,18 @@ class ExactChecker:
         lb = np.linalg.norm(cw[:, P[:, 0]] - cw[:, P[:, 1]], axis=-1) - (R[P[:, 0]] + R[P[:, 1]])  # (K, P)
         near = lb < band_m + BOUND_SLACK_M
         measured = 0
+        import coal
+
+        shapes = self.bodies.shapes
         ks, ps = np.nonzero(near)
         for i in np.argsort(lb[ks, ps], kind="stable"):
             k, q = int(ks[i]), int(ps[i])
             g, h = int(P[q, 0]), int(P[q, 1])
+            pair = (shapes[g], coal.Transform3s(Rs[k, g], ts[k, g]), shapes[h], coal.Transform3s(Rs[k, h], ts[k, h]))
             d_b = best.get(q, (None,))[0]
-            if d_b is not None and not self._body_distance(g, h, Rs[k, g], ts[k, g], Rs[k, h], ts[k, h], max(d_b, 0.0)):
+            if d_b is not None and not self._pair_closer_than(*pair, max(d_b, 0.0)):
                 continue
-            d = self._body_distance(g, h, Rs[k, g], ts[k, g], Rs[k, h], ts[k, h])
+            d = self._pair_distance(*pair)
             if q not in best or d < best[q][0]:
                 best[q] = (d, a + k)
             measured += 1
@@ -468,7 +469,8 @@ class ExactChecker:
             k = int(np.argmin(lbs[:, q]))
             g, h = self.self_pairs[q]
             Rk, tk = self.bodies.placements(XS[k:k + 1])
-            best_self[q] = (self._body_distance(g, h, Rk[0, g], tk[0, g], Rk[0, h], tk[0, h]), k)
+            best_self[q] = (self._pair_distance(self.bodies.shapes[g], coal.Transform3s(Rk[0, g], tk[0, g]),
+                                                self.bodies.shapes[h], coal.Transform3s(Rk[0, h], tk[0, h])), k)
             far_self.add(q)
             measured += 1
         pairs = []
