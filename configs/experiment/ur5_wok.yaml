@@ -22,7 +22,7 @@ robot:
   home: [0.0, -1.5708, 1.5708, -1.5708, -1.5708, 0.0]   # tool 0.43 m above the wok, pointing down
   joint_vel: [1.0, 1.0, 1.0, 1.5, 1.5, 1.5]   # cleaning speeds, below the URDF's 3.15 rad/s
   joint_acc: 1.0
-  cylinder_tolerance_m: 0.01   # the spheres reach ≤ 1 cm past each link cylinder (183 spheres)
+  cover_tolerance_m: 0.01   # the spheres reach ≤ 1 cm past each link cylinder (183 spheres)
 sampler:
   path: examples/ur5_wok/targets.csv   # 71 target poses, tool z into the surface
   pose_axis: z

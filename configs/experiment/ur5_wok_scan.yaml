@@ -22,7 +22,7 @@ robot:
   home: [0.0, -1.5708, 1.5708, -1.5708, -1.5708, 0.0]
   joint_vel: [1.0, 1.0, 1.0, 1.5, 1.5, 1.5]
   joint_acc: 1.0
-  cylinder_tolerance_m: 0.01
+  cover_tolerance_m: 0.01
 sampler:
   path: examples/ur5_wok/targets.csv
   pose_axis: z

@@ -18,8 +18,8 @@ base_jerk: [0.5, 0.5, 0.5, 0.5, 0.5, 0.5]  # floating base jerk limits [m/s³, r
 joint_jerk: 5.0  # joint jerk limit, all joints [rad/s³ | m/s³] (10 × joint_acc per s)
 continuous_range_rad: 6.283185307179586  # continuous joints without override are limited to ± this
 home: []  # home ξ (empty: base at zero, joints mid-range)
-sphere_cell_m: 0.14  # max cell edge of the sphere cover of boxes/meshes [m] (a box's spheres reach up to 0.37 × this past its faces)
-cylinder_tolerance_m: 0.02  # the spheres covering a cylinder reach at most this far beyond it [m] (smaller: more spheres; 0 = one sphere per slab, up to the radius past each end cap)
+sphere_cell_m: 0.14  # with cover_tolerance_m = 0: max cell edge of the sphere cover of boxes/meshes [m] (a box's spheres reach up to 0.87 × this past its faces)
+cover_tolerance_m: 0.02  # the spheres covering a cylinder, box or mesh box reach at most this far beyond it [m] (smaller: more spheres; 0 = one sphere per cylinder slab, up to the radius past each end cap, and per sphere_cell_m box cell)
 exclude_links: []  # links whose collision geometry is not in P_R
 extra_spheres: []  # more spheres: [{frame, center: [x,y,z], radius}] [m]
 tool_cover_bulge_m: 0.003  # the tool link's spheres reach at most this far beyond its collision geometry toward the contact plane (tool x) [m]

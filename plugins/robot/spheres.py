@@ -5,14 +5,17 @@ planner's sphere model is never smaller than the body the URDF declares, so clea
 certified on the spheres holds for the URDF body; ``tests/plugins/robot`` checks the
 containment on sampled points of every primitive):
 * box: a grid of ceil(size / cell_m) spheres per axis, each the circumscribed sphere of
-  its cell;
+  its cell (for a thin box, up to the cell's half-diagonal past its faces); or, with a
+  tolerance t, the grid with the fewest cells whose spheres reach at most t beyond it
+  (:func:`cover_box_tight`);
 * cylinder (axis = local z): ceil(length / (2·radius)) spheres along the axis, each the
   circumscribed sphere of its slab (up to 41 % larger than the radius, and as far as the
-  radius past an end cap); or, with a tolerance t (``robot/urdf.cylinder_tolerance_m``),
+  radius past an end cap); or, with a tolerance t (``robot/urdf.cover_tolerance_m``),
   a cover that reaches at most t beyond the cylinder anywhere (:func:`cover_cylinder_tight`:
   axis spheres in the core, ring layers at the caps);
 * sphere: itself;
-* mesh: the covering spheres of its axis-aligned bounding box in the link frame.
+* mesh: the covering spheres of its axis-aligned bounding box in the link frame (within t
+  of that box, with a tolerance).
 
 The tool link is different (``front``): its contact face must stay free, so no sphere may
 reach more than ``bulge_m`` beyond the primitives' front (the face side, +x of the tool
@@ -59,6 +62,33 @@ def cover_box(size: np.ndarray, cell_m: float) -> tuple[np.ndarray, np.ndarray]:
     """Spheres covering an axis-aligned box of full ``size`` centred at the origin."""
     size = np.asarray(size, dtype=float)
     counts = np.maximum(1, np.ceil(size / cell_m - 1e-9)).astype(int)
+    half = size / counts / 2.0
+    axes = [(-size[i] / 2 + half[i] * (2 * np.arange(counts[i]) + 1)) for i in range(3)]
+    g = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
+    return g, np.full(len(g), float(np.linalg.norm(half)))
+
+
+def box_cover_overshoot(half: np.ndarray) -> np.ndarray:
+    """How far past a box the circumscribed spheres of its grid cells reach, for cells of
+    half-extents ``half`` (..., 3): |h| − min(h), along the normal of the face across the
+    cell's thinnest axis (in any other direction the sphere stays nearer the box)."""
+    return np.linalg.norm(half, axis=-1) - np.min(half, axis=-1)
+
+
+def cover_box_tight(size: np.ndarray, tol_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """Spheres covering an axis-aligned box of full ``size`` centred at the origin that reach
+    at most ``tol_m`` beyond it: the grid (cells per axis) with the fewest cells whose
+    circumscribed spheres stay within the tolerance (:func:`box_cover_overshoot`; ties: the
+    smaller overshoot), found by trying every grid up to cells of half-extent t / 2."""
+    size, t = np.asarray(size, dtype=float), float(tol_m)
+    if not (np.all(size > 0) and t > 0):
+        raise ValueError(f"cover_box_tight needs a size and a tolerance > 0, got {size.tolist()}, {t}")
+    top = np.maximum(1, np.ceil(size / t - 1e-9)).astype(int) + 1  # cells of half-extent ≥ t/2 suffice
+    n = np.stack(np.meshgrid(*(np.arange(1, k + 1) for k in top), indexing="ij"), axis=-1).reshape(-1, 3)
+    over = box_cover_overshoot(size / (2 * n))
+    ok = np.flatnonzero(over <= t + 1e-12)
+    best = ok[np.lexsort((over[ok], np.prod(n[ok], axis=1)))[0]]
+    counts = n[best]
     half = size / counts / 2.0
     axes = [(-size[i] / 2 + half[i] * (2 * np.arange(counts[i]) + 1)) for i in range(3)]
     g = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
@@ -370,25 +400,29 @@ def collision_primitives(urdf: str, urdf_dir: Path | None = None,
     return out
 
 
-def cover_primitive(p: Primitive, cell_m: float, cylinder_tol_m: float | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """Covering spheres (centres (K,3) in the link frame, radii (K,)) of one primitive;
-    cylinders within ``cylinder_tol_m`` of their surface (:func:`cover_cylinder_tight`) when
-    it is given, else one sphere per slab (:func:`cover_cylinder`)."""
+def cover_primitive(p: Primitive, cell_m: float, tol_m: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Covering spheres (centres (K,3) in the link frame, radii (K,)) of one primitive; with
+    ``tol_m``, none reaching more than that beyond it (:func:`cover_cylinder_tight`,
+    :func:`cover_box_tight`), else one sphere per slab of a cylinder and per ``cell_m`` cell
+    of a box."""
+    def box(size: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return cover_box_tight(size, tol_m) if tol_m else cover_box(size, cell_m)
+
     if p.kind == "box":
-        c, r = cover_box(np.asarray(p.dims), cell_m)
+        c, r = box(np.asarray(p.dims))
     elif p.kind == "cylinder":
-        c, r = cover_cylinder_tight(*p.dims, cylinder_tol_m) if cylinder_tol_m else cover_cylinder(*p.dims)
+        c, r = cover_cylinder_tight(*p.dims, tol_m) if tol_m else cover_cylinder(*p.dims)
     elif p.kind == "sphere":
         c, r = np.zeros((1, 3)), np.array([p.dims[0]])
     else:
         lo, hi = np.asarray(p.dims[:3]), np.asarray(p.dims[3:])
-        c, r = cover_box(hi - lo, cell_m)
+        c, r = box(hi - lo)
         c = c + (lo + hi) / 2
     return c @ p.R.T + p.xyz, r
 
 
 def _cover_front_link(prims: list[Primitive], limit: FrontLimit, cell_m: float,
-                      cylinder_tol_m: float | None = None) -> tuple[list[np.ndarray], list[np.ndarray]]:
+                      tol_m: float | None = None) -> tuple[list[np.ndarray], list[np.ndarray]]:
     """Spheres of the tool link's primitives under ``limit`` (see the module doc)."""
     u = np.asarray(limit.axis, float)
     u = u / np.linalg.norm(u)
@@ -411,7 +445,7 @@ def _cover_front_link(prims: list[Primitive], limit: FrontLimit, cell_m: float,
                 c[:, axis] = -c[:, axis]
             c = c @ p.R.T + p.xyz
         else:
-            c, r = cover_primitive(p, cell_m, cylinder_tol_m)
+            c, r = cover_primitive(p, cell_m, tol_m)
         over = float(np.max(c @ u + r) - top)
         if over > 1e-9:
             raise InputError(f"link {limit.link!r}: the sphere cover of its <{p.kind}> collision primitive reaches "
@@ -425,10 +459,10 @@ def _cover_front_link(prims: list[Primitive], limit: FrontLimit, cell_m: float,
 
 def spheres_from_urdf(urdf: str, cell_m: float, exclude_links: tuple[str, ...] = (),
                       urdf_dir: Path | None = None, front: FrontLimit | None = None,
-                      cylinder_tol_m: float | None = None) -> tuple[list[str], np.ndarray, np.ndarray]:
+                      tol_m: float | None = None) -> tuple[list[str], np.ndarray, np.ndarray]:
     """(frame names (S,), centres (S,3) in those frames, radii (S,)) covering all collision
     geometry; the primitives of ``front.link`` are covered under its contact-face rule;
-    cylinders within ``cylinder_tol_m`` (None: one sphere per slab)."""
+    within ``tol_m`` of every primitive (None: one sphere per cylinder slab and box cell)."""
     prims = collision_primitives(urdf, urdf_dir, exclude_links)
     frames: list[str] = []
     centres: list[np.ndarray] = []
@@ -437,9 +471,9 @@ def spheres_from_urdf(urdf: str, cell_m: float, exclude_links: tuple[str, ...] =
     for link in links:
         own = [p for p in prims if p.link == link]
         if front is not None and link == front.link:
-            cs, rs = _cover_front_link(own, front, cell_m, cylinder_tol_m)
+            cs, rs = _cover_front_link(own, front, cell_m, tol_m)
         else:
-            cs, rs = zip(*(cover_primitive(p, cell_m, cylinder_tol_m) for p in own))
+            cs, rs = zip(*(cover_primitive(p, cell_m, tol_m) for p in own))
         for c, r in zip(cs, rs):
             centres.append(c)
             radii.append(r)

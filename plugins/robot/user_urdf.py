@@ -60,11 +60,13 @@ class URDFParams:
     continuous_range_rad: float = param(2 * math.pi, gt=0.0,
                                         help="continuous joints without override are limited to ± this")
     home: list[float] = param([], help="home ξ (empty: base at zero, joints mid-range)")
-    sphere_cell_m: float = param(0.14, gt=0.0, help="max cell edge of the sphere cover of boxes/meshes [m] (a box's "
-                                                    "spheres reach up to 0.37 × this past its faces)")
-    cylinder_tolerance_m: float = param(0.02, ge=0.0, help="the spheres covering a cylinder reach at most this far "
-                                                           "beyond it [m] (smaller: more spheres; 0 = one sphere per "
-                                                           "slab, up to the radius past each end cap)")
+    sphere_cell_m: float = param(0.14, gt=0.0, help="with cover_tolerance_m = 0: max cell edge of the sphere cover of "
+                                                    "boxes/meshes [m] (a box's spheres reach up to 0.87 × this past "
+                                                    "its faces)")
+    cover_tolerance_m: float = param(0.02, ge=0.0, help="the spheres covering a cylinder, box or mesh box reach at "
+                                                        "most this far beyond it [m] (smaller: more spheres; 0 = one "
+                                                        "sphere per cylinder slab, up to the radius past each end "
+                                                        "cap, and per sphere_cell_m box cell)")
     exclude_links: list[str] = param([], help="links whose collision geometry is not in P_R")
     extra_spheres: list[dict] = param([], help="more spheres: [{frame, center: [x,y,z], radius}] [m]")
     tool_cover_bulge_m: float = param(0.003, gt=0.0,
@@ -210,7 +212,7 @@ def build_urdf_spec(p: URDFParams, notes: list[str] | None = None) -> RobotSpec:
                           f"tool_cover_bulge_m = {p.tool_cover_bulge_m}")
     front = FrontLimit(p.tool_frame, p.tool_cover_bulge_m, p.tool_cover_sphere_radius_m)
     frames, centres, radii = spheres_from_urdf(text, p.sphere_cell_m, tuple(p.exclude_links), path.parent, front,
-                                               p.cylinder_tolerance_m or None)
+                                               p.cover_tolerance_m or None)
     for i, s in enumerate(p.extra_spheres):
         try:
             f, c, r = s["frame"], np.array(s["center"], dtype=float).reshape(3), float(s["radius"])

@@ -273,7 +273,10 @@ def test_urdf_mesh_collision_uses_bounding_box(tmp_path):
     trimesh.creation.box(extents=(0.1, 0.2, 0.3)).export(tmp_path / "b.stl")
     mesh = tmp_path / "mesh.urdf"
     mesh.write_text(Path(ARM).read_text().replace('<sphere radius="0.04"/>', '<mesh filename="b.stl"/>'))
-    spec = _urdf({"urdf_path": str(mesh)})["robot"]
-    idx = [i for i, f in enumerate(spec.sphere_frame) if f == "l2"]
-    c = spec.sphere_center[idx]
-    assert np.allclose(c.min(axis=0) + c.max(axis=0), 0) and len(idx) == 6  # 1 x 2 x 3 cells of ≤ 0.14 m
+    for params, count, reach in (({"cover_tolerance_m": 0.0}, 6, 0.0366), ({}, 48, 0.0183)):
+        spec = _urdf({"urdf_path": str(mesh), **params})["robot"]
+        idx = [i for i, f in enumerate(spec.sphere_frame) if f == "l2"]
+        c, r = spec.sphere_center[idx], spec.sphere_radius[idx]
+        assert np.allclose(c.min(axis=0) + c.max(axis=0), 0) and len(idx) == count  # 1 x 2 x 3 cells of ≤ 0.14 m,
+        # or 2 x 4 x 6 within the default 2 cm (5 cm cubes reach 1.83 cm); how far past the faces:
+        assert np.max(np.abs(c) + r[:, None] - np.array([0.05, 0.1, 0.15])) == pytest.approx(reach, abs=1e-3)

@@ -11,7 +11,7 @@ import pytest
 from propcover.core.errors import InputError
 from propcover.plugins.robot.self_collision import (element_pairs, links_touching_at, read_srdf_disabled,
                                                     sphere_distances, srdf_text)
-from propcover.plugins.robot.spheres import cover_cylinder, cover_cylinder_tight
+from propcover.plugins.robot.spheres import cover_box, cover_box_tight, cover_cylinder, cover_cylinder_tight
 from propcover.plugins.robot.user_urdf import URDFParams, build_urdf_spec
 
 ROOT = Path(__file__).resolve().parents[3]
@@ -38,7 +38,7 @@ def small_model():
 
 def ur5(**kw):
     return build_urdf_spec(URDFParams(urdf_path=str(UR5), floating_base=False, tool_radius_m=0.03,
-                                      home=HOME.tolist(), cylinder_tolerance_m=0.01, **kw))
+                                      home=HOME.tolist(), cover_tolerance_m=0.01, **kw))
 
 
 def test_pairs_skip_same_and_adjacent_bodies_and_disabled_pairs():
@@ -163,6 +163,27 @@ def test_tight_cylinder_cover_contains_it_and_reaches_at_most_t_beyond(r, L, t):
     assert r0.max() - min(r, L / 2) > t or L > 2 * r  # the classic cover of a fat disk overshoots more
 
 
+@pytest.mark.parametrize("size, t", [((0.3, 0.2, 0.01), 0.01), ((0.1, 0.1, 0.1), 0.01), ((0.5, 0.05, 0.04), 0.02),
+                                     ((0.02, 0.02, 0.3), 0.004)])
+def test_tight_box_cover_contains_it_and_reaches_at_most_t_beyond(size, t):
+    rng = np.random.default_rng(2)
+    size = np.asarray(size)
+    c, rad = cover_box_tight(size, t)
+    P = rng.uniform(-size / 2, size / 2, size=(20000, 3))
+    face = rng.integers(0, 3, len(P))
+    P[np.arange(len(P)), face] = np.where(rng.random(len(P)) < 0.5, -1, 1) * size[face] / 2  # on the faces
+    gap = np.min(np.linalg.norm(P[:, None] - c[None], axis=2) - rad, axis=1)
+    assert gap.max() <= 1e-9
+    d = rng.normal(size=(600, 3))
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    S = (c[:, None] + rad[:, None, None] * d[None]).reshape(-1, 3)
+    out = np.linalg.norm(np.maximum(np.abs(S) - size / 2, 0), axis=1)
+    assert out.max() <= t + 1e-9
+    c0, r0 = cover_box(size, 0.14)
+    S0 = (c0[:, None] + r0[:, None, None] * d[None]).reshape(-1, 3)
+    assert np.linalg.norm(np.maximum(np.abs(S0) - size / 2, 0), axis=1).max() > t  # the cell cover overshoots more
+
+
 def test_urdf_cover_with_a_tolerance_contains_every_primitive():
     from tests.plugins.robot.test_robot_plugins import assert_cover_contains_primitives
 
@@ -209,7 +230,7 @@ def test_broad_phase_equals_the_sphere_pairs_when_some_pairs_of_a_body_pair_are_
     from propcover.plugins.collision.checker import SELF_BROAD_M, CollisionChecker
 
     spec = build_urdf_spec(URDFParams(urdf_path=str(UR5), floating_base=False, tool_radius_m=0.03,
-                                      cylinder_tolerance_m=0.02))
+                                      cover_tolerance_m=0.02))
     frames = np.asarray(spec.sphere_frame)
     base, arm = np.flatnonzero(frames == "base_link"), np.flatnonzero(frames == "upper_arm_link")
     listed = {tuple(p) for p in spec.self_pairs.tolist()}
