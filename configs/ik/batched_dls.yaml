@@ -23,6 +23,7 @@ yaw_center_rad: 3.141592653589793  # centre c of the yaw window [c − π, c + �
 fix_tool_spin: true  # seed the tool-spin joint (moves neither k_t nor σ_t) at mid-range
 neighbour_rounds: 1  # rounds of seeding each cluster with its E_C neighbours' exemplar solutions (0 = Q_sam seeds only, as the paper)
 neighbour_gap: 0.5  # neighbour seeding uses only the neighbours' solutions farther than this ‖Δξ‖_A from every family of the cluster (those without a continuation there; 0 = all)
+max_families: -1  # families per cluster at most, the farthest apart kept (HL pairs grow with their square); -1 = by the DOF count: 16 for robots of ≤ 6 DOF (at most 16 IK branches), no cap beyond; 0 = no cap
 tilt: 0.0  # solutions in collision are repaired with the tool axis tilted within |σ_t·n + 1| ≤ tilt (≤ τ_o; 0 = the paper's exact normal, eq. 2c)
 iters: 60  # Gauss-Newton iterations with the null-space objective
 polish_iters: 15  # final iterations on the task only

@@ -62,6 +62,33 @@ def drop_near_duplicates(kin: Kinematics, XI: np.ndarray, tol: float) -> np.ndar
     return np.array(keep, dtype=np.int64)
 
 
+def farthest_subset(kin: Kinematics, XI: np.ndarray, k: int, first: int = 1) -> np.ndarray:
+    """Indices (ascending) of at most ``k`` rows of XI spread farthest apart in
+    ``state_distance`` (greedy k-centre): rows 0..first−1 are taken first, then each time the
+    row farthest from those taken (ties: the earlier row)."""
+    if len(XI) <= k:
+        return np.arange(len(XI), dtype=np.int64)
+    taken = list(range(min(first, k)))
+    gap = np.full(len(XI), np.inf)
+    for i in taken:
+        gap = np.minimum(gap, state_distance(kin, XI, XI[i][None, :]))
+    while len(taken) < k:
+        i = int(np.argmax(gap))
+        taken.append(i)
+        gap = np.minimum(gap, state_distance(kin, XI, XI[i][None, :]))
+    return np.sort(np.asarray(taken, np.int64))
+
+
+def family_cap(max_families: int, n_dof: int) -> int:
+    """The cap on families per cluster that ``ik.max_families`` means (0 = none): −1 is 16
+    for a robot of at most 6 DOF (a 6R arm has at most 16 IK branches for a pose; the disk's
+    free roll is seeded fixed), none for a redundant one (its families sample a continuum, as
+    the paper's M_sam does for the UVMS)."""
+    if max_families >= 0:
+        return int(max_families)
+    return 16 if n_dof <= 6 else 0
+
+
 YAW = 5  # index of the vehicle yaw in ξ of a floating-base robot (chain.py chart)
 
 

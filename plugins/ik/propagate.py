@@ -13,6 +13,8 @@ cluster per item, so results cannot depend on the worker count). Within it:
    the first with solutions is promoted; if none has, all are removed.
 2. **Propagation.** For every other point j and exemplar solution k, solve
    f_IK(‖ξ − ξ^k‖_A, x_j) warm-started at ξ^k.
+   With a family cap (``max_families``, by default 16 for robots of ≤ 6 DOF), the
+   farthest-apart solutions (greedy k-centre in the wrapped ∞-norm) are kept.
 3. **Removal rule** (fraction ``a``): while fewer than ceil(a·M) exemplar solutions
    reach every remaining point, remove the point whose removal leaves the most
    families reaching all remaining points (ties: the point with fewer successes, then
@@ -61,8 +63,8 @@ from typing import Any
 import numpy as np
 
 from propcover.plugins.ik.artifacts import COLLISION, OK
-from propcover.plugins.ik.problem import (IKValidator, drop_near_duplicates, removal_reason, tool_spin_dofs,
-                                          vehicle_seed, wrap_yaw, wrap_yaw_near)
+from propcover.plugins.ik.problem import (IKValidator, drop_near_duplicates, farthest_subset, removal_reason,
+                                          tool_spin_dofs, vehicle_seed, wrap_yaw, wrap_yaw_near)
 from propcover.plugins.robot.artifacts import RobotSpec
 
 _CTX_CACHE: dict[str, Any] = {}
@@ -92,6 +94,7 @@ class IKSetup:
     fix_tool_spin: bool = True
     neighbour_gap: float = 0.0
     tilt: float = 0.0  # solutions in collision are repaired with the tool axis tilted within |σ·n + 1| ≤ tilt
+    max_families: int = 0  # families per cluster at most (farthest apart; 0 = no cap), problem.family_cap
 
 
 @dataclass
@@ -230,6 +233,8 @@ class _ClusterSolver:
             self.res.valid_solves += len(ok)
             keep = ok[drop_near_duplicates(self.kin, X[ok], self.s.dup_tol)] if len(ok) else ok
             self.res.duplicates += len(ok) - len(keep)
+            if self.s.max_families and len(keep) > self.s.max_families:
+                keep = keep[farthest_subset(self.kin, X[keep], self.s.max_families)]
             self.sampled[j] = (X[keep], v.d_O[keep], v.code)
         return self.sampled[j]
 
@@ -348,6 +353,8 @@ def neighbour_families(setup: IKSetup, job: tuple[np.ndarray, np.ndarray, np.nda
         return empty
     both = np.concatenate([own, X[ok]])
     keep = drop_near_duplicates(kin, both, setup.dup_tol)
+    if setup.max_families:  # the cap counts the cluster's own families first
+        keep = keep[farthest_subset(kin, both[keep], setup.max_families, first=int(np.sum(keep < len(own))))]
     sel = ok[keep[keep >= len(own)] - len(own)]
     if len(sel) == 0:
         return empty

@@ -30,6 +30,7 @@ from propcover.plugins.collision.artifacts import CollisionModel
 from propcover.plugins.connectivity.artifacts import Adjacency
 from propcover.plugins.connectivity.components import cluster_graph
 from propcover.plugins.ik.artifacts import REASONS, IKFamilies
+from propcover.plugins.ik.problem import family_cap
 from propcover.plugins.ik.propagate import IKSetup, neighbour_families, solve_cluster
 from propcover.plugins.sampler.artifacts import Samples
 from propcover.plugins.robot.artifacts import RobotSpec
@@ -64,6 +65,9 @@ class IKParams:
     neighbour_gap: float = param(0.5, ge=0.0, help="neighbour seeding uses only the neighbours' solutions farther "
                                                    "than this ‖Δξ‖_A from every family of the cluster (those "
                                                    "without a continuation there; 0 = all)")
+    max_families: int = param(-1, ge=-1, help="families per cluster at most, the farthest apart kept (HL pairs grow "
+                                              "with their square); -1 = by the DOF count: 16 for robots of ≤ 6 DOF "
+                                              "(at most 16 IK branches), no cap beyond; 0 = no cap")
     tilt: float = param(0.0, ge=0.0, help="solutions in collision are repaired with the tool axis tilted within "
                                           "|σ_t·n + 1| ≤ tilt (≤ τ_o; 0 = the paper's exact normal, eq. 2c)")
 
@@ -127,7 +131,8 @@ class _IKStage(Stage):
                         solver_opts=self.solver_opts(), m_sam=p.m_sam, seed=p.seed, a=p.a, tau_p_m=p.tau_p_m,
                         tau_o=p.tau_o, dup_tol=p.dup_tol, A_diag=list(p.A_diag), base_weight=p.base_weight,
                         yaw_center_rad=float(p.yaw_center_rad), fix_tool_spin=bool(p.fix_tool_spin),
-                        neighbour_gap=float(p.neighbour_gap), tilt=float(p.tilt))
+                        neighbour_gap=float(p.neighbour_gap), tilt=float(p.tilt),
+                        max_families=family_cap(p.max_families, n))
         labels = np.asarray(cl.labels, np.int64)
         jobs = [(c, np.flatnonzero(labels == c), int(cl.exemplars[c])) for c in range(len(cl.exemplars))]
         results = ctx.map(functools.partial(solve_cluster, setup), jobs, desc="IK per cluster")

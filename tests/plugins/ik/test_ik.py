@@ -366,3 +366,28 @@ def test_tool_reach_bounds_every_tool_position():
     from propcover.plugins.ik.stages import tool_reach_m
 
     assert np.linalg.norm(p - root, axis=1).max() <= tool_reach_m(kin) + 1e-9
+
+
+def test_family_cap_keeps_the_farthest_apart_and_follows_the_dof_count():
+    from propcover.plugins.ik.problem import family_cap, farthest_subset
+
+    assert family_cap(-1, 6) == 16 and family_cap(-1, 10) == 0 and family_cap(5, 10) == 5 and family_cap(0, 6) == 0
+    kin = Kinematics(scene()[0]["robot"])
+    rng = np.random.default_rng(3)
+    X = rng.uniform(kin.lower, kin.upper, size=(40, kin.n))
+    sel = farthest_subset(kin, X, 8)
+    assert len(sel) == 8 and sel[0] == 0 and np.array_equal(sel, farthest_subset(kin, X, 8))
+
+    def spread(idx):
+        D = state_distance(kin, X[idx][:, None, :], X[idx][None, :, :])
+        return D[~np.eye(len(idx), dtype=bool)].min()
+
+    assert spread(sel) >= spread(np.arange(8))  # more spread than the first 8 in seed order
+    assert np.array_equal(farthest_subset(kin, X, 50), np.arange(40))
+
+
+def test_a_family_cap_bounds_every_cluster():
+    base = result("batched_dls")
+    capped = run_stage(BatchedDLSIK, {"m_sam": M_SAM, "max_families": 2}, scene()[0])["ik"]
+    assert base.n_families.max() > 2 and capped.n_families.max() <= 2
+    independent_check(scene()[0], capped)
