@@ -8,8 +8,12 @@ voxel_m: 0.0  # voxel downsampling size [m] (0 = keep every point)
 outlier_neighbours: 20  # statistical outlier removal: neighbours per point (0 = off)
 outlier_std: 2.0  # statistical outlier removal: drop points this many std above
 normal_radius_m: 0.0  # normal estimation radius [m] (0 = 3 × median spacing)
-objects: []  # objects by box: [{name, role: surface|obstacle, min: [x,y,z], max: [x,y,z], toward: [x,y,z] (the side to face), root (surfaces)}]
-rest: obstacles  # points in no box: DBSCAN-clustered into obstacles, or dropped
+objects: []  # objects by region: [{name, role: surface|obstacle, min: [x,y,z], max: [x,y,z] (a box) or center: [x,y,z], axis: [x,y,z], radius, length (a cylinder), toward: [x,y,z] (the side to face), root, sides (surfaces)}]
+rest: obstacles  # points in no region: DBSCAN clusters; those not made surfaces are obstacles, or dropped
+rest_surfaces: 0  # the largest this many DBSCAN clusters of the rest are surfaces to clean (named surface_0, surface_1, ...)
+sides: 1  # surfaces: 1 = one sheet seen from one side; 2 = both faces of a thin body (a blade), zipped along its edges, open where it meets another object (an object's own `sides` overrides)
+root_gap_m: 0.0  # two-sided surfaces: boundary within this of another object's points is the root [m] (0 = 3 × median spacing)
+two_sided_radius_m: 0.03  # two-sided surfaces without scanner normals: normals point away from the centroid of the points this near [m] (more than the body's thickness)
 dbscan_eps_m: 0.0  # DBSCAN neighbourhood [m] (0 = 3 × median spacing)
 dbscan_core_points: 6  # DBSCAN: neighbours within ε that make a core point
 dbscan_min_points: 30  # points of the smallest obstacle cluster (smaller ones are dropped)

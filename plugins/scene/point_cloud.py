@@ -9,14 +9,18 @@ Open3D turns the cloud into the scene's meshes, step by step:
    above the cloud's is dropped);
 3. **normals**: given ones are kept, else estimated from neighbours within
    ``normal_radius_m`` (default 3 × the median point spacing);
-4. **segmentation** into objects: each user box of ``objects`` takes the points inside it
-   (first box first) as one object, a surface to clean or an obstacle (``role``); the points
-   in no box become obstacles by DBSCAN clustering (``rest: obstacles``, clusters of at
-   least ``dbscan_min_points`` within ``dbscan_eps_m``; default ε = 3 × the spacing) or are
-   dropped (``rest: drop``);
+4. **segmentation** into objects: each user region of ``objects`` (a box ``min``/``max``, or a
+   cylinder ``center``/``axis``/``radius``/``length``, as a hub on its shaft) takes the points
+   inside it (first region first) as one object, a surface to clean or an obstacle
+   (``role``); the points in no region are DBSCAN-clustered (clusters of at least
+   ``dbscan_min_points`` within ``dbscan_eps_m``; default ε = 3 × the spacing): the
+   ``rest_surfaces`` largest clusters are surfaces to clean, the others obstacles
+   (``rest: obstacles``) or dropped (``rest: drop``);
 5. **normals oriented** per object toward the object's ``toward`` point (the side the
    scanner, and the tool, sees: a surface's triangles face it), or away from the object's
-   centroid when none is given;
+   centroid when none is given; a two-sided surface keeps the scanner's normals when the
+   cloud has them, else they point away from the centroid of the points within
+   ``two_sided_radius_m`` (across the body's thickness);
 6. **reconstruction**: surfaces after moving each point onto its neighbours' least-squares
    plane (``smooth_neighbours``: the scan's noise across the surface would fold small
    triangles), by Delaunay triangulation over the object's best-fit plane with long edges
@@ -27,6 +31,12 @@ Open3D turns the cloud into the scene's meshes, step by step:
    density (``poisson_trim_quantile``) — then the largest connected part of each, and the
    checks of ``scene/files`` (a surface must be one sheet that does not cross itself; its
    root curve is its longest boundary loop, or ``root`` as for ``scene/files``).
+   A **two-sided** surface (``sides: 2``: both faces of a thin body, as a blade) is split by
+   which way its normals face along its thinnest axis; each face is reconstructed as above
+   (smoothing never mixes the faces, so a body thinner than the noise keeps two faces), the
+   faces are trimmed back where they cross each other at the thin edges, and zipped along
+   their edges into one sheet; what stays open is the root, where the body meets another
+   object (its boundary within ``root_gap_m`` of another object's points).
 
 The meshes are exported like any scene's (``scene/*.stl``). What a reconstruction cannot
 make into a valid mesh is refused with the object's name and what to change.
@@ -47,7 +57,8 @@ from propcover.plugins.scene import validate as val
 from propcover.plugins.scene.artifacts import ObstacleSet, SurfaceSet
 from propcover.plugins.scene.viz import export_scene, log_scene
 
-OBJECT_KEYS = {"name", "role", "min", "max", "toward", "root"}
+OBJECT_KEYS = {"name", "role", "min", "max", "center", "axis", "radius", "length", "toward", "root", "sides"}
+BOX_KEYS, CYLINDER_KEYS = {"min", "max"}, {"center", "axis", "radius", "length"}
 
 
 @dataclass
@@ -60,10 +71,21 @@ class PointCloudSceneParams:
     outlier_neighbours: int = param(20, ge=0, help="statistical outlier removal: neighbours per point (0 = off)")
     outlier_std: float = param(2.0, gt=0.0, help="statistical outlier removal: drop points this many std above")
     normal_radius_m: float = param(0.0, ge=0.0, help="normal estimation radius [m] (0 = 3 × median spacing)")
-    objects: list[dict] = param([], help="objects by box: [{name, role: surface|obstacle, min: [x,y,z], max: "
-                                         "[x,y,z], toward: [x,y,z] (the side to face), root (surfaces)}]")
+    objects: list[dict] = param([], help="objects by region: [{name, role: surface|obstacle, min: [x,y,z], max: "
+                                         "[x,y,z] (a box) or center: [x,y,z], axis: [x,y,z], radius, length (a "
+                                         "cylinder), toward: [x,y,z] (the side to face), root, sides (surfaces)}]")
     rest: str = param("obstacles", choices=("obstacles", "drop"),
-                      help="points in no box: DBSCAN-clustered into obstacles, or dropped")
+                      help="points in no region: DBSCAN clusters; those not made surfaces are obstacles, or dropped")
+    rest_surfaces: int = param(0, ge=0, help="the largest this many DBSCAN clusters of the rest are surfaces to "
+                                             "clean (named surface_0, surface_1, ...)")
+    sides: int = param(1, ge=1, le=2, help="surfaces: 1 = one sheet seen from one side; 2 = both faces of a thin "
+                                           "body (a blade), zipped along its edges, open where it meets another "
+                                           "object (an object's own `sides` overrides)")
+    root_gap_m: float = param(0.0, ge=0.0, help="two-sided surfaces: boundary within this of another object's "
+                                                "points is the root [m] (0 = 3 × median spacing)")
+    two_sided_radius_m: float = param(0.03, gt=0.0, help="two-sided surfaces without scanner normals: normals point "
+                                                         "away from the centroid of the points this near [m] (more "
+                                                         "than the body's thickness)")
     dbscan_eps_m: float = param(0.0, ge=0.0, help="DBSCAN neighbourhood [m] (0 = 3 × median spacing)")
     dbscan_core_points: int = param(6, ge=1, help="DBSCAN: neighbours within ε that make a core point")
     dbscan_min_points: int = param(30, ge=1, help="points of the smallest obstacle cluster (smaller ones are dropped)")
@@ -88,21 +110,36 @@ class PointCloudSceneParams:
         if not self.bpa_radius_factors or any(not f > 0 for f in self.bpa_radius_factors):
             raise ConfigError(f"{where}.bpa_radius_factors = {self.bpa_radius_factors}: give radii factors > 0")
         for k, o in enumerate(self.objects):
-            if not isinstance(o, dict) or set(o) - OBJECT_KEYS or not {"name", "role", "min", "max"} <= set(o):
-                raise ConfigError(f"{where}.objects[{k}] = {o!r}: needs name, role, min, max (and optionally "
-                                  f"toward, root); known keys {sorted(OBJECT_KEYS)}")
+            if not isinstance(o, dict) or set(o) - OBJECT_KEYS or not {"name", "role"} <= set(o):
+                raise ConfigError(f"{where}.objects[{k}] = {o!r}: needs name, role and a region (and optionally "
+                                  f"toward, root, sides); known keys {sorted(OBJECT_KEYS)}")
             if o["role"] not in ("surface", "obstacle"):
                 raise ConfigError(f"{where}.objects[{k}].role = {o['role']!r}: surface or obstacle")
-            lo, hi = np.asarray(o["min"], float), np.asarray(o["max"], float)
-            if lo.shape != (3,) or hi.shape != (3,) or np.any(hi <= lo):
-                raise ConfigError(f"{where}.objects[{k}] ({o['name']!r}): min {o['min']} must be below max {o['max']}")
+            if o.get("sides", 1) not in (1, 2):
+                raise ConfigError(f"{where}.objects[{k}].sides = {o['sides']!r}: 1 or 2")
+            if BOX_KEYS <= set(o) and not CYLINDER_KEYS & set(o):
+                lo, hi = np.asarray(o["min"], float), np.asarray(o["max"], float)
+                if lo.shape != (3,) or hi.shape != (3,) or np.any(hi <= lo):
+                    raise ConfigError(f"{where}.objects[{k}] ({o['name']!r}): min {o['min']} must be below max {o['max']}")
+            elif CYLINDER_KEYS <= set(o) and not BOX_KEYS & set(o):
+                c, ax = np.asarray(o["center"], float), np.asarray(o["axis"], float)
+                if c.shape != (3,) or ax.shape != (3,) or not np.linalg.norm(ax) > 0:
+                    raise ConfigError(f"{where}.objects[{k}] ({o['name']!r}): center and axis must be [x, y, z], "
+                                      f"the axis non-zero (got {o['center']}, {o['axis']})")
+                if not (float(o["radius"]) > 0 and float(o["length"]) > 0):
+                    raise ConfigError(f"{where}.objects[{k}] ({o['name']!r}): radius {o['radius']} and length "
+                                      f"{o['length']} must be > 0")
+            else:
+                raise ConfigError(f"{where}.objects[{k}] ({o['name']!r}): give a box (min, max) or a cylinder "
+                                  f"(center, axis, radius, length), not both; got keys {sorted(o)}")
 
 
 def require_surface(p: PointCloudSceneParams, where: str) -> None:
     """At least one object is a surface to clean (checked before a run, not on the config file)."""
-    if not any(o.get("role") == "surface" for o in p.objects):
-        raise ConfigError(f"{where}.objects: no object has role: surface; name the surfaces to clean by box "
-                          f"(e.g. {{name: blade, role: surface, min: [x, y, z], max: [x, y, z]}})")
+    if not p.rest_surfaces and not any(o.get("role") == "surface" for o in p.objects):
+        raise ConfigError(f"{where}.objects: no object has role: surface and rest_surfaces = 0; name the surfaces "
+                          f"to clean by box (e.g. {{name: blade, role: surface, min: [x, y, z], max: [x, y, z]}}) "
+                          f"or make the largest clusters of the rest surfaces (rest_surfaces: N)")
 
 
 def read_cloud(path: str, units_scale: float) -> Any:
@@ -149,6 +186,7 @@ def clean_cloud(pcd: Any, p: PointCloudSceneParams) -> tuple[Any, dict]:
     stats["kept"] = len(pcd.points)
     h = median_spacing(np.asarray(pcd.points))
     stats["spacing_m"] = h
+    stats["normals_given"] = bool(pcd.has_normals())
     if not pcd.has_normals():
         radius = p.normal_radius_m or 3.0 * h
         pcd.estimate_normals(o3d.geometry.KDTreeSearchParamHybrid(radius=radius, max_nn=30))
@@ -163,6 +201,20 @@ def _oriented(pcd: Any, toward: Any) -> Any:
     ref = np.asarray(toward, float) - P if toward is not None else P - P.mean(axis=0)
     out = o3d.geometry.PointCloud(pcd)
     out.normals = o3d.utility.Vector3dVector(np.where((np.einsum("ij,ij->i", N, ref) < 0)[:, None], -N, N))
+    return out
+
+
+def _oriented_across(pcd: Any, radius_m: float) -> Any:
+    """A copy with each normal pointing away from the centroid of the points within
+    ``radius_m`` (a thin body's points on both faces: the normal points out of the body)."""
+    import open3d as o3d
+    from scipy.spatial import cKDTree
+
+    P, N = np.asarray(pcd.points), np.asarray(pcd.normals)
+    tree = cKDTree(P)
+    c = np.array([P[idx].mean(axis=0) for idx in tree.query_ball_point(P, radius_m)])
+    out = o3d.geometry.PointCloud(pcd)
+    out.normals = o3d.utility.Vector3dVector(np.where((np.einsum("ij,ij->i", N, P - c) < 0)[:, None], -N, N))
     return out
 
 
@@ -211,9 +263,9 @@ def heightfield_mesh(P: np.ndarray, max_edge_m: float) -> tuple[np.ndarray, np.n
     return _compact(P, F[e.max(axis=1) <= max_edge_m])
 
 
-def reconstruct_surface(pcd: Any, h: float, p: PointCloudSceneParams, name: str) -> tuple[np.ndarray, np.ndarray]:
-    """An open sheet through the object's points (plane-smoothed; height field or ball
-    pivoting), its largest part, its triangles facing the points' normals."""
+def reconstruct_sheet(pcd: Any, h: float, p: PointCloudSceneParams, name: str) -> tuple[np.ndarray, np.ndarray]:
+    """An open sheet through the points (plane-smoothed; height field or ball pivoting), its
+    largest part, its triangles facing the points' normals, duplicate vertices merged."""
     import open3d as o3d
 
     if p.smooth_neighbours:
@@ -246,7 +298,84 @@ def reconstruct_surface(pcd: Any, h: float, p: PointCloudSceneParams, name: str)
     fn = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
     if np.count_nonzero(np.einsum("ij,ij->i", fn, N[idx]) < 0) > len(F) / 2:  # one flip for the whole sheet: the
         F = F[:, ::-1]  # triangulation is consistently oriented, single noisy normals must not fold it
+    V, F, _ = val.merge_duplicates(V, F)
     return V, F
+
+
+def edge_chain(V: np.ndarray, F: np.ndarray, near_root: Any, name: str) -> np.ndarray:
+    """The part of a face's outer boundary that is not its root: vertex ids in the boundary's
+    direction (the triangles' half-edges), from one end of the root to the other.
+    ``near_root(points) -> mask`` says which boundary vertices touch another object."""
+    loop = max(val.boundary_loops(F), key=lambda lp: val.loop_length(V, lp))
+    root = near_root(V[loop])
+    if root.all() or not root.any():
+        raise InputError(f"point cloud object {name!r} (two-sided): {'all' if root.any() else 'none'} of a face's "
+                         f"boundary touches another object; a two-sided surface is open where it meets one (its "
+                         f"root): check the regions of the objects it stands on, or raise scene.root_gap_m")
+    # the longest cyclic run of root vertices is the root; the rest is the edge
+    starts = np.flatnonzero(root & ~np.roll(root, 1))
+    ends = np.flatnonzero(root & ~np.roll(root, -1))
+    lengths = [(e - b) % len(loop) + 1 for b, e in zip(starts, ends[np.searchsorted(ends, starts) % len(ends)])]
+    k = int(np.argmax(lengths))
+    first_edge = (starts[k] + lengths[k]) % len(loop)
+    loop = np.roll(loop, -first_edge)
+    return loop[: len(loop) - lengths[k]]
+
+
+def zip_faces(VA: np.ndarray, FA: np.ndarray, VB: np.ndarray, FB: np.ndarray, near_root: Any,
+              name: str) -> tuple[np.ndarray, np.ndarray]:
+    """Faces A and B joined by a strip of triangles between their edge chains (each step
+    takes the shorter new diagonal), oriented with both faces; A's vertices first."""
+    a = edge_chain(VA, FA, near_root, name)
+    b = edge_chain(VB, FB, near_root, name)[::-1]  # consistently oriented faces run their common edge oppositely
+    if (np.linalg.norm(VA[a[0]] - VB[b[0]]) + np.linalg.norm(VA[a[-1]] - VB[b[-1]])
+            > np.linalg.norm(VA[a[0]] - VB[b[-1]]) + np.linalg.norm(VA[a[-1]] - VB[b[0]])):
+        raise InputError(f"point cloud object {name!r} (two-sided): its faces do not meet end to end along their "
+                         f"edges (are the scanner's normals pointing out of the body?)")
+    off, i, j, strip = len(VA), 0, 0, []
+    while i < len(a) - 1 or j < len(b) - 1:
+        if j == len(b) - 1 or (i < len(a) - 1 and np.linalg.norm(VA[a[i + 1]] - VB[b[j]])
+                               <= np.linalg.norm(VA[a[i]] - VB[b[j + 1]])):
+            strip.append((a[i + 1], a[i], b[j] + off))
+            i += 1
+        else:
+            strip.append((b[j] + off, b[j + 1] + off, a[i]))
+            j += 1
+    return np.vstack([VA, VB]), np.vstack([FA, FB + off, np.asarray(strip, np.int64).reshape(-1, 3)])
+
+
+def reconstruct_two_sided(pcd: Any, h: float, p: PointCloudSceneParams, name: str, near_root: Any,
+                          max_rounds: int = 10) -> tuple[np.ndarray, np.ndarray]:
+    """Both faces of a thin body as one sheet, open at its root (module docstring): the points
+    split by their normals' sign along the thinnest axis, one sheet per face, triangles where
+    the faces cross dropped (they overlap at edges thinner than the noise) until the zipped
+    sheet crosses nowhere."""
+    P, N = np.asarray(pcd.points), np.asarray(pcd.normals)
+    _, _, vt = np.linalg.svd(P - P.mean(axis=0), full_matrices=False)
+    front = N @ vt[2] >= 0
+    faces = []
+    for side in (front, ~front):
+        if np.count_nonzero(side) < 10:
+            raise InputError(f"point cloud object {name!r} (two-sided): one face has {np.count_nonzero(side)} "
+                             f"points; is it one-sided (sides: 1)?")
+        faces.append(reconstruct_sheet(pcd.select_by_index(np.flatnonzero(side).tolist()), h, p, name))
+    (VA, FA), (VB, FB) = faces
+    for _ in range(max_rounds):
+        V, F = zip_faces(VA, FA, VB, FB, near_root, name)
+        crossing = val.self_intersections(V, F)
+        if not len(crossing):
+            return V, F
+        bad = np.unique(crossing.ravel())
+        nA, nB = len(FA), len(FB)
+        strip_vertices = np.unique(F[bad[bad >= nA + nB]])  # a crossing strip triangle: drop the face ones at its corners
+        dropA = np.isin(np.arange(nA), bad) | np.isin(FA, strip_vertices[strip_vertices < len(VA)]).any(axis=1)
+        dropB = (np.isin(np.arange(nB), bad - nA)
+                 | np.isin(FB, strip_vertices[strip_vertices >= len(VA)] - len(VA)).any(axis=1))
+        VA, FA = _largest_part(*_compact(VA, FA[~dropA]))
+        VB, FB = _largest_part(*_compact(VB, FB[~dropB]))
+    raise InputError(f"point cloud object {name!r} (two-sided): its faces still cross after {max_rounds} rounds of "
+                     f"trimming ({len(crossing)} crossing pairs); smooth more (scene.smooth_neighbours) or "
+                     f"thin the faces more (scene.surface_spacing_factor)")
 
 
 def reconstruct_obstacle(pcd: Any, p: PointCloudSceneParams, name: str) -> tuple[np.ndarray, np.ndarray]:
@@ -266,35 +395,60 @@ def reconstruct_obstacle(pcd: Any, p: PointCloudSceneParams, name: str) -> tuple
     return _largest_part(V, F)
 
 
+def region_mask(o: dict, P: np.ndarray) -> np.ndarray:
+    """Which points lie in an object's region (a box, or a cylinder centred on ``center``)."""
+    if "radius" in o:
+        c, ax = np.asarray(o["center"], float), np.asarray(o["axis"], float)
+        ax = ax / np.linalg.norm(ax)
+        along = (P - c) @ ax
+        across = np.linalg.norm(P - c - along[:, None] * ax, axis=1)
+        return (np.abs(along) <= 0.5 * float(o["length"])) & (across <= float(o["radius"]))
+    lo, hi = np.asarray(o["min"], float), np.asarray(o["max"], float)
+    return np.all((P >= lo) & (P <= hi), axis=1)
+
+
+def _describe(o: dict) -> str:
+    return (f"cylinder (centre {o['center']}, axis {o['axis']}, radius {o['radius']}, length {o['length']})"
+            if "radius" in o else f"box {o['min']} .. {o['max']}")
+
+
 def segment(pcd: Any, h: float, p: PointCloudSceneParams) -> list[tuple[dict, np.ndarray]]:
-    """(object spec, point indices) per object: the boxes first, then DBSCAN clusters of the rest."""
+    """(object spec, point indices) per object: the regions first, then DBSCAN clusters of the
+    rest (the ``rest_surfaces`` largest are surfaces)."""
     P = np.asarray(pcd.points)
     free = np.ones(len(P), dtype=bool)
     out = []
     for o in p.objects:
-        lo, hi = np.asarray(o["min"], float), np.asarray(o["max"], float)
-        inside = free & np.all((P >= lo) & (P <= hi), axis=1)
-        idx = np.flatnonzero(inside)
+        idx = np.flatnonzero(free & region_mask(o, P))
         if len(idx) < 10:
-            raise InputError(f"point cloud object {o['name']!r}: its box {o['min']} .. {o['max']} holds {len(idx)} "
-                             f"points (after outlier removal); check the box and units_scale")
+            raise InputError(f"point cloud object {o['name']!r}: its {_describe(o)} holds {len(idx)} points (after "
+                             f"outlier removal and the regions before it); check the region and units_scale")
         free[idx] = False
         out.append((o, idx))
     rest = np.flatnonzero(free)
-    if p.rest == "obstacles" and len(rest) >= p.dbscan_min_points:
+    if (p.rest == "obstacles" or p.rest_surfaces) and len(rest) >= p.dbscan_min_points:
         sub = pcd.select_by_index(rest.tolist())
         labels = np.asarray(sub.cluster_dbscan(eps=p.dbscan_eps_m or 3.0 * h, min_points=p.dbscan_core_points))
         sizes = np.bincount(labels[labels >= 0]) if (labels >= 0).any() else np.zeros(0, np.int64)
-        for k in np.argsort(-sizes, kind="stable"):  # largest first, stable names
-            if sizes[k] < p.dbscan_min_points:
-                break
-            out.append(({"name": f"object_{len(out) - len(p.objects)}", "role": "obstacle"}, rest[labels == k]))
+        order = [k for k in np.argsort(-sizes, kind="stable") if sizes[k] >= p.dbscan_min_points]  # largest first
+        for rank, k in enumerate(order):
+            if rank < p.rest_surfaces:
+                out.append(({"name": f"surface_{rank}", "role": "surface"}, rest[labels == k]))
+            elif p.rest == "obstacles":
+                out.append(({"name": f"object_{rank - p.rest_surfaces}", "role": "obstacle"}, rest[labels == k]))
+        if len(order) < p.rest_surfaces:
+            raise InputError(f"scene.rest_surfaces = {p.rest_surfaces}, but the points in no region make "
+                             f"{len(order)} DBSCAN cluster(s) of at least {p.dbscan_min_points} points")
+    elif p.rest_surfaces:
+        raise InputError(f"scene.rest_surfaces = {p.rest_surfaces}, but only {len(rest)} points are in no region")
     return out
 
 
 def load_point_cloud_scene(p: PointCloudSceneParams, where: str = "scene/point_cloud"
                            ) -> tuple[SurfaceSet, ObstacleSet, list[str]]:
     """Read, clean, segment and reconstruct; (surfaces, obstacles, notes)."""
+    from scipy.spatial import cKDTree
+
     p.validate(where)
     require_surface(p, where)
     pcd, stats = clean_cloud(read_cloud(p.path, p.units_scale), p)
@@ -303,25 +457,40 @@ def load_point_cloud_scene(p: PointCloudSceneParams, where: str = "scene/point_c
              f"after outlier removal; median spacing {1000 * h:.1f} mm"]
     surfaces = {"names": [], "vertices": [], "faces": [], "root_vertices": []}
     obstacles = {"names": [], "vertices": [], "faces": []}
-    for spec, idx in segment(pcd, h, p):
-        sub = _oriented(pcd.select_by_index(idx.tolist()), spec.get("toward"))
+    parts = segment(pcd, h, p)
+    P = np.asarray(pcd.points)
+    for k, (spec, idx) in enumerate(parts):
         name = str(spec["name"])
+        sides = int(spec.get("sides", p.sides))
+        if spec["role"] == "surface" and sides == 2:
+            sub = pcd.select_by_index(idx.tolist())
+            if not stats["normals_given"] or spec.get("toward") is not None:
+                sub = (_oriented(sub, spec["toward"]) if spec.get("toward") is not None
+                       else _oriented_across(sub, p.two_sided_radius_m))
+            others = np.concatenate([i for j, (_, i) in enumerate(parts) if j != k] or [np.zeros(0, np.int64)])
+            if not len(others):
+                raise InputError(f"point cloud object {name!r} (two-sided): no other object for its root to stand on")
+            tree, gap = cKDTree(P[others]), p.root_gap_m or 3.0 * h
+            V, F = reconstruct_two_sided(sub, h, p, name, lambda Q: tree.query(Q)[0] <= gap)
+        elif spec["role"] == "surface":
+            V, F = reconstruct_sheet(_oriented(pcd.select_by_index(idx.tolist()), spec.get("toward")), h, p, name)
+        else:
+            V, F = reconstruct_obstacle(_oriented(pcd.select_by_index(idx.tolist()), spec.get("toward")), p, name)
         if spec["role"] == "surface":
-            V, F = reconstruct_surface(sub, h, p, name)
             label = f"surface {name!r} (reconstructed from {len(idx)} points)"
             V, F, old_to_new = val.merge_duplicates(V, F)
             notes += val.check_surface(V, F, label)
             R = val.root_vertices(V, F, spec.get("root", p.root), label, old_to_new)
-            for k, v in (("names", name), ("vertices", V), ("faces", F), ("root_vertices", R.astype(np.int64))):
-                surfaces[k].append(v)
+            for key, v in (("names", name), ("vertices", V), ("faces", F), ("root_vertices", R.astype(np.int64))):
+                surfaces[key].append(v)
             area = float(val.triangle_areas(V, F).sum())
-            notes.append(f"{name}: surface of {len(F)} triangles, {area:.4f} m² from {len(idx)} points")
+            notes.append(f"{name}: {'two-sided ' if sides == 2 else ''}surface of {len(F)} triangles, {area:.4f} m² "
+                         f"from {len(idx)} points")
         else:
-            V, F = reconstruct_obstacle(sub, p, name)
             F, warn = val.check_obstacle(V, F, f"obstacle {name!r} (reconstructed from {len(idx)} points)")
             notes += warn
-            for k, v in (("names", name), ("vertices", V), ("faces", F)):
-                obstacles[k].append(v)
+            for key, v in (("names", name), ("vertices", V), ("faces", F)):
+                obstacles[key].append(v)
             notes.append(f"{name}: obstacle of {len(F)} triangles from {len(idx)} points")
     return (SurfaceSet(**surfaces),
             ObstacleSet(**obstacles, no_go=val.check_no_go(p.no_go, f"{where}.no_go")), notes)

@@ -44,6 +44,16 @@ def distances(mesh: trimesh.Trimesh, P: np.ndarray) -> np.ndarray:
     return s.compute_distance(o3d.core.Tensor(np.asarray(P, np.float32))).numpy()
 
 
+def nearest_normals(mesh: trimesh.Trimesh, P: np.ndarray) -> np.ndarray:
+    """The normal of the mesh's triangle nearest each point."""
+    import open3d as o3d
+
+    s = o3d.t.geometry.RaycastingScene()
+    s.add_triangles(o3d.core.Tensor(np.asarray(mesh.vertices, np.float32)), o3d.core.Tensor(np.asarray(mesh.faces, np.uint32)))
+    ids = s.compute_closest_points(o3d.core.Tensor(np.asarray(P, np.float32)))["primitive_ids"].numpy()
+    return np.asarray(mesh.face_normals)[ids]
+
+
 @pytest.mark.parametrize("holes", [False, True])
 def test_noisy_scan_is_reconstructed_close_to_the_meshes(tmp_path, holes):
     path, wok, box = scan(tmp_path, holes=holes)
@@ -90,5 +100,50 @@ def test_bad_clouds_and_params_are_refused(tmp_path):
         load_point_cloud_scene(PointCloudSceneParams(path=str(path), objects=[far]))
     with pytest.raises(ConfigError, match="no object has role: surface"):
         load_point_cloud_scene(PointCloudSceneParams(path=str(path), objects=[dict(WOK_BOX, role="obstacle")]))
-    with pytest.raises(ConfigError, match="needs name, role, min, max"):
+    with pytest.raises(ConfigError, match="needs name, role and a region"):
         load_point_cloud_scene(PointCloudSceneParams(path=str(path), objects=[{"name": "x"}]))
+
+
+def test_the_default_scene_is_reconstructed_from_its_noisy_scan(tmp_path):
+    """The default propeller scene scanned (σ = 2 mm, 3–5 mm apart, holes, strays, scanner
+    normals) and reconstructed with +experiment=propeller_scan's segmentation: three two-sided
+    blades, each one sheet open at the hub, near the generated blade surfaces; hub and rudder
+    closed obstacles near theirs."""
+    from omegaconf import OmegaConf
+
+    from propcover.plugins.scene.generated import BSeriesRudderParams, generate
+    from propcover.plugins.scene.simulated_scan import default_scene_scan, write_xyzn
+    from propcover.plugins.scene.validate import boundary_loops
+
+    P, N = default_scene_scan()
+    path = tmp_path / "propeller.xyzn"
+    write_xyzn(path, P, N)
+    cfg = OmegaConf.to_container(OmegaConf.load(ROOT / "configs" / "experiment" / "propeller_scan.yaml").scene)
+    surfaces, obstacles, _ = load_point_cloud_scene(PointCloudSceneParams(**dict(cfg, path=str(path))))
+    true_s, true_o, _, _ = generate(BSeriesRudderParams())
+    assert sorted(surfaces.names) == ["surface_0", "surface_1", "surface_2"]
+    assert obstacles.names == ["hub", "rudder"]
+    blades = [trimesh.Trimesh(V, F, process=False) for V, F in zip(true_s.vertices, true_s.faces)]
+    for V, F, R in zip(surfaces.vertices, surfaces.faces, surfaces.root_vertices):
+        rec = trimesh.Trimesh(V, F, process=False)
+        # which blade: the one nearest the sheet's centroid
+        blade = min(blades, key=lambda b: np.linalg.norm(b.vertices.mean(axis=0) - V.mean(axis=0)))
+        assert rec.area == pytest.approx(blade.area, rel=0.08)  # holes, the root ring and the thin edges are open
+        d_rec = distances(blade, trimesh.sample.sample_surface_even(rec, 20000, seed=3)[0])
+        assert np.quantile(d_rec, 0.99) < 0.004 and d_rec.max() < 0.015
+        true_pts = trimesh.sample.sample_surface_even(blade, 20000, seed=2)[0]
+        far = np.hypot(true_pts[:, 1], true_pts[:, 2]) > 0.09  # beyond the root band the hub region takes
+        assert np.quantile(distances(rec, true_pts[far]), 0.98) < 0.006
+        # both faces: the sheet's triangles face out of the blade on both sides, as the blade's do
+        # where they are nearest; one boundary loop besides the scan holes, the root at the hub
+        assert np.mean(np.einsum("ij,ij->i", rec.face_normals, nearest_normals(blade, rec.triangles_center)) > 0) > 0.97
+        loops = sorted(boundary_loops(F), key=len)
+        assert set(loops[-1].tolist()) == set(R.tolist())
+        r_root = np.hypot(V[R, 1], V[R, 2])  # the hub region ends at r = 8 cm; the faces' trimmed corners reach higher
+        assert np.median(r_root) < 0.085 and r_root.max() < 0.12
+    for name in ("hub", "rudder"):
+        V, F = obstacles.vertices[obstacles.names.index(name)], obstacles.faces[obstacles.names.index(name)]
+        true = true_o.names.index(name)
+        tm = trimesh.Trimesh(true_o.vertices[true], true_o.faces[true], process=False)
+        d = distances(tm, V)  # the hub's includes the blade roots inside its cylinder (≤ 8 mm out)
+        assert np.median(d) < 0.003 and np.quantile(d, 0.99) < 0.015
