@@ -14,3 +14,5 @@ heat_robust: false  # potpourri3d robust heat method (intrinsic Delaunay), for p
 crease_angle_deg: 60.0  # normals smoothed only over faces within this angle
 rim_tol_m: 0.0002  # a point this close to a face across a crease is on a sharp rim [m]
 rim_inset_m: 0.001  # a rim point is moved this far onto one face [m]
+tau_p_m: ${paper.tau_p_m}  # τ_p of the run: the file's must not be stricter [m]
+tau_o: ${paper.tau_o}  # τ_o of the run: the file's must not be stricter

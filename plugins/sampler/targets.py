@@ -8,6 +8,14 @@ A CSV file in one of two layouts (found from its header; ``#`` lines are comment
   axis that points into the surface, so the outward surface normal is minus that axis);
 * points: ``x,y,z`` with optional ``nx,ny,nz`` (an outward normal, any length).
 
+**Tolerances** a file may state: for the whole file in comment lines ``# tau_p_m: 0.002``
+(position tolerance τ_p [m]) and ``# tau_o: 0.1`` (orientation tolerance on |σ_t·n + 1|), and
+per target in optional extra columns ``tau_p_m`` and ``tau_o`` (a row's value wins over the
+file's). The run's tolerances (``paper.tau_p_m``, ``paper.tau_o``: IK (2b, 2c), the connections
+(4a) and the verifier use them) must be at least as strict as the strictest the file asks
+for, or the run is refused before anything is computed, naming the line and the override to
+use; a plan never meets a file's tolerances more loosely than it states them.
+
 Every target is projected onto the closest surface to clean (its closest triangle), and a
 target farther than ``max_offset_m`` from every surface is refused with its row and distance.
 The sample's normal is the mesh's normal where the target lands (the rule of every sampler:
@@ -27,7 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
-from propcover.core.errors import InputError
+from propcover.core.errors import ConfigError, InputError
 from propcover.core.params import param
 from propcover.core.registry import register
 from propcover.core.stage import Stage
@@ -38,6 +46,7 @@ from propcover.plugins.scene.artifacts import SurfaceSet
 
 POSE_COLUMNS = ["time", "target-POS_X", "target-POS_Y", "target-POS_Z",
                 "target-ROT_X", "target-ROT_Y", "target-ROT_Z", "target-ROT_W"]
+TOLERANCES = ("tau_p_m", "tau_o")
 AXES = {"x": (0, 1.0), "-x": (0, -1.0), "y": (1, 1.0), "-y": (1, -1.0), "z": (2, 1.0), "-z": (2, -1.0)}
 
 
@@ -59,6 +68,8 @@ class TargetsParams:
     crease_angle_deg: float = param(60.0, gt=0.0, le=180.0, help="normals smoothed only over faces within this angle")
     rim_tol_m: float = param(2e-4, ge=0.0, help="a point this close to a face across a crease is on a sharp rim [m]")
     rim_inset_m: float = param(1e-3, gt=0.0, help="a rim point is moved this far onto one face [m]")
+    tau_p_m: float = param(0.005, gt=0.0, link="paper.tau_p_m", help="τ_p of the run: the file's must not be stricter [m]")
+    tau_o: float = param(0.2, gt=0.0, le=2.0, link="paper.tau_o", help="τ_o of the run: the file's must not be stricter")
 
 
 @dataclass
@@ -70,6 +81,11 @@ class TargetFile:
     normals: np.ndarray | None
     rows: np.ndarray
     layout: str  # "poses" | "points"
+    #: per target, the tolerances the file asks for (its column, else its ``# tau_...:`` line; inf: none)
+    tau_p_m: np.ndarray | None = None
+    tau_o: np.ndarray | None = None
+    #: where the file states them: the ``# tau_...:`` line numbers (0: not stated)
+    header_lines: dict | None = None
 
 
 def quaternion_axis(q: np.ndarray, axis: str) -> np.ndarray:
@@ -94,6 +110,18 @@ def read_targets(path: str | Path, units_scale: float = 1.0, pose_axis: str = "z
     except OSError as exc:
         raise InputError(f"target file {str(p)!r} is unreadable: {exc.strerror or exc}") from None
     lines = [(k + 1, ln) for k, ln in enumerate(text.splitlines()) if ln.strip() and not ln.lstrip().startswith("#")]
+    stated, stated_at = {}, {}
+    for k, ln in enumerate(text.splitlines()):
+        body = ln.strip().lstrip("#").strip()
+        if ln.lstrip().startswith("#") and ":" in body and body.split(":", 1)[0].strip() in TOLERANCES:
+            key, value = (t.strip() for t in body.split(":", 1))
+            try:
+                stated[key] = float(value)
+            except ValueError:
+                raise InputError(f"target file {str(p)!r} line {k + 1}: {key} must be a number, got {value!r}") from None
+            if not stated[key] > 0:
+                raise InputError(f"target file {str(p)!r} line {k + 1}: {key} = {value} must be > 0")
+            stated_at[key] = k + 1
     if len(lines) < 2:
         raise InputError(f"target file {str(p)!r} has no header and data rows")
     header = [h.strip() for h in next(csv.reader(io.StringIO(lines[0][1])))]
@@ -105,6 +133,7 @@ def read_targets(path: str | Path, units_scale: float = 1.0, pose_axis: str = "z
     else:
         raise InputError(f"target file {str(p)!r}: header {','.join(header)!r} is neither "
                          f"{','.join(POSE_COLUMNS)!r} nor 'x,y,z[,nx,ny,nz]'")
+    cols += [c for c in TOLERANCES if c in header]
     idx = [header.index(c) for c in cols]
     rows, vals = [], []
     for row_no, ln in lines[1:]:
@@ -136,7 +165,37 @@ def read_targets(path: str | Path, units_scale: float = 1.0, pose_axis: str = "z
         if len(bad):
             raise InputError(f"target file {str(p)!r} line {rows[bad[0]]}: the normal is zero")
         N = n / nn[:, None]
-    return TargetFile(P, N, np.asarray(rows, dtype=np.int64), layout)
+    tol = {}
+    for key in TOLERANCES:
+        t = np.full(len(V), stated.get(key, np.inf))
+        if key in cols:
+            t = V[:, cols.index(key)].copy()
+            bad = np.flatnonzero(~(t > 0))
+            if len(bad):
+                raise InputError(f"target file {str(p)!r} line {rows[bad[0]]}: {key} = {t[bad[0]]:g} must be > 0")
+        tol[key] = t
+    tol["tau_p_m"] = tol["tau_p_m"] * (float(units_scale) if "tau_p_m" in cols else 1.0)  # a column is in file units
+    return TargetFile(P, N, np.asarray(rows, dtype=np.int64), layout, tol["tau_p_m"], tol["tau_o"],
+                      {k: stated_at.get(k, 0) for k in TOLERANCES})
+
+
+def check_tolerances(targets: TargetFile, tau_p_m: float, tau_o: float, label: str) -> list[str]:
+    """ConfigError unless the run's tolerances are at least as strict as every target's;
+    returns a note of what the file asks for (nothing if it states no tolerance)."""
+    notes = []
+    for key, run, unit in (("tau_p_m", tau_p_m, " m"), ("tau_o", tau_o, "")):
+        t = getattr(targets, key)
+        if t is None or not np.isfinite(t).any():
+            continue
+        k = int(np.argmin(t))
+        where = (f"line {targets.rows[k]}" if not targets.header_lines.get(key) or t[k] < np.max(t)
+                 else f"line {targets.header_lines[key]}")
+        if run > t[k] + 1e-12:
+            raise ConfigError(f"target file {label!r} asks for {key} ≤ {t[k]:g}{unit} ({where}), but the run's is "
+                              f"{run:g}{unit}: run with paper.{key}={t[k]:g} (IK, the connections and the verifier "
+                              f"use it)")
+        notes.append(f"{key} ≤ {t[k]:g}{unit} asked by the file ({where}), met by the run's {run:g}{unit}")
+    return notes
 
 
 def _closest(V: np.ndarray, F: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -237,13 +296,16 @@ class TargetsSampler(Stage):
         return [Path(self.params.path)] if self.params.path else []
 
     def validate(self) -> None:
-        """Read and parse the target file before any node is computed."""
-        read_targets(self.params.path, self.params.units_scale, self.params.pose_axis)
+        """Read and parse the target file, and check its tolerances, before any node is computed."""
+        p = self.params
+        check_tolerances(read_targets(p.path, p.units_scale, p.pose_axis), p.tau_p_m, p.tau_o, p.path)
 
     def run(self, inputs, ctx):
         p = self.params
         s: SurfaceSet = inputs["surfaces"]
         targets = read_targets(p.path, p.units_scale, p.pose_axis)
+        for msg in check_tolerances(targets, p.tau_p_m, p.tau_o, p.path):
+            ctx.note(msg)
         parts = project_targets(targets, s, p, p.path)
         h = parts[0]["h"]
         for n, r in zip(s.names, parts):

@@ -82,6 +82,8 @@ def test_targets_off_the_surface_or_on_its_other_side_are_refused(tmp_path):
     ("x,y,z\n0,0,zero\n", r"line 2: expected numbers in columns \['x', 'y', 'z'\]"),
     ("x,y,z\n0,0,nan\n", "line 2: non-finite value"),
     ("x,y,z,nx,ny,nz\n0,0,0,0,0,0\n", "line 2: the normal is zero"),
+    ("# tau_p_m: tight\nx,y,z\n0,0,0\n", "line 1: tau_p_m must be a number, got 'tight'"),
+    ("x,y,z,tau_o\n0,0,0,0.1\n0.1,0,0,-1\n", "line 3: tau_o = -1 must be > 0"),
     ("time,target-POS_X,target-POS_Y,target-POS_Z,target-ROT_X,target-ROT_Y,target-ROT_Z,target-ROT_W\n0,0,0,0,1,1,0,0\n",
      "line 2: the quaternion .* is not a unit quaternion"),
 ])
@@ -95,3 +97,27 @@ def test_missing_file_and_empty_path():
         read_targets("/nonexistent/targets.csv")
     with pytest.raises(InputError, match="path is empty"):
         project_targets(read_targets(""), plate(), TargetsParams(), "")
+
+
+def test_a_file_s_tolerances_must_be_met_by_the_run(tmp_path):
+    from propcover.core.errors import ConfigError
+    from propcover.plugins.sampler.targets import check_tolerances
+
+    text = "# tau_p_m: 0.003\nx,y,z,tau_o\n0.0,0.0,0.0,0.15\n0.05,0.0,0.0,0.1\n-0.05,0.0,0.0,0.2\n"
+    f = write(tmp_path, text)
+    t = read_targets(f)
+    np.testing.assert_allclose(t.tau_p_m, 0.003) and np.testing.assert_allclose(t.tau_o, [0.15, 0.1, 0.2])
+    with pytest.raises(ConfigError, match=r"asks for tau_p_m ≤ 0.003 m \(line 1\), but the run's is 0.005 m: run "
+                                          r"with paper.tau_p_m=0.003"):
+        check_tolerances(t, 0.005, 0.05, str(f))
+    with pytest.raises(ConfigError, match=r"asks for tau_o ≤ 0.1 \(line 4\).*paper.tau_o=0.1"):
+        check_tolerances(t, 0.002, 0.2, str(f))
+    notes = check_tolerances(t, 0.003, 0.1, str(f))
+    assert len(notes) == 2 and "met by the run's" in notes[0]
+    # the stage refuses before computing anything; a file without tolerances asks nothing
+    with pytest.raises(ConfigError, match="paper.tau_p_m=0.003"):
+        REGISTRY.get("sampler", "targets")(TargetsParams(path=str(f))).validate()
+    assert check_tolerances(read_targets(write(tmp_path, "x,y,z\n0,0,0\n0.1,0,0\n")), 0.005, 0.2, "f") == []
+    # a column in millimetres is scaled with the positions
+    mm = read_targets(write(tmp_path, "x,y,z,tau_p_m\n0,0,0,2\n100,0,0,3\n"), units_scale=0.001)
+    np.testing.assert_allclose(mm.tau_p_m, [0.002, 0.003])
