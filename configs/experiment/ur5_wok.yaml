@@ -27,5 +27,4 @@ sampler:
   path: examples/ur5_wok/targets.csv   # 71 target poses, tool z into the surface
   pose_axis: z
 paper:
-  m_sam: 20        # a 6-DOF arm has at most 8 IK branches per pose (docs/examples.md: choosing m_sam)
   tau_c_m: 0.3     # τ_C scaled to the wok (0.25 m across)

@@ -27,5 +27,4 @@ sampler:
   path: examples/ur5_wok/targets.csv
   pose_axis: z
 paper:
-  m_sam: 20
   tau_c_m: 0.3

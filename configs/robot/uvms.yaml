@@ -32,4 +32,4 @@ vehicle_ang_jerk: 0.5  # vehicle roll/pitch/yaw jerk limit [rad/s³] (assumed: 1
 arm_jerk: 5.0  # arm joint jerk limit [rad/s³] (assumed: 10 × arm_acc per s)
 home_q_rad: [3.1416, 1.5708, 1.5708, 3.1416]  # arm home configuration [rad]
 sphere_cell_m: 0.14  # max cell edge of the sphere cover of boxes [m]
-self_collision: false  # the planner also keeps non-adjacent links apart (sphere pairs; off: the Alpha 5's limits and (2e) keep them apart, and the verifier checks the URDF bodies exactly either way)
+self_collision: true  # the planner also keeps non-adjacent links apart (sphere pairs; the Alpha 5's limits and (2e) alone do not: m2_link reached 1.6 mm into m1_link; the verifier checks the URDF bodies exactly either way)

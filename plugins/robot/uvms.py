@@ -108,9 +108,9 @@ class UVMSParams:
     arm_jerk: float = param(5.0, gt=0.0, help="arm joint jerk limit [rad/s³] (assumed: 10 × arm_acc per s)")
     home_q_rad: list[float] = param([3.1416, 1.5708, 1.5708, 3.1416], help="arm home configuration [rad]")
     sphere_cell_m: float = param(0.14, gt=0.0, help="max cell edge of the sphere cover of boxes [m]")
-    self_collision: bool = param(False, help="the planner also keeps non-adjacent links apart (sphere pairs; off: "
-                                             "the Alpha 5's limits and (2e) keep them apart, and the verifier "
-                                             "checks the URDF bodies exactly either way)")
+    self_collision: bool = param(True, help="the planner also keeps non-adjacent links apart (sphere pairs; the "
+                                            "Alpha 5's limits and (2e) alone do not: m2_link reached 1.6 mm into "
+                                            "m1_link; the verifier checks the URDF bodies exactly either way)")
 
     def validate(self, where: str) -> None:
         for name, k in (("hull_size_m", 3), ("arm_mount_xyz_m", 3), ("arm2_mount_xyz_m", 3),
