@@ -17,6 +17,8 @@ scene:
   rest_surfaces: 3  # the three blades: what is left, clustered
   rest: drop        # stray points
   sides: 2          # a blade's pressure and suction faces, open at the hub
+  smooth_neighbours: 64      # blade faces: triangle normals within 1.9° of the true (median; 32 and 2x: 4.2°)
+  surface_spacing_factor: 3  # 9 mm triangles: the 5 cm disk lies flat on them
   no_go:            # the vessel's, as scene=bseries_rudder states them
     - {name: hull_behind_propeller, type: halfspace, normal: [-1, 0, 0], offset: 0.38}
     - {name: above_rudder, type: halfspace, normal: [0, 0, 1], offset: 0.85}
