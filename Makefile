@@ -33,8 +33,10 @@ test: setup
 test-all: setup
 	$(PY) -m pytest -q
 
+# Every benchmark runs; one that misses its target (exit 1) is listed at the end, and make fails.
 bench: setup
-	@for f in bench/bench_*.py; do echo "## $$f"; $(PY) $$f || exit 1; echo; done
+	@failed=""; for f in bench/bench_*.py; do echo "## $$f"; $(PY) $$f || failed="$$failed $$f"; echo; done; \
+	if [ -n "$$failed" ]; then echo "missed their targets:$$failed"; exit 1; fi
 
 # The paper's experiments: 10 rudder angles each, then Table I, ratios, checks and figures.
 # A failed job does not stop the others; the report lists it and does not count it.
