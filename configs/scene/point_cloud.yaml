@@ -8,7 +8,12 @@ voxel_m: 0.0  # voxel downsampling size [m] (0 = keep every point)
 outlier_neighbours: 20  # statistical outlier removal: neighbours per point (0 = off)
 outlier_std: 2.0  # statistical outlier removal: drop points this many std above
 normal_radius_m: 0.0  # normal estimation radius [m] (0 = 3 × median spacing)
-objects: []  # objects by region: [{name, role: surface|obstacle, min: [x,y,z], max: [x,y,z] (a box) or center: [x,y,z], axis: [x,y,z], radius, length (a cylinder), toward: [x,y,z] (the side to face), root, sides (surfaces)}]
+objects: []  # objects by region: [{name, role: surface|obstacle, min: [x,y,z], max: [x,y,z] (a box) or center: [x,y,z], axis: [x,y,z], radius, length (a cylinder) or label: int (the points of that label), toward: [x,y,z] (the side to face), root, sides (surfaces)}]
+label_field: label  # the per-point integer attribute an object's `label` selects (PLY / PCD attribute; text: the last column of x y z [nx ny nz] label)
+planes: 0  # RANSAC planes (a floor, a wall, the hull) taken out of the points in no region before DBSCAN, largest first (seeded), each an open obstacle sheet plane_k or dropped (plane_role)
+plane_distance_m: 0.0  # RANSAC inlier distance [m] (0 = 2 × median spacing)
+plane_min_points: 200  # a plane with fewer inliers is not taken out (and no later one)
+plane_role: obstacle  # what a plane becomes
 rest: obstacles  # points in no region: DBSCAN clusters; those not made surfaces are obstacles, or dropped
 rest_surfaces: 0  # the largest this many DBSCAN clusters of the rest are surfaces to clean (named surface_0, surface_1, ...)
 sides: 1  # surfaces: 1 = one sheet seen from one side; 2 = both faces of a thin body (a blade), zipped along its edges, open where it meets another object (an object's own `sides` overrides)

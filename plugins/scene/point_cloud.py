@@ -9,10 +9,13 @@ Open3D turns the cloud into the scene's meshes, step by step:
    above the cloud's is dropped);
 3. **normals**: given ones are kept, else estimated from neighbours within
    ``normal_radius_m`` (default 3 × the median point spacing);
-4. **segmentation** into objects: each user region of ``objects`` (a box ``min``/``max``, or a
-   cylinder ``center``/``axis``/``radius``/``length``, as a hub on its shaft) takes the points
-   inside it (first region first) as one object, a surface to clean or an obstacle
-   (``role``); the points in no region are DBSCAN-clustered (clusters of at least
+4. **segmentation** into objects: each user region of ``objects`` (a box ``min``/``max``, a
+   cylinder ``center``/``axis``/``radius``/``length``, as a hub on its shaft, or a ``label``
+   of a labelled cloud: a PLY / PCD attribute ``label_field``, a text file's last column)
+   takes the points inside it (first region first) as one object, a surface to clean or an
+   obstacle (``role``); from the points in no region, ``planes`` RANSAC planes are taken
+   out (a floor, a wall, the hull: seeded, largest first, open obstacle sheets ``plane_k``
+   or dropped), and the rest is DBSCAN-clustered (clusters of at least
    ``dbscan_min_points`` within ``dbscan_eps_m``; default ε = 3 × the spacing): the
    ``rest_surfaces`` largest clusters are surfaces to clean, the others obstacles
    (``rest: obstacles``) or dropped (``rest: drop``);
@@ -57,7 +60,7 @@ from propcover.plugins.scene import validate as val
 from propcover.plugins.scene.artifacts import ObstacleSet, SurfaceSet
 from propcover.plugins.scene.viz import export_scene, log_scene
 
-OBJECT_KEYS = {"name", "role", "min", "max", "center", "axis", "radius", "length", "toward", "root", "sides"}
+OBJECT_KEYS = {"name", "role", "min", "max", "center", "axis", "radius", "length", "label", "toward", "root", "sides"}
 BOX_KEYS, CYLINDER_KEYS = {"min", "max"}, {"center", "axis", "radius", "length"}
 
 
@@ -73,7 +76,16 @@ class PointCloudSceneParams:
     normal_radius_m: float = param(0.0, ge=0.0, help="normal estimation radius [m] (0 = 3 × median spacing)")
     objects: list[dict] = param([], help="objects by region: [{name, role: surface|obstacle, min: [x,y,z], max: "
                                          "[x,y,z] (a box) or center: [x,y,z], axis: [x,y,z], radius, length (a "
-                                         "cylinder), toward: [x,y,z] (the side to face), root, sides (surfaces)}]")
+                                         "cylinder) or label: int (the points of that label), toward: [x,y,z] (the "
+                                         "side to face), root, sides (surfaces)}]")
+    label_field: str = param("label", help="the per-point integer attribute an object's `label` selects (PLY / PCD "
+                                           "attribute; text: the last column of x y z [nx ny nz] label)")
+    planes: int = param(0, ge=0, help="RANSAC planes (a floor, a wall, the hull) taken out of the points in no region "
+                                      "before DBSCAN, largest first (seeded), each an open obstacle sheet plane_k "
+                                      "or dropped (plane_role)")
+    plane_distance_m: float = param(0.0, ge=0.0, help="RANSAC inlier distance [m] (0 = 2 × median spacing)")
+    plane_min_points: int = param(200, ge=3, help="a plane with fewer inliers is not taken out (and no later one)")
+    plane_role: str = param("obstacle", choices=("obstacle", "drop"), help="what a plane becomes")
     rest: str = param("obstacles", choices=("obstacles", "drop"),
                       help="points in no region: DBSCAN clusters; those not made surfaces are obstacles, or dropped")
     rest_surfaces: int = param(0, ge=0, help="the largest this many DBSCAN clusters of the rest are surfaces to "
@@ -117,6 +129,12 @@ class PointCloudSceneParams:
                 raise ConfigError(f"{where}.objects[{k}].role = {o['role']!r}: surface or obstacle")
             if o.get("sides", 1) not in (1, 2):
                 raise ConfigError(f"{where}.objects[{k}].sides = {o['sides']!r}: 1 or 2")
+            shapes = [BOX_KEYS <= set(o), CYLINDER_KEYS <= set(o), "label" in o]
+            if sum(shapes) != 1 or (not shapes[0] and BOX_KEYS & set(o)) or (not shapes[1] and CYLINDER_KEYS & set(o)):
+                raise ConfigError(f"{where}.objects[{k}] ({o['name']!r}): give one region: a box (min, max), a "
+                                  f"cylinder (center, axis, radius, length) or a label; got keys {sorted(o)}")
+            if shapes[2] and not isinstance(o["label"], int):
+                raise ConfigError(f"{where}.objects[{k}] ({o['name']!r}): label = {o['label']!r} must be an integer")
             if BOX_KEYS <= set(o) and not CYLINDER_KEYS & set(o):
                 lo, hi = np.asarray(o["min"], float), np.asarray(o["max"], float)
                 if lo.shape != (3,) or hi.shape != (3,) or np.any(hi <= lo):
@@ -129,9 +147,6 @@ class PointCloudSceneParams:
                 if not (float(o["radius"]) > 0 and float(o["length"]) > 0):
                     raise ConfigError(f"{where}.objects[{k}] ({o['name']!r}): radius {o['radius']} and length "
                                       f"{o['length']} must be > 0")
-            else:
-                raise ConfigError(f"{where}.objects[{k}] ({o['name']!r}): give a box (min, max) or a cylinder "
-                                  f"(center, axis, radius, length), not both; got keys {sorted(o)}")
 
 
 def require_surface(p: PointCloudSceneParams, where: str) -> None:
@@ -163,6 +178,52 @@ def read_cloud(path: str, units_scale: float) -> Any:
     if units_scale != 1.0:
         pcd.scale(units_scale, center=np.zeros(3))
     return pcd
+
+
+def read_labels(path: str, field: str) -> np.ndarray:
+    """The per-point integer labels of a cloud file (its ``field`` attribute; text: the last
+    column), in the file's point order; InputError naming what the file has otherwise."""
+    import open3d as o3d
+
+    p = Path(path).expanduser()
+    if p.suffix.lower() in (".ply", ".pcd"):
+        t = o3d.t.io.read_point_cloud(str(p))
+        if field not in t.point:
+            raise InputError(f"point cloud {str(p)!r} has no per-point {field!r} attribute for the objects' labels "
+                             f"(it has {sorted(k for k in t.point if k != 'positions')}); set scene.label_field")
+        return np.asarray(t.point[field].numpy()).reshape(-1).astype(np.int64)
+    try:
+        A = np.loadtxt(p, ndmin=2, comments="#")
+    except ValueError as exc:
+        raise InputError(f"point cloud {str(p)!r}: cannot read a label column ({exc})") from None
+    if A.shape[1] not in (4, 7):
+        raise InputError(f"point cloud {str(p)!r}: objects use labels, so its rows must be x y z label or x y z nx ny "
+                         f"nz label; they have {A.shape[1]} columns")
+    if not np.all(A[:, -1] == np.round(A[:, -1])):
+        raise InputError(f"point cloud {str(p)!r}: the label column (the last) holds non-integers")
+    return A[:, -1].astype(np.int64)
+
+
+def ransac_plane(P: np.ndarray, dist_m: float, iterations: int = 500, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """(unit normal n, offset d) of the plane n·x = d with the most points within ``dist_m``,
+    refined by least squares on them; and the inlier mask. Seeded and single-threaded (Open3D's
+    segment_plane runs its trials in parallel), so the same points give the same plane."""
+    rng = np.random.default_rng(seed)
+    tri = P[rng.integers(0, len(P), size=(iterations, 3))]
+    n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    ok = np.linalg.norm(n, axis=1) > 1e-12
+    n, tri = n[ok] / np.linalg.norm(n[ok], axis=1, keepdims=True), tri[ok]
+    d = np.einsum("ij,ij->i", n, tri[:, 0])
+    best, best_count = 0, -1
+    for k in range(0, len(n), 64):  # inlier counts in blocks: (64, N) at a time
+        counts = (np.abs(P @ n[k:k + 64].T - d[k:k + 64]) <= dist_m).sum(axis=0)
+        if counts.max() > best_count:
+            best, best_count = k + int(np.argmax(counts)), int(counts.max())
+    inl = np.abs(P @ n[best] - d[best]) <= dist_m
+    c = P[inl].mean(axis=0)
+    normal = np.linalg.svd(P[inl] - c, full_matrices=False)[2][2]
+    inl = np.abs((P - c) @ normal) <= dist_m
+    return np.r_[normal, normal @ c], inl
 
 
 def median_spacing(P: np.ndarray) -> float:
@@ -395,8 +456,10 @@ def reconstruct_obstacle(pcd: Any, p: PointCloudSceneParams, name: str) -> tuple
     return _largest_part(V, F)
 
 
-def region_mask(o: dict, P: np.ndarray) -> np.ndarray:
-    """Which points lie in an object's region (a box, or a cylinder centred on ``center``)."""
+def region_mask(o: dict, P: np.ndarray, labels: np.ndarray | None = None) -> np.ndarray:
+    """Which points lie in an object's region (a box, a cylinder centred on ``center``, or a label)."""
+    if "label" in o:
+        return labels == int(o["label"])
     if "radius" in o:
         c, ax = np.asarray(o["center"], float), np.asarray(o["axis"], float)
         ax = ax / np.linalg.norm(ax)
@@ -408,23 +471,37 @@ def region_mask(o: dict, P: np.ndarray) -> np.ndarray:
 
 
 def _describe(o: dict) -> str:
+    if "label" in o:
+        return f"label {o['label']}"
     return (f"cylinder (centre {o['center']}, axis {o['axis']}, radius {o['radius']}, length {o['length']})"
             if "radius" in o else f"box {o['min']} .. {o['max']}")
 
 
-def segment(pcd: Any, h: float, p: PointCloudSceneParams) -> list[tuple[dict, np.ndarray]]:
-    """(object spec, point indices) per object: the regions first, then DBSCAN clusters of the
-    rest (the ``rest_surfaces`` largest are surfaces)."""
+def segment(pcd: Any, h: float, p: PointCloudSceneParams,
+            labels: np.ndarray | None = None) -> list[tuple[dict, np.ndarray]]:
+    """(object spec, point indices) per object: the regions first, then the RANSAC planes of
+    the rest (role "plane"), then DBSCAN clusters of what is left (the ``rest_surfaces``
+    largest are surfaces)."""
     P = np.asarray(pcd.points)
     free = np.ones(len(P), dtype=bool)
     out = []
     for o in p.objects:
-        idx = np.flatnonzero(free & region_mask(o, P))
+        idx = np.flatnonzero(free & region_mask(o, P, labels))
         if len(idx) < 10:
             raise InputError(f"point cloud object {o['name']!r}: its {_describe(o)} holds {len(idx)} points (after "
                              f"outlier removal and the regions before it); check the region and units_scale")
         free[idx] = False
         out.append((o, idx))
+    for k in range(p.planes):
+        rest = np.flatnonzero(free)
+        if len(rest) < p.plane_min_points:
+            break
+        _, inl = ransac_plane(P[rest], p.plane_distance_m or 2.0 * h, seed=k)
+        if inl.sum() < p.plane_min_points:
+            break
+        free[rest[inl]] = False
+        if p.plane_role == "obstacle":
+            out.append(({"name": f"plane_{k}", "role": "plane"}, rest[inl]))
     rest = np.flatnonzero(free)
     if (p.rest == "obstacles" or p.rest_surfaces) and len(rest) >= p.dbscan_min_points:
         sub = pcd.select_by_index(rest.tolist())
@@ -451,13 +528,22 @@ def load_point_cloud_scene(p: PointCloudSceneParams, where: str = "scene/point_c
 
     p.validate(where)
     require_surface(p, where)
-    pcd, stats = clean_cloud(read_cloud(p.path, p.units_scale), p)
+    raw = read_cloud(p.path, p.units_scale)
+    labels = None
+    if any("label" in o for o in p.objects):
+        labels = read_labels(p.path, p.label_field)
+        if len(labels) != len(raw.points):
+            raise InputError(f"point cloud {p.path!r}: {len(labels)} labels for {len(raw.points)} points")
+        tree_raw = cKDTree(np.asarray(raw.points))
+    pcd, stats = clean_cloud(raw, p)
+    if labels is not None:  # the cleaned points keep the label of the nearest point read
+        labels = labels[tree_raw.query(np.asarray(pcd.points))[1]]
     h = stats["spacing_m"]
     notes = [f"point cloud: {stats['read']} points read, {stats['downsampled']} after downsampling, {stats['kept']} "
              f"after outlier removal; median spacing {1000 * h:.1f} mm"]
     surfaces = {"names": [], "vertices": [], "faces": [], "root_vertices": []}
     obstacles = {"names": [], "vertices": [], "faces": []}
-    parts = segment(pcd, h, p)
+    parts = segment(pcd, h, p, labels)
     P = np.asarray(pcd.points)
     for k, (spec, idx) in enumerate(parts):
         name = str(spec["name"])
@@ -472,6 +558,10 @@ def load_point_cloud_scene(p: PointCloudSceneParams, where: str = "scene/point_c
                 raise InputError(f"point cloud object {name!r} (two-sided): no other object for its root to stand on")
             tree, gap = cKDTree(P[others]), p.root_gap_m or 3.0 * h
             V, F = reconstruct_two_sided(sub, h, p, name, lambda Q: tree.query(Q)[0] <= gap)
+        elif spec["role"] == "plane":  # an open sheet: a thin-shell obstacle
+            sub = pcd.select_by_index(idx.tolist()).voxel_down_sample(p.surface_spacing_factor * h)
+            V, F = _largest_part(*heightfield_mesh(np.asarray(sub.points, float),
+                                                   p.max_edge_factor * p.surface_spacing_factor * h))
         elif spec["role"] == "surface":
             V, F = reconstruct_sheet(_oriented(pcd.select_by_index(idx.tolist()), spec.get("toward")), h, p, name)
         else:

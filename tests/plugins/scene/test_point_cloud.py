@@ -147,3 +147,36 @@ def test_the_default_scene_is_reconstructed_from_its_noisy_scan(tmp_path):
         tm = trimesh.Trimesh(true_o.vertices[true], true_o.faces[true], process=False)
         d = distances(tm, V)  # the hub's includes the blade roots inside its cylinder (≤ 8 mm out)
         assert np.median(d) < 0.003 and np.quantile(d, 0.99) < 0.015
+
+
+def test_labels_and_planes_segment_a_scan(tmp_path):
+    """A labelled PLY selects the wok by its label; a floor under it is taken out as a RANSAC
+    plane (an open obstacle sheet) before DBSCAN, so it does not swallow the box."""
+    import open3d as o3d
+
+    path, wok, box = scan(tmp_path)
+    P = np.loadtxt(path)
+    rng = np.random.default_rng(5)
+    floor = np.c_[rng.uniform(0.1, 0.8, (20000, 2)), np.full(20000, -0.22) + rng.normal(scale=0.001, size=20000)]
+    floor[:, 1] -= 0.2
+    label = (distances(wok, P) < 0.004).astype(np.int32)  # 1 = the wok, 0 = the rest
+    P, label = np.vstack([P, floor]), np.r_[label, np.zeros(len(floor), np.int32)]
+    pc = o3d.t.geometry.PointCloud(o3d.core.Tensor(P.astype(np.float32)))
+    pc.point["label"] = o3d.core.Tensor(label[:, None])
+    ply = tmp_path / "labelled.ply"
+    o3d.t.io.write_point_cloud(str(ply), pc)
+    wok_by_label = {"name": "wok", "role": "surface", "label": 1, "toward": [0.45, 0.1, 0.5]}
+    s, o, notes = load_point_cloud_scene(PointCloudSceneParams(path=str(ply), objects=[wok_by_label], planes=1))
+    assert s.names == ["wok"] and o.names == ["plane_0", "object_0"]
+    rec = trimesh.Trimesh(s.vertices[0], s.faces[0], process=False)
+    assert rec.area == pytest.approx(wok.area, rel=0.10)
+    plane = o.vertices[0]
+    assert np.abs(plane[:, 2] + 0.22).max() < 0.005 and np.ptp(plane[:, 0]) > 0.6  # the floor, flat and whole
+    assert distances(box, np.asarray(o.vertices[1])).max() < 0.02  # the box, on its own
+    # the same file again: the same plane (seeded RANSAC)
+    s2, o2, _ = load_point_cloud_scene(PointCloudSceneParams(path=str(ply), objects=[wok_by_label], planes=1))
+    assert np.array_equal(o2.vertices[0], plane)
+    with pytest.raises(InputError, match="no per-point 'class' attribute"):
+        load_point_cloud_scene(PointCloudSceneParams(path=str(ply), objects=[wok_by_label], label_field="class"))
+    with pytest.raises(ConfigError, match="give one region"):
+        PointCloudSceneParams(path=str(ply), objects=[dict(wok_by_label, min=[0, 0, 0], max=[1, 1, 1])]).validate("s")
