@@ -165,7 +165,8 @@ def read_cloud(path: str, units_scale: float) -> Any:
     if not str(path):
         raise InputError("scene/point_cloud.path is empty: name the point cloud file")
     if not p.is_file():
-        raise InputError(f"point cloud {str(p)!r} does not exist")
+        raise InputError(f"point cloud {str(p)!r} does not exist: set scene.path to your cloud (the default scene's "
+                         f"simulated scan is written by python -m propcover.plugins.scene.simulated_scan --out {path})")
     fmt = {".xyz": "xyz", ".xyzn": "xyzn", ".pts": "pts", ".ply": "ply", ".pcd": "pcd", ".txt": "xyz"}.get(p.suffix.lower())
     if fmt is None:
         raise InputError(f"point cloud {str(p)!r}: unknown format {p.suffix!r} (use .ply, .pcd, .xyz, .xyzn, .pts)")
