@@ -13,8 +13,9 @@ Each runs on a fresh cache (a temporary folder, or ``--cache DIR``) from the rep
 and prints a Markdown table: the reconstruction (triangles, area, Hausdorff distances between
 each scanned surface and the mesh surface nearest it) and the plans (covered points, area
 coverage, lift-offs, verified, trajectory time, joint movement, wall time). Exits 1 unless
-every scan's plan verifies with coverage (the covered fraction of its own points, and the
-area coverage) within 5 % of its mesh run's and the same lift-offs (issue #26).
+every scan's plan verifies with area coverage within 5 % of its mesh run's and the same
+lift-offs (issue #26). The covered fraction of each run's own sample points is printed beside
+it: the two surfaces hold different points, so it is not the criterion.
 
     .venv/bin/python bench/bench_point_cloud.py [--scene wok|propeller|both] [--cache DIR]
 """
@@ -95,9 +96,10 @@ def compare(label: str, mesh_over: list[str], scan_over: list[str], mesh_names: 
     for key in ("surface_pieces", "components", "dropped_points"):
         print(f"| {key.replace('_', ' ')} | {m_mesh.get(key, '–')} | {m_scan.get(key, '–')} |")
     ok = (m_scan["verified"] is True and m_scan["lift_offs"] == m_mesh["lift_offs"]
-          and frac(m_scan) >= 0.95 * frac(m_mesh) and m_scan["area_coverage"] >= 0.95 * m_mesh["area_coverage"])
-    print(f"\n{label}: " + ("passed: the scan's plan verifies, coverage within 5 %, same lift-offs" if ok else
-                           "FAILED: the scan's plan is not within 5 % coverage / equal lift-offs of the mesh run"))
+          and m_scan["area_coverage"] >= 0.95 * m_mesh["area_coverage"])
+    print(f"\n{label}: " + ("passed: the scan's plan verifies, area coverage within 5 %, same lift-offs" if ok else
+                           "FAILED: the scan's plan does not verify, or is not within 5 % area coverage / equal "
+                           "lift-offs of the mesh run"))
     return ok
 
 

@@ -17,7 +17,7 @@ island_rounds: 8  # rounds that propagate the main piece's configurations into p
 island_tilt: 0.1  # in the island walks, the collision repair may tilt the tool axis within |σ_t·n + 1| ≤ this (< τ_o; 0 = axis exactly −n)
 island_seed_hops: 2  # an island point that no walk from its neighbours reaches is tried from main-piece nodes up to this many point edges away (1 = neighbours only)
 island_outward: true  # an island point that no walk from the main piece reaches is walked out of, from its nodes into its main-piece neighbours (ours; false = inward walks only)
-min_piece_points: 2  # surface pieces (E/F-connected) of fewer points of their own (points no main piece holds) are not covered: each would cost a touch-down, two lift-offs, for a spot of one tool disk (ours; 1 = cover every point, the paper)
+min_piece_points: 3  # surface pieces (E/F-connected) of fewer points of their own (points no main piece holds) are not covered: each would cost a touch-down, two lift-offs, for a spot of one tool disk (two points h apart fit under it; ours; 1 = cover every point, the paper)
 cover_nodes_only: true  # offer the tour only the nodes of the fewest surface pieces that hold every point: a node elsewhere can only add a lift-off (ours; false = every node, the paper)
 piece_liftoff_pairs: 4  # lift-off candidates planned between every two surface pieces left after the island continuation (nearest pairs in ‖ξ_i − ξ_j‖_A; ours; 0 = the paper: guide lift-offs only)
 liftoff_retries: 1  # planner attempts with other seeds for a lift-off candidate whose first call spent its budget of states checked; 0 = one call each

@@ -44,10 +44,11 @@ class LLParams(ConnectionParams):
     island_outward: bool = param(True, help="an island point that no walk from the main piece reaches is walked "
                                             "out of, from its nodes into its main-piece neighbours (ours; "
                                             "false = inward walks only)")
-    min_piece_points: int = param(2, ge=1, help="surface pieces (E/F-connected) of fewer points of their own (points "
+    min_piece_points: int = param(3, ge=1, help="surface pieces (E/F-connected) of fewer points of their own (points "
                                                 "no main piece holds) are not covered: "
                                                 "each would cost a touch-down, two lift-offs, for a spot of one "
-                                                "tool disk (ours; 1 = cover every point, the paper)")
+                                                "tool disk (two points h apart fit under it; ours; 1 = cover every "
+                                                "point, the paper)")
     cover_nodes_only: bool = param(True, help="offer the tour only the nodes of the fewest surface pieces that "
                                               "hold every point: a node elsewhere can only add a lift-off "
                                               "(ours; false = every node, the paper)")
