@@ -84,7 +84,7 @@ class TargetFile:
     #: per target, the tolerances the file asks for (its column, else its ``# tau_...:`` line; inf: none)
     tau_p_m: np.ndarray | None = None
     tau_o: np.ndarray | None = None
-    #: where the file states them: the ``# tau_...:`` line numbers (0: not stated)
+    #: where a ``# tau_...:`` line states one for the whole file: its line number (0: a column, or not stated)
     header_lines: dict | None = None
 
 
@@ -176,7 +176,7 @@ def read_targets(path: str | Path, units_scale: float = 1.0, pose_axis: str = "z
         tol[key] = t
     tol["tau_p_m"] = tol["tau_p_m"] * (float(units_scale) if "tau_p_m" in cols else 1.0)  # a column is in file units
     return TargetFile(P, N, np.asarray(rows, dtype=np.int64), layout, tol["tau_p_m"], tol["tau_o"],
-                      {k: stated_at.get(k, 0) for k in TOLERANCES})
+                      {k: 0 if k in cols else stated_at.get(k, 0) for k in TOLERANCES})
 
 
 def check_tolerances(targets: TargetFile, tau_p_m: float, tau_o: float, label: str) -> list[str]:
@@ -188,8 +188,7 @@ def check_tolerances(targets: TargetFile, tau_p_m: float, tau_o: float, label: s
         if t is None or not np.isfinite(t).any():
             continue
         k = int(np.argmin(t))
-        where = (f"line {targets.rows[k]}" if not targets.header_lines.get(key) or t[k] < np.max(t)
-                 else f"line {targets.header_lines[key]}")
+        where = f"line {targets.header_lines.get(key) or targets.rows[k]}"
         if run > t[k] + 1e-12:
             raise ConfigError(f"target file {label!r} asks for {key} ≤ {t[k]:g}{unit} ({where}), but the run's is "
                               f"{run:g}{unit}: run with paper.{key}={t[k]:g} (IK, the connections and the verifier "

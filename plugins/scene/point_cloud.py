@@ -135,11 +135,11 @@ class PointCloudSceneParams:
                                   f"cylinder (center, axis, radius, length) or a label; got keys {sorted(o)}")
             if shapes[2] and not isinstance(o["label"], int):
                 raise ConfigError(f"{where}.objects[{k}] ({o['name']!r}): label = {o['label']!r} must be an integer")
-            if BOX_KEYS <= set(o) and not CYLINDER_KEYS & set(o):
+            if shapes[0]:
                 lo, hi = np.asarray(o["min"], float), np.asarray(o["max"], float)
                 if lo.shape != (3,) or hi.shape != (3,) or np.any(hi <= lo):
                     raise ConfigError(f"{where}.objects[{k}] ({o['name']!r}): min {o['min']} must be below max {o['max']}")
-            elif CYLINDER_KEYS <= set(o) and not BOX_KEYS & set(o):
+            elif shapes[1]:
                 c, ax = np.asarray(o["center"], float), np.asarray(o["axis"], float)
                 if c.shape != (3,) or ax.shape != (3,) or not np.linalg.norm(ax) > 0:
                     raise ConfigError(f"{where}.objects[{k}] ({o['name']!r}): center and axis must be [x, y, z], "
@@ -327,7 +327,7 @@ def heightfield_mesh(P: np.ndarray, max_edge_m: float) -> tuple[np.ndarray, np.n
 
 def reconstruct_sheet(pcd: Any, h: float, p: PointCloudSceneParams, name: str) -> tuple[np.ndarray, np.ndarray]:
     """An open sheet through the points (plane-smoothed; height field or ball pivoting), its
-    largest part, its triangles facing the points' normals, duplicate vertices merged."""
+    largest part, its triangles facing the points' normals."""
     import open3d as o3d
 
     if p.smooth_neighbours:
@@ -360,7 +360,6 @@ def reconstruct_sheet(pcd: Any, h: float, p: PointCloudSceneParams, name: str) -
     fn = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
     if np.count_nonzero(np.einsum("ij,ij->i", fn, N[idx]) < 0) > len(F) / 2:  # one flip for the whole sheet: the
         F = F[:, ::-1]  # triangulation is consistently oriented, single noisy normals must not fold it
-    V, F, _ = val.merge_duplicates(V, F)
     return V, F
 
 
@@ -420,7 +419,8 @@ def reconstruct_two_sided(pcd: Any, h: float, p: PointCloudSceneParams, name: st
         if np.count_nonzero(side) < 10:
             raise InputError(f"point cloud object {name!r} (two-sided): one face has {np.count_nonzero(side)} "
                              f"points; is it one-sided (sides: 1)?")
-        faces.append(reconstruct_sheet(pcd.select_by_index(np.flatnonzero(side).tolist()), h, p, name))
+        V, F = reconstruct_sheet(pcd.select_by_index(np.flatnonzero(side).tolist()), h, p, name)
+        faces.append(val.merge_duplicates(V, F)[:2])  # one vertex per corner: its boundary loops are walked
     (VA, FA), (VB, FB) = faces
     for _ in range(max_rounds):
         V, F = zip_faces(VA, FA, VB, FB, near_root, name)
@@ -506,14 +506,14 @@ def segment(pcd: Any, h: float, p: PointCloudSceneParams,
     rest = np.flatnonzero(free)
     if (p.rest == "obstacles" or p.rest_surfaces) and len(rest) >= p.dbscan_min_points:
         sub = pcd.select_by_index(rest.tolist())
-        labels = np.asarray(sub.cluster_dbscan(eps=p.dbscan_eps_m or 3.0 * h, min_points=p.dbscan_core_points))
-        sizes = np.bincount(labels[labels >= 0]) if (labels >= 0).any() else np.zeros(0, np.int64)
+        cluster = np.asarray(sub.cluster_dbscan(eps=p.dbscan_eps_m or 3.0 * h, min_points=p.dbscan_core_points))
+        sizes = np.bincount(cluster[cluster >= 0]) if (cluster >= 0).any() else np.zeros(0, np.int64)
         order = [k for k in np.argsort(-sizes, kind="stable") if sizes[k] >= p.dbscan_min_points]  # largest first
         for rank, k in enumerate(order):
             if rank < p.rest_surfaces:
-                out.append(({"name": f"surface_{rank}", "role": "surface"}, rest[labels == k]))
+                out.append(({"name": f"surface_{rank}", "role": "surface"}, rest[cluster == k]))
             elif p.rest == "obstacles":
-                out.append(({"name": f"object_{rank - p.rest_surfaces}", "role": "obstacle"}, rest[labels == k]))
+                out.append(({"name": f"object_{rank - p.rest_surfaces}", "role": "obstacle"}, rest[cluster == k]))
         if len(order) < p.rest_surfaces:
             raise InputError(f"scene.rest_surfaces = {p.rest_surfaces}, but the points in no region make "
                              f"{len(order)} DBSCAN cluster(s) of at least {p.dbscan_min_points} points")
@@ -551,9 +551,10 @@ def load_point_cloud_scene(p: PointCloudSceneParams, where: str = "scene/point_c
         sides = int(spec.get("sides", p.sides))
         if spec["role"] == "surface" and sides == 2:
             sub = pcd.select_by_index(idx.tolist())
-            if not stats["normals_given"] or spec.get("toward") is not None:
-                sub = (_oriented(sub, spec["toward"]) if spec.get("toward") is not None
-                       else _oriented_across(sub, p.two_sided_radius_m))
+            if spec.get("toward") is not None:
+                sub = _oriented(sub, spec["toward"])
+            elif not stats["normals_given"]:  # the scanner's normals, when given, already point out of the body
+                sub = _oriented_across(sub, p.two_sided_radius_m)
             others = np.concatenate([i for j, (_, i) in enumerate(parts) if j != k] or [np.zeros(0, np.int64)])
             if not len(others):
                 raise InputError(f"point cloud object {name!r} (two-sided): no other object for its root to stand on")
