@@ -123,6 +123,7 @@ class CollisionChecker:
         #: (P, 2) sphere pairs kept apart (self-collision), or None: no self check
         self.self_pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2) if pairs is not None and len(pairs) else None
         self._self_bodies: list | None = None
+        self._self_pick: dict = {}
 
     # ------------------------------------------------------------------ helpers
     @property
@@ -285,6 +286,9 @@ class CollisionChecker:
                 rsum[ia, ib] = r[pa] + r[pb]
                 out.append((a, b, ma, mb, rsum, radius[a] + radius[b]))
             self._self_bodies = out
+            # each body's spheres as a slice where they are contiguous (a view, no gather)
+            self._self_pick = {b: (slice(int(m[0]), int(m[-1]) + 1) if np.all(np.diff(m) == 1) else m)
+                               for b, m in members.items() if any(b in g[:2] for g in out)}
         return self._self_bodies
 
     def self_distance(self, centers: np.ndarray) -> np.ndarray | None:
@@ -297,22 +301,25 @@ class CollisionChecker:
         C = np.asarray(centers, dtype=np.float64)
         out = np.full(C.shape[0], np.inf)
         groups = self._self_groups()
-        mean = {}  # each body's bounding-sphere centre, once per call
-        for a, b, ma, mb, _, _ in groups:
-            for body, m in ((a, ma), (b, mb)):
-                if body not in mean:
-                    mean[body] = C[:, m].mean(axis=1)
-        for a, b, ma, mb, rsum, rbody in groups:
+        pick = self._self_pick
+        mean = {body: C[:, m].mean(axis=1) for body, m in pick.items()}  # bounding-sphere centres, once per call
+        for a, b, _, _, rsum, rbody in groups:
             gap = np.linalg.norm(mean[a] - mean[b], axis=1) - rbody
             close = gap < SELF_BROAD_M
             np.minimum(out, np.where(close, np.inf, gap), out=out)  # far bodies: their bound (≥ SELF_BROAD_M)
-            near = np.flatnonzero(close)
-            if len(near):
-                A, Bc = C[np.ix_(near, ma)], C[np.ix_(near, mb)]
-                d2 = np.einsum("bik,bik->bi", A, A)[:, :, None] + np.einsum("bjk,bjk->bj", Bc, Bc)[:, None, :] \
-                    - 2.0 * (A @ Bc.transpose(0, 2, 1))  # (b, nA, nB): one batched product, no pair gather
-                g = np.sqrt(np.maximum(d2, 0.0)) - rsum
-                out[near] = np.minimum(out[near], g.reshape(len(near), -1).min(axis=1))
+            if close.all():
+                A, Bc = C[:, pick[a]], C[:, pick[b]]
+                near = slice(None)
+            else:
+                near = np.flatnonzero(close)
+                if not len(near):
+                    continue
+                Cn = C[near]
+                A, Bc = Cn[:, pick[a]], Cn[:, pick[b]]
+            d2 = np.einsum("bik,bik->bi", A, A)[:, :, None] + np.einsum("bjk,bjk->bj", Bc, Bc)[:, None, :] \
+                - 2.0 * (A @ Bc.transpose(0, 2, 1))  # (b, nA, nB): one batched product, no pair gather
+            g = np.sqrt(np.maximum(d2, 0.0)) - rsum
+            out[near] = np.minimum(out[near], g.reshape(len(g), -1).min(axis=1))
         return out
 
     def min_distance(self, XI: np.ndarray) -> np.ndarray:

@@ -167,11 +167,28 @@ class Kinematics:
         """σ_v(ξ)·(k_t(ξ) − η_p) of eq. (2e): tool x-coordinate in the vehicle frame [m]."""
         return self.evaluate(XI)["clearance"]
 
+    def _clearance(self, jp: JointPoses) -> np.ndarray:
+        """Eq. (2e)'s clearance (B,) from joint poses, as :meth:`evaluate` computes it."""
+        _, pt = self._frame(jp, self.tool_id)
+        Rv, pv = self._frame(jp, self.vehicle_id)
+        return np.einsum("bi,bi->b", Rv[:, :, 0], pt - pv)
+
     def sphere_centers(self, XI: np.ndarray) -> np.ndarray:
         """World centres of the collision spheres P_R(ξ): (B, S, 3)."""
         XI, single = self._batch(XI)
+        out = self._sphere_centers(self.joint_poses(XI))
+        return out[0] if single else out
+
+    def sphere_centers_and_clearance(self, XI: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(sphere centres (B, S, 3), clearance (B,)) from one FK pass: what a state check needs
+        (``CollisionChecker.evaluate_bounds``), the same values as the two calls."""
+        XI, _ = self._batch(XI)
         jp = self.joint_poses(XI)
-        B = XI.shape[0]
+        return self._sphere_centers(jp), self._clearance(jp)
+
+    def _sphere_centers(self, jp: JointPoses) -> np.ndarray:
+        """Sphere centres (B, S, 3) from joint poses."""
+        B = jp.R.shape[1]
         out = np.empty((B, self.n_spheres, 3))
         H = np.empty((B, 3, 4))
         for fid, idx, hom in self._sphere_groups:
@@ -183,7 +200,7 @@ class Kinematics:
                 out[:, idx[0]:idx[-1] + 1, :] = world.transpose(0, 2, 1)
             else:
                 out[:, idx, :] = world.transpose(0, 2, 1)
-        return out[0] if single else out
+        return out
 
     def within_limits(self, XI: np.ndarray, tol: float = 0.0) -> np.ndarray:
         """ξ_min − tol ≤ ξ ≤ ξ_max + tol for every DOF: bool (B,)."""
