@@ -123,7 +123,7 @@ class Connector:
         if s.motion_check:
             idx = np.flatnonzero(ok)
             if idx.size:
-                ok[idx] = motions_valid(self.checker, XA[idx], XB[idx])
+                ok[idx] = self.checker.motions_valid(XA[idx], XB[idx])
         return ok
 
     # ------------------------------------------------------------------ dense contact check
@@ -325,66 +325,3 @@ def make_ik(kind: str, kin: Any, checker: Any, A: np.ndarray, settings: Connecto
     from propcover.core.errors import ConfigError
 
     raise ConfigError(f"ik_solver = {kind!r} is not one of ['dls', 'projection']")
-
-
-def motions_valid(checker: Any, XA: np.ndarray, XB: np.ndarray) -> np.ndarray:
-    """``checker.motion_valid(a_k, b_k)`` for a batch of segments, in blocks of at most
-    ``CONTACT_BLOCK_STATES`` sampled states (bounded memory)."""
-    XA = np.asarray(XA, dtype=np.float64)
-    XB = np.asarray(XB, dtype=np.float64)
-    B = XA.shape[0]
-    if B == 0:
-        return np.zeros(0, dtype=bool)
-    travel = np.nan_to_num(np.abs(XB - XA) @ checker.lipschitz(), nan=0.0, posinf=0.0)
-    counts = np.maximum(1, np.ceil(travel / checker.model.motion_step_m)) + 1
-    out = np.zeros(B, dtype=bool)
-    start = 0
-    while start < B:
-        total = np.cumsum(counts[start:])
-        stop = start + max(1, int(np.searchsorted(total, CONTACT_BLOCK_STATES, side="right")))
-        out[start:stop] = _motions_valid_block(checker, XA[start:stop], XB[start:stop])
-        start = stop
-    return out
-
-
-def _motions_valid_block(checker: Any, XA: np.ndarray, XB: np.ndarray) -> np.ndarray:
-    """``checker.motion_valid(a_k, b_k)`` for a batch of segments, sampled in one batched call.
-
-    Every segment is sampled at the checker's motion step and evaluated in one pass; a
-    segment whose samples are all valid and whose Lipschitz sum test holds everywhere is
-    accepted exactly as ``motion_valid`` would; the few that need refinement are handed
-    to ``motion_valid`` itself, so the answer is always identical to it.
-    """
-    XA = np.asarray(XA, dtype=np.float64)
-    XB = np.asarray(XB, dtype=np.float64)
-    B = XA.shape[0]
-    out = np.zeros(B, dtype=bool)
-    if B == 0:
-        return out
-    finite = np.all(np.isfinite(XA), axis=1) & np.all(np.isfinite(XB), axis=1)
-    L = checker.lipschitz()
-    travel = np.abs(XB - XA) @ L
-    step = checker.model.motion_step_m
-    N = np.maximum(1, np.ceil(travel / step).astype(np.int64))
-    N[~finite] = 1
-    counts = N + 1
-    seg = np.repeat(np.arange(B), counts)
-    starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
-    k = np.arange(counts.sum()) - np.repeat(starts, counts)
-    Nr = np.repeat(N, counts)
-    tt = np.where(k == Nr, 1.0, k * (1.0 / Nr))  # as np.linspace(0, 1, N + 1) in motion_valid
-    Xs = XA[seg] + tt[:, None] * (XB - XA)[seg]
-    Xs[~finite[seg]] = 0.0
-    ok, _, d = checker.evaluate_bounds(Xs)  # lower bounds, as motion_valid uses
-    d = d - checker.margin_m
-    all_ok = np.logical_and.reduceat(ok, starts) & finite
-    delta = travel / N
-    # sum test between consecutive samples of the same segment
-    same = seg[:-1] == seg[1:]
-    pair_bad = same & (d[:-1] + d[1:] <= delta[seg[:-1]])
-    needs = np.zeros(B, dtype=bool)
-    np.logical_or.at(needs, seg[:-1][pair_bad], True)
-    out = all_ok & ~needs
-    for b in np.flatnonzero(all_ok & needs):
-        out[b] = bool(checker.motion_valid(XA[b], XB[b]))
-    return out

@@ -66,6 +66,7 @@ from propcover.plugins.robot.artifacts import RobotSpec
 LIPSCHITZ_SAMPLES = 256  # random configurations used to estimate L_i
 LIPSCHITZ_SAFETY = 1.25  # factor on the sampled maximum
 EXACT_BAND_SLACK_M = 1e-3  # added to the grid's worst-case error to give the exact band [m]
+MOTION_BLOCK_STATES = 200_000  # sampled states per batched evaluation of motions_valid (memory bound)
 SELF_BROAD_M = 0.05  # bodies whose bounding spheres are farther apart skip the sphere-pair self check [m]
 OCCUPANCY_RAYS = 3  # rays per inside test of the exact query (as ExactSDF, the verifier's)
 
@@ -433,10 +434,79 @@ class CollisionChecker:
         return True
 
     def path_valid(self, path: np.ndarray) -> bool:
-        """Every segment of a waypoint path (K,n) is motion_valid."""
+        """Every segment of a waypoint path (K,n) is motion_valid (checked in growing batches)."""
         P = np.asarray(path, float)
         if P.ndim != 2 or len(P) == 0:
             return False
         if len(P) == 1:
             return bool(self.valid(P[0]))
-        return all(self.motion_valid(P[k], P[k + 1]) for k in range(len(P) - 1))
+        start, size = 0, 4
+        while start < len(P) - 1:  # blocks of 4, 8, 16, ... segments: batched, yet it stops at an early failure
+            stop = min(len(P) - 1, start + size)
+            if not self.motions_valid(P[start:stop], P[start + 1:stop + 1]).all():
+                return False
+            start, size = stop, 2 * size
+        return True
+
+    def motions_valid(self, XA: np.ndarray, XB: np.ndarray) -> np.ndarray:
+        """``motion_valid(a_k, b_k)`` for a batch of segments (B, n) → bool (B,), the same answers,
+        with the states of all segments at the motion step in one batched evaluation, in blocks
+        of at most ``MOTION_BLOCK_STATES`` states (bounded memory)."""
+        XA = np.asarray(XA, dtype=np.float64)
+        XB = np.asarray(XB, dtype=np.float64)
+        B = XA.shape[0]
+        if B == 0:
+            return np.zeros(0, dtype=bool)
+        travel = np.nan_to_num(np.abs(XB - XA) @ self.lipschitz(), nan=0.0, posinf=0.0)
+        counts = np.maximum(1, np.ceil(travel / self.model.motion_step_m)) + 1
+        out = np.zeros(B, dtype=bool)
+        start = 0
+        while start < B:
+            total = np.cumsum(counts[start:])
+            stop = start + max(1, int(np.searchsorted(total, MOTION_BLOCK_STATES, side="right")))
+            out[start:stop] = self._motions_valid_block(XA[start:stop], XB[start:stop])
+            start = stop
+        return out
+
+    def _motions_valid_block(self, XA: np.ndarray, XB: np.ndarray) -> np.ndarray:
+        """:meth:`motions_valid` on one block: :meth:`motion_valid`'s test for every segment at
+        once. The samples of all segments are evaluated in one pass, then the sub-intervals that
+        fail the Lipschitz sum test are bisected round by round, the midpoints of all segments in
+        one pass per round; per segment the same states, bounds and decisions as motion_valid."""
+        B = XA.shape[0]
+        finite = np.all(np.isfinite(XA), axis=1) & np.all(np.isfinite(XB), axis=1)
+        D = np.where(finite[:, None], XB - XA, 0.0)
+        L = self.lipschitz()
+        travel = np.array([float(L @ np.abs(d)) for d in D])  # as sphere_travel, bit for bit
+        N = np.maximum(1, np.ceil(travel / self.model.motion_step_m).astype(np.int64))
+        counts = N + 1
+        seg = np.repeat(np.arange(B), counts)
+        starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
+        k = np.arange(counts.sum()) - np.repeat(starts, counts)
+        Nr = np.repeat(N, counts)
+        tt = np.where(k == Nr, 1.0, k * (1.0 / Nr))  # as np.linspace(0, 1, N + 1) in motion_valid
+        ok, _, d = self.evaluate_bounds(np.where(finite[seg, None], XA[seg] + tt[:, None] * D[seg], 0.0))
+        out = np.logical_and.reduceat(ok, starts) & finite
+        d = d - self.margin_m  # certify d_O > δ between samples, as at them
+        delta = travel / N
+        pair = (seg[:-1] == seg[1:]) & out[seg[:-1]]  # consecutive samples of one segment still valid
+        bad = np.flatnonzero(pair & (d[:-1] + d[1:] <= delta[seg[:-1]]))
+        s, ta, tb, da, db = seg[bad], tt[bad], tt[bad + 1], d[bad], d[bad + 1]
+        finest = self.model.motion_min_step_m * (1 + 1e-9)
+        while len(s):
+            live = delta[s] > finest  # at the finest resolution the discrete check has passed
+            s, ta, tb, da, db = s[live], ta[live], tb[live], da[live], db[live]
+            if not len(s):
+                break
+            tm = 0.5 * (ta + tb)
+            okm, _, dm = self.evaluate_bounds(XA[s] + tm[:, None] * D[s])
+            out[s[~okm]] = False
+            alive = out[s]
+            s, ta, tb, tm, da, db, dm = s[alive], ta[alive], tb[alive], tm[alive], da[alive], db[alive], dm[alive]
+            dm = dm - self.margin_m
+            delta[np.unique(s)] *= 0.5
+            s, ta, tb = np.concatenate([s, s]), np.concatenate([ta, tm]), np.concatenate([tm, tb])
+            da, db = np.concatenate([da, dm]), np.concatenate([dm, db])
+            keep = da + db <= delta[s]
+            s, ta, tb, da, db = s[keep], ta[keep], tb[keep], da[keep], db[keep]
+        return out

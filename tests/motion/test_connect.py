@@ -6,7 +6,7 @@ import pytest
 
 from propcover.plugins.collision.checker import CollisionChecker
 from propcover.motion.classes import LIFTOFF, LINEAR, NONE, OTHER, PIECEWISE, assemble_weights
-from propcover.motion.connect import Connector, ConnectorSettings, motions_valid
+from propcover.motion.connect import Connector, ConnectorSettings
 from propcover.motion.cspace import lerp_fractions, slerp
 from propcover.plugins.robot.kinematics import Kinematics
 
@@ -108,7 +108,7 @@ def test_motions_valid_equals_checker(scene, tools):
     a = X[rng.integers(0, len(X), 40)]
     b = X[rng.integers(0, len(X), 40)]
     b = b + rng.normal(0.0, 0.15, b.shape) * (rng.random((40, 1)) < 0.5)
-    got = motions_valid(ck, a, b)
+    got = ck.motions_valid(a, b)
     want = np.array([ck.motion_valid(x, y) for x, y in zip(a, b)])
     assert np.array_equal(got, want)
     assert got.any() and not got.all()
