@@ -22,3 +22,8 @@ cover_nodes_only: true  # offer the tour only the nodes of the fewest surface pi
 piece_liftoff_pairs: 4  # lift-off candidates planned between every two surface pieces left after the island continuation (nearest pairs in ‖ξ_i − ξ_j‖_A; ours; 0 = the paper: guide lift-offs only)
 liftoff_retries: 1  # planner attempts with other seeds for a lift-off candidate whose first call spent its budget of states checked; 0 = one call each
 max_liftoff_pairs: 16  # planner calls per guide lift-off: the point pairs with the smallest ‖ξ_i − ξ_j‖_A; 0 = all pairs (paper)
+turn_cost: none  # none = eq. (7) (the paper); headings = a direction-expanded LL-GTSP: every node split into turn_headings copies, surface edges pay turn_weight for turning away from a copy's heading (ours, #27; plugins/ll_graph/turns.py)
+turn_headings: 4  # headings per node with turn_cost = headings: ±isoline tangent, ±φ gradient at 4; evenly spaced between them above
+turn_weight: 3.0  # γ: cost of a reversal at each end of a surface edge with turn_cost = headings [cost units, as ‖Δξ‖_A]; ∝ the angle past turn_free_deg
+turn_free_deg: 10.0  # deviation from a heading that costs nothing (turn_cost = headings) [deg]
+f_tier: true  # F edges in their own tier above every E path (eq. 7, the paper); false = priced with E (both are contact moves), so a tour takes one F edge along its row rather than a detour of E edges (ours, #27)

@@ -217,7 +217,7 @@ def concatenate(pieces: list[Piece]) -> tuple[np.ndarray, np.ndarray, list[str],
 
 def assemble(ll: LLGraph, tour: GTSPTour, ctx, p: AssemblyParams, robot, model) -> tuple[CSpacePath, dict]:
     """The CSpacePath of the tour (see module doc) and assembly counts."""
-    nodes = np.asarray(tour.nodes, dtype=np.int64)
+    nodes = np.asarray(tour.nodes, dtype=np.int64) // ll.heading_copies  # GTSP nodes → LL nodes
     n_points = len(np.unique(ll.node_point))
     if len(nodes) != n_points or len(np.unique(ll.node_point[nodes])) != n_points:
         raise AssemblyError(f"assembly: the LL tour has {len(nodes)} nodes at {len(np.unique(ll.node_point[nodes]))} "

@@ -8,7 +8,9 @@ clusters' other families (ours). LL node m is point ``node_point[m]`` with ξ =
 ``node_xi[m]`` (family ``node_family[m]`` of cluster ``node_cluster[m]``); the GTSP sets
 are the points (set id = the point's first node). ``edge_class[a, b]``: 0 = E (linear),
 1 = F (piecewise linear), 2 = G (lift-off with a planned RRT-Connect path), 3 = H (any
-other pair, planned only if the tour uses it), −1 on the diagonal.
+other pair, planned only if the tour uses it), −1 on the diagonal. With ``turn_cost =
+headings`` the GTSP instance has ``heading_copies`` nodes per LL node (``turns.py``): a
+tour's node id t is LL node t // heading_copies.
 """
 from __future__ import annotations
 
@@ -50,3 +52,4 @@ class LLGraph:
     t_pred: np.ndarray  # (M, M) int32 predecessors of the T chains (connector.classes.transit_chain)
     liftoff_rule: str  # how G candidates were chosen (the bound on planner calls)
     stats: dict  # counts: edges per class, checks, planner calls and failures
+    heading_copies: int = 1  # K: GTSP node u·K + k is LL node u with heading k (ll_graph.turn_cost; 1 = none)

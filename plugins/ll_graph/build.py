@@ -26,7 +26,7 @@ import numpy as np
 
 from propcover.core.errors import InputError
 from propcover.motion.classes import (LIFTOFF, LIFTOFFS, LINEAR, LL_NAMES, NONE, OTHER, PIECEWISE, TRANSIT,
-                                      assemble_weights, class_counts, surface_transit, transit_chain)
+                                      class_counts, surface_transit, transit_chain)
 from propcover.motion.cspace import a_norm
 from propcover.motion.families import FamilyTable
 from propcover.motion.lazy import Candidates, evaluate, pair_groups
@@ -34,6 +34,7 @@ from propcover.motion.parallel import CHUNK_PLANS, connect_pairs, plan_liftoffs_
 from propcover.plugins.gtsp.artifacts import GTSPInstance
 from propcover.plugins.ll_graph.artifacts import LLGraph
 from propcover.plugins.ll_graph.continuation import island_walks, parallel_walks
+from propcover.plugins.ll_graph.turns import expanded_weights, heading_vectors, plain_weights
 from propcover.plugins.ll_graph.pieces import (components_of, cover_nodes, piece_liftoff_pairs, small_pieces,
                                                surface_cover, surface_pieces)
 
@@ -225,6 +226,7 @@ class LLBuilder:
         self.beta_phi = p.beta * table.phi
         self.f_pairs: list[tuple[int, int]] = []
         self.f_paths: list[np.ndarray] = []
+        self._headings: np.ndarray | None = None  # per point, with turn_cost = headings
 
     # ---- Ξ_LL --------------------------------------------------------------------------------
     def guide_nodes(self) -> None:
@@ -458,16 +460,32 @@ class LLBuilder:
         self.g_paths = [res.plans[c][1] for c in keep]
 
     def _solve(self, klass: np.ndarray, base: np.ndarray, quick: bool = False) -> np.ndarray:
-        """The LL tour on these classes/costs, with the tour node's solver (a cache item, so the
-        tour node reuses the last round's tour)."""
-        W, B = assemble_weights(len(self.node_point), klass, base, self.p.eps)
+        """The LL tour's nodes on these classes/costs, with the tour node's solver (a cache item,
+        so the tour node reuses the last round's tour)."""
+        W, B = self._weights(klass, base)
         solver = self.p.solver.build()
         tour, _ = (solver.quick() if quick else solver).solve(self.instance(W, B), self.ctx)
-        return np.asarray(tour.nodes, dtype=np.int64)
+        return np.asarray(tour.nodes, dtype=np.int64) // self.heading_copies
+
+    @property
+    def heading_copies(self) -> int:
+        """GTSP nodes per LL node: ``turn_headings`` with ``turn_cost = headings``, else 1."""
+        return int(self.p.turn_headings) if self.p.turn_cost == "headings" else 1
+
+    def _weights(self, klass: np.ndarray, base: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(W, B) of the GTSP instance: eq. (7), or its direction-expanded form (``turns.py``)."""
+        p, M = self.p, len(self.node_point)
+        if self.heading_copies == 1:
+            return plain_weights(M, klass, base, p.eps, p.f_tier)
+        t = self.table
+        if self._headings is None:
+            self._headings = heading_vectors(t.points, t.normals, t.phi, t.point_edges, self.heading_copies)
+        return expanded_weights(M, klass, base, t.points[self.node_point], self._headings[self.node_point],
+                                p.turn_weight, p.turn_free_deg, p.eps, p.f_tier)
 
     def weights(self) -> np.ndarray:
         """W_LL from the classes and base costs (B_LL,1..3 from ε); every pair left is H."""
-        W, self.B = assemble_weights(len(self.node_point), self.klass, self.base, self.p.eps)
+        W, self.B = self._weights(self.klass, self.base)
         self.stats.edges = class_counts(self.klass, LL_NAMES)
         self.stats.B = [float(x) for x in self.B]
         return W
@@ -490,12 +508,14 @@ class LLBuilder:
         """The GTSP sets are the points, in the order of their first node (B: the constants of
         W, default those of :meth:`weights`)."""
         B = self.B if B is None else B
+        K = self.heading_copies
         pts_u, first = np.unique(self.node_point, return_index=True)
         set_of_point = np.full(len(self.table.points), -1, dtype=np.int64)
         set_of_point[pts_u[np.argsort(first)]] = np.arange(len(pts_u))
-        return GTSPInstance(set_of_node=set_of_point[self.node_point], cost=W, open_path=True, name="ll",
-                            comment=f"LL-GTSP eq. (7): {len(pts_u)} points, {len(self.node_point)} nodes; "
-                                    f"beta = {self.p.beta}; B = {B.tolist()}")
+        turns = f"; {K} heading copies per node (turn_weight {self.p.turn_weight})" if K > 1 else ""
+        return GTSPInstance(set_of_node=np.repeat(set_of_point[self.node_point], K), cost=W, open_path=True,
+                            name="ll", comment=f"LL-GTSP eq. (7): {len(pts_u)} points, {len(self.node_point)} "
+                                               f"nodes; beta = {self.p.beta}; B = {B.tolist()}{turns}")
 
     def record(self) -> LLGraph:
         p, n, hl = self.p, self.n, self.hl
@@ -521,7 +541,7 @@ class LLBuilder:
                        f_path_offsets=f_off, g_pairs=self.g_pairs, g_length=self.g_len, g_path_xi=g_xi,
                        g_path_offsets=offsets, g_path_tool=g_tool, guide_xyz=gxyz, guide_offsets=goff,
                        guide_liftoff=glift, guide_exemplar_xyz=hl.exemplar_xyz[self.G], t_pred=self.t_pred,
-                       liftoff_rule=rule, stats=self.stats.as_dict())
+                       liftoff_rule=rule, stats=self.stats.as_dict(), heading_copies=self.heading_copies)
 
 
 def build_ll(table: FamilyTable, hl: Any, tour: Any, robot: Any, model: Any, p: Any, ctx: Any,

@@ -59,6 +59,20 @@ class LLParams(ConnectionParams):
                                                "first call spent its budget of states checked; 0 = one call each")
     max_liftoff_pairs: int = param(16, ge=0, help="planner calls per guide lift-off: the point pairs with the "
                                                   "smallest ‖ξ_i − ξ_j‖_A; 0 = all pairs (paper)")
+    turn_cost: str = param("none", choices=("none", "headings"),
+                           help="none = eq. (7) (the paper); headings = a direction-expanded LL-GTSP: every node "
+                                "split into turn_headings copies, surface edges pay turn_weight for turning away "
+                                "from a copy's heading (ours, #27; plugins/ll_graph/turns.py)")
+    turn_headings: int = param(4, ge=2, help="headings per node with turn_cost = headings: ±isoline tangent, ±φ "
+                                             "gradient at 4; evenly spaced between them above")
+    turn_weight: float = param(3.0, ge=0.0, help="γ: cost of a reversal at each end of a surface edge with "
+                                                 "turn_cost = headings [cost units, as ‖Δξ‖_A]; ∝ the angle past "
+                                                 "turn_free_deg")
+    turn_free_deg: float = param(10.0, ge=0.0, lt=180.0, help="deviation from a heading that costs nothing "
+                                                              "(turn_cost = headings) [deg]")
+    f_tier: bool = param(True, help="F edges in their own tier above every E path (eq. 7, the paper); false = "
+                                    "priced with E (both are contact moves), so a tour takes one F edge along "
+                                    "its row rather than a detour of E edges (ours, #27)")
 
     def validate(self, where: str) -> None:
         if self.island_tilt >= self.tau_o:
@@ -72,7 +86,7 @@ class HierarchicalLL(Stage):
 
     family = "ll_graph"
     name = "hierarchical"
-    version = "8"
+    version = "9"
     Params = LLParams
     inputs = {"hl_tour": GTSPTour, "hl": HLGraph, "ik": IKFamilies, "samples": Samples, "adjacency": Adjacency,
               "robot": RobotSpec, "collision": CollisionModel, "surfaces": SurfaceSet}
