@@ -1,4 +1,4 @@
-"""``propcover report SWEEP_DIR...`` and ``propcover table SWEEP_DIR`` (entry point
+"""``propcover report SWEEP_DIR...``, ``propcover pareto SWEEP_DIR...`` and ``propcover table SWEEP_DIR`` (entry point
 ``propcover.commands``: the core CLI knows no experiment)."""
 from __future__ import annotations
 
@@ -30,6 +30,16 @@ def cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_pareto(args: argparse.Namespace) -> int:
+    from propcover.experiments.report import pareto
+
+    xs = tuple(x.strip() for x in args.x.split(",") if x.strip())
+    r = pareto([Path(d) for d in args.sweep_dirs], out=args.out, y=args.y, xs=xs)
+    print(r.markdown, end="")
+    print("written: " + ", ".join(str(f) for f in r.files))
+    return 0
+
+
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Add ``report`` and ``table`` to the CLI's subparsers (each with its handler as ``func``)."""
     p = sub.add_parser("report", help="Table I (mean ± std of verified jobs), Test 1 ratios, Test 2 checks, "
@@ -40,6 +50,15 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--markdown", type=Path, help="also write a results page here (e.g. docs/results.md)")
     p.add_argument("--angle", type=float, help="rudder angle of the figures' jobs [deg] (default: nearest 0)")
     p.set_defaults(func=cmd_report)
+    p = sub.add_parser("pareto", help="parameter sweeps: one point per setting (its overrides but the rudder "
+                                      "angle), sharp turns against tool path and trajectory time, Pareto front")
+    p.add_argument("sweep_dirs", nargs="+", metavar="SWEEP_DIR", help="sweep or run folders, e.g. "
+                   "runs/beta (from `propcover run -m +experiment=test1a ll_graph.beta=0,5,10,20`)")
+    p.add_argument("--out", type=Path, required=True, help="folder for pareto.md and the plot")
+    p.add_argument("--y", default="sharp_turns", help="the metric to trade (default: sharp_turns)")
+    p.add_argument("--x", default="tool_path_length_m,trajectory_time_s",
+                   help="comma-separated cost metrics (default: tool_path_length_m,trajectory_time_s)")
+    p.set_defaults(func=cmd_pareto)
     p = sub.add_parser("table", help="mean ± std of every metric of metrics.json over the runs of one sweep")
     p.add_argument("sweep_dir")
     p.set_defaults(func=cmd_table)

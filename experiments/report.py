@@ -10,6 +10,9 @@ This module is the one place that reads run folders for results:
   figures to ``--out``; ``--markdown`` also writes a results page (docs/results.md).
 * :func:`table` (``propcover table SWEEP_DIR``): mean ± std of *every* numeric metric over
   the successful runs under one folder, for sweeps that are not the paper's tests.
+* :func:`pareto` (``propcover pareto SWEEP_DIR... --out DIR``): sweeps over planner
+  parameters (β, the turn cost, ...), one point per setting: sharp turns against tool path
+  and trajectory time, the Pareto front marked (``pareto.md``, ``pareto_sharp_turns.png``).
 
 The metric rows (labels, digits) are the verifier's (``plugins/verify/metrics.py``), which
 also prints one run's metrics after ``propcover run``; the paper's numbers live here.
@@ -620,3 +623,104 @@ def fig6(sweeps: list[Sweep], path: Path, angle_deg: float | None = None) -> tup
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return Path(path), f"Fig. 6: test2 at rudder {a:g}°"
+
+
+# ------------------------------------------------------------------------------- parameter sweeps
+PARETO_Y = "sharp_turns"
+PARETO_X = ("tool_path_length_m", "trajectory_time_s")
+PARETO_FIG = "pareto_{y}.png"
+SETTING_IGNORED = ("scene.rudder_angle_deg",)  # and hydra.*, cache.*, executor.*: they do not change a plan
+SETTING_IGNORED_PREFIXES = ("hydra.", "cache.", "executor.")
+
+
+@dataclass
+class Setting:
+    """The verified jobs of one parameter setting (their overrides except the rudder angle)."""
+
+    label: str
+    jobs: list[Job]
+
+    def mean(self, key: str) -> float | None:
+        ms = mean_std([v for j in self.jobs if (v := j.value(key)) is not None and math.isfinite(v)])
+        return None if ms is None else ms[0]
+
+    def std(self, key: str) -> float | None:
+        ms = mean_std([v for j in self.jobs if (v := j.value(key)) is not None and math.isfinite(v)])
+        return None if ms is None else ms[1]
+
+
+def settings_of(folders: list[Path | str]) -> tuple[list[Setting], list[str]]:
+    """Verified jobs under ``folders`` grouped by setting, in first-seen order, and notes on
+    the jobs left out and on settings run at different rudder angles (not comparable means)."""
+    groups: dict[str, list[Job]] = {}
+    notes = []
+    for f in folders:
+        sweep = load_sweep(f, require_verified=False)
+        for j in sweep.jobs:
+            if not j.counted:
+                notes.append(f"{j.folder}: not counted ({j.why_not})")
+                continue
+            ov = _overrides(j.folder)
+            label = " ".join(f"{k}={v}" for k, v in sorted(ov.items()) if k not in SETTING_IGNORED
+                             and not k.startswith(SETTING_IGNORED_PREFIXES)) or "defaults"
+            groups.setdefault(label, []).append(j)
+    if not groups:
+        raise InputError(f"no verified job under {', '.join(map(str, folders))}")
+    out = [Setting(k, v) for k, v in groups.items()]
+    angles = {s.label: sorted({j.angle_deg for j in s.jobs if j.angle_deg is not None}) for s in out}
+    if len({tuple(a) for a in angles.values()}) > 1:
+        notes.append("the settings were run at different rudder angles, so their means are not comparable: "
+                     + "; ".join(f"{k}: {', '.join(f'{a:g}' for a in v)}" for k, v in angles.items()))
+    return out, notes
+
+
+def pareto_front(points: list[tuple[float, ...]]) -> list[bool]:
+    """Which points (all coordinates to minimise) no other point dominates (≤ in all, < in one)."""
+    return [not any(all(q <= p for q, p in zip(o, pt)) and any(q < p for q, p in zip(o, pt))
+                    for o in points if o is not pt) for pt in points]
+
+
+def pareto(folders: list[Path | str], out: Path | str, y: str = PARETO_Y,
+           xs: tuple[str, ...] = PARETO_X) -> Report:
+    """Sweeps over planner parameters (e.g. ``ll_graph.beta``): per setting the mean of ``y``
+    (default sharp turns) and of each cost in ``xs`` (tool path, trajectory time) over its
+    verified jobs, which settings no other beats in ``y`` and all of ``xs`` (the Pareto front),
+    a table ``pareto.md`` and a plot of ``y`` against each of ``xs`` with the front drawn."""
+    settings, notes = settings_of(folders)
+    keys = (y, *xs)
+    rows = [s for s in settings if all(s.mean(k) is not None for k in keys)]
+    if not rows:
+        raise InputError(f"no setting has all of {', '.join(keys)} in its metrics.json")
+    pts = [tuple(float(s.mean(k)) for k in keys) for s in rows]  # type: ignore[arg-type]
+    front = pareto_front(pts)
+    out_dir = Path(out)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    header = ["setting", "jobs", *keys, "on the front"]
+    body = [[f"`{s.label}`", str(len(s.jobs)), *(f"{s.mean(k):.4g} ± {s.std(k):.2g}" for k in keys),
+             "yes" if f else "no"] for s, f in zip(rows, front)]
+    md = "\n".join([f"## Pareto front: {y} against {', '.join(xs)}", "",
+                    *_md_table(header, body), "",
+                    "Mean ± std over each setting's verified jobs (the rudder angles it ran); a setting is on "
+                    f"the front when no other has a lower or equal mean in {y} and in every one of "
+                    f"{', '.join(xs)}, lower in one.", *([""] + [f"- {n}" for n in notes] if notes else [])]) + "\n"
+    files = [out_dir / "pareto.md"]
+    files[0].write_text(md)
+    plt = _plt()
+    fig, axes = plt.subplots(1, len(xs), figsize=(6.5 * len(xs), 5), squeeze=False)
+    for ax, x in zip(axes[0], xs):
+        xy = [(s.mean(x), s.mean(y), s.std(x), s.std(y)) for s in rows]
+        for (mx, my, sx, sy), f, s in zip(xy, front, rows):
+            ax.errorbar(mx, my, xerr=sx, yerr=sy, fmt="o", color="#c0392b" if f else "#7f8c8d", capsize=3)
+            ax.annotate(s.label.replace(" ", "\n"), (mx, my), textcoords="offset points", xytext=(6, 4), fontsize=7)
+        ax.plot([], [], "o", color="#c0392b", label="on the Pareto front (all costs)")
+        ax.plot([], [], "o", color="#7f8c8d", label="dominated")
+        ax.set_xlabel(x)
+        ax.set_ylabel(y)
+        ax.grid(alpha=0.3)
+        ax.legend(loc="best", fontsize=8)
+    fig.suptitle(f"{y} against the path costs, one point per setting (mean ± std over its jobs)")
+    fig.tight_layout()
+    files.append(out_dir / PARETO_FIG.format(y=y))
+    fig.savefig(files[-1], dpi=110)
+    plt.close(fig)
+    return Report(md, files, notes)

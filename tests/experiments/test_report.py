@@ -210,3 +210,42 @@ def test_run_summary(sweeps):
     assert "run.rrd, trajectory.mcap, plots/, scene/" in line and f"propcover view {job}" in line
 
 
+
+
+def param_job(folder: Path, overrides: list[str], **kw) -> Path:
+    """A job of a parameter sweep (`propcover run -m +experiment=test1a ll_graph.beta=...`)."""
+    (folder / ".hydra").mkdir(parents=True)
+    (folder / ".hydra" / "overrides.yaml").write_text("".join(f"- {o}\n" for o in overrides))
+    (folder / "run.json").write_text(json.dumps({"status": "ok", "error": None, "seconds": 1.0, "nodes": {}}))
+    (folder / "metrics.json").write_text(json.dumps(metrics(**kw)))
+    return folder
+
+
+def test_pareto_groups_jobs_by_setting_and_marks_the_front(tmp_path):
+    root = tmp_path / "beta"
+    cases = {"0": (80, 7.0, 300.0), "10": (60, 7.2, 280.0), "20": (62, 7.5, 290.0), "40": (40, 8.0, 320.0)}
+    k = 0
+    for beta, (turns, path, time) in cases.items():
+        for angle, d in ((-30, -1), (30, 1)):  # two angles per setting: mean = the case's value
+            param_job(root / str(k), [f"scene.rudder_angle_deg={angle}", "+experiment=test1a",
+                                      f"ll_graph.beta={beta}", "hydra.sweep.dir=x", "cache.root=/tmp/c"],
+                      sharp_turns=turns + d, tool_path_length_m=path + 0.1 * d, trajectory_time_s=time + d)
+            k += 1
+    r = results.pareto([root], out=tmp_path / "o")
+    rows = {line.split("|")[1].strip(): line for line in r.markdown.splitlines() if "ll_graph.beta=" in line}
+    assert set(rows) == {f"`experiment=test1a ll_graph.beta={b}`" for b in cases}  # hydra.*, cache.*, angle ignored
+    front = {b: rows[f"`experiment=test1a ll_graph.beta={b}`"].rstrip(" |").endswith("yes") for b in cases}
+    assert front == {"0": True, "10": True, "20": False, "40": True}  # 20 is beaten by 10 in all three
+    assert "| 2 | 60 ± 1.4 |" in rows["`experiment=test1a ll_graph.beta=10`"]
+    assert (tmp_path / "o" / "pareto_sharp_turns.png").stat().st_size > 0 and not r.notes
+
+
+def test_pareto_front_and_its_warnings(tmp_path):
+    assert results.pareto_front([(1.0, 2.0), (2.0, 1.0), (2.0, 2.0), (1.0, 2.0)]) == [True, True, False, True]
+    param_job(tmp_path / "a" / "0", ["scene.rudder_angle_deg=0", "ll_graph.beta=1"])
+    param_job(tmp_path / "b" / "0", ["scene.rudder_angle_deg=10", "ll_graph.beta=2"])
+    r = results.pareto([tmp_path / "a", tmp_path / "b"], out=tmp_path / "o")
+    assert any("different rudder angles" in n for n in r.notes)
+    p = cli("pareto", str(tmp_path / "a"), "--out", str(tmp_path / "o2"), "--x", "no_such_metric", cwd=tmp_path)
+    assert p.returncode == 2 and "no setting has all of sharp_turns, no_such_metric" in p.stderr
+    assert "Traceback" not in p.stderr
