@@ -8,6 +8,8 @@ Shared API (other families rely on these names)::
     ck.valid(XI)              # (B,n) → bool (B,): limits ∧ clearance (2e) ≥ d_safe + δ ∧ d_O > δ
                               #   ∧ self-collision gap > δ (robots with ``self_pairs``)
     ck.motion_valid(a, b)     # bool: the straight C-space segment a → b is valid
+    ck.motions_valid(A, B)    # (B,n), (B,n) → bool (B,): motion_valid of each segment, batched
+    ck.path_valid(P)          # (K,n) → bool: every segment of a waypoint path is valid
     ck.min_distance(XI)       # (B,) exact d_O with python-fcl (for verification)
 
 A single configuration (n,) gives unbatched results.
