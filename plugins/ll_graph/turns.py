@@ -86,7 +86,7 @@ def expanded_weights(n_groups: int, klass: np.ndarray, base: np.ndarray, node_xy
     dev_out = turn_deviation(np.einsum("ukx,uvx->ukv", node_headings, E), free_deg)  # h_k(u) vs e_uv
     dev_in = turn_deviation(np.einsum("uvx,vmx->uvm", E, node_headings), free_deg)  # e_uv vs h_m(v)
     surface = (klass == LINEAR) | (klass == PIECEWISE) | (klass == TRANSIT)
-    tier = klass if f_tier else np.where(klass == PIECEWISE, LINEAR, klass).astype(klass.dtype)
+    tier = tier_classes(klass, f_tier)
     kx = np.empty((M * K, M * K), dtype=klass.dtype)
     bx = np.empty((M * K, M * K))
     for k in range(K):
@@ -101,5 +101,9 @@ def expanded_weights(n_groups: int, klass: np.ndarray, base: np.ndarray, node_xy
 def plain_weights(n_groups: int, klass: np.ndarray, base: np.ndarray, eps: float,
                   f_tier: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """(W, B) of eq. (7) without heading copies, F in its own tier or (``f_tier`` false) in E's."""
-    tier = klass if f_tier else np.where(klass == PIECEWISE, LINEAR, klass).astype(klass.dtype)
-    return assemble_weights(n_groups, tier, base, eps)
+    return assemble_weights(n_groups, tier_classes(klass, f_tier), base, eps)
+
+
+def tier_classes(klass: np.ndarray, f_tier: bool) -> np.ndarray:
+    """The classes that set the weight tiers: ``klass``, or with F (not T) in the E tier."""
+    return klass if f_tier else np.where(klass == PIECEWISE, LINEAR, klass).astype(klass.dtype)
