@@ -407,33 +407,11 @@ class CollisionChecker:
 
     def motion_valid(self, xi_a: np.ndarray, xi_b: np.ndarray) -> bool:
         """True if the straight C-space segment a → b is valid (see the module doc)."""
-        a, b = np.asarray(xi_a, float), np.asarray(xi_b, float)
+        a = np.asarray(xi_a, float).reshape(1, -1)
+        b = np.asarray(xi_b, float).reshape(1, -1)
         if not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
             return False
-        travel = self.sphere_travel(a, b)
-        N = max(1, int(np.ceil(travel / self.model.motion_step_m)))
-        t = np.linspace(0.0, 1.0, N + 1)
-        ok, _, d = self.evaluate_bounds(a + t[:, None] * (b - a))
-        if not ok.all():
-            return False
-        d = d - self.margin_m  # certify d_O > δ between samples, as at them
-        delta = travel / N
-        bad = d[:-1] + d[1:] <= delta
-        ta, tb, da, db = t[:-1][bad], t[1:][bad], d[:-1][bad], d[1:][bad]
-        while len(ta):
-            if delta <= self.model.motion_min_step_m * (1 + 1e-9):
-                return True  # discrete check at the finest resolution passed
-            tm = 0.5 * (ta + tb)
-            okm, _, dm = self.evaluate_bounds(a + tm[:, None] * (b - a))
-            if not okm.all():
-                return False
-            dm = dm - self.margin_m
-            delta *= 0.5
-            ta, tb = np.concatenate([ta, tm]), np.concatenate([tm, tb])
-            da, db = np.concatenate([da, dm]), np.concatenate([dm, db])
-            keep = da + db <= delta
-            ta, tb, da, db = ta[keep], tb[keep], da[keep], db[keep]
-        return True
+        return bool(self._motions_valid_block(a, b, self._travel(a, b))[0])
 
     def path_valid(self, path: np.ndarray) -> bool:
         """Every segment of a waypoint path (K,n) is motion_valid (checked in growing batches)."""
@@ -451,42 +429,49 @@ class CollisionChecker:
         return True
 
     def motions_valid(self, XA: np.ndarray, XB: np.ndarray) -> np.ndarray:
-        """``motion_valid(a_k, b_k)`` for a batch of segments (B, n) → bool (B,), the same answers,
-        with the states of all segments at the motion step in one batched evaluation, in blocks
-        of at most ``MOTION_BLOCK_STATES`` states (bounded memory)."""
+        """:meth:`motion_valid` for a batch of segments (B, n) → bool (B,), the same answers,
+        with the states of all segments evaluated together, in blocks of at most
+        ``MOTION_BLOCK_STATES`` sampled states (bounded memory)."""
         XA = np.asarray(XA, dtype=np.float64)
         XB = np.asarray(XB, dtype=np.float64)
         B = XA.shape[0]
         if B == 0:
             return np.zeros(0, dtype=bool)
-        travel = np.nan_to_num(np.abs(XB - XA) @ self.lipschitz(), nan=0.0, posinf=0.0)
+        travel = self._travel(XA, XB)
         counts = np.maximum(1, np.ceil(travel / self.model.motion_step_m)) + 1
         out = np.zeros(B, dtype=bool)
         start = 0
         while start < B:
             total = np.cumsum(counts[start:])
             stop = start + max(1, int(np.searchsorted(total, MOTION_BLOCK_STATES, side="right")))
-            out[start:stop] = self._motions_valid_block(XA[start:stop], XB[start:stop])
+            out[start:stop] = self._motions_valid_block(XA[start:stop], XB[start:stop], travel[start:stop])
             start = stop
         return out
 
-    def _motions_valid_block(self, XA: np.ndarray, XB: np.ndarray) -> np.ndarray:
-        """:meth:`motions_valid` on one block: :meth:`motion_valid`'s test for every segment at
-        once. The samples of all segments are evaluated in one pass, then the sub-intervals that
-        fail the Lipschitz sum test are bisected round by round, the midpoints of all segments in
-        one pass per round; per segment the same states, bounds and decisions as motion_valid."""
+    def _travel(self, XA: np.ndarray, XB: np.ndarray) -> np.ndarray:
+        """:meth:`sphere_travel` of each segment (B,), bit for bit (0 where a row is not finite)."""
+        L = self.lipschitz()
+        D = np.abs(XB - XA)
+        return np.array([float(L @ d) if np.all(np.isfinite(d)) else 0.0 for d in D])
+
+    def _motions_valid_block(self, XA: np.ndarray, XB: np.ndarray, travel: np.ndarray) -> np.ndarray:
+        """The motion test of every segment of one block (``travel``: :meth:`_travel`). The
+        segment is sampled with sphere travel ≤ ``motion_step_m`` between samples (all must be
+        valid); sub-intervals that fail the Lipschitz sum test (module doc) are bisected until
+        the travel ≤ ``motion_min_step_m``, where the plain sample check is accepted. The
+        samples of all segments are evaluated in one pass, then the midpoints of all segments
+        in one pass per round, so a segment's states, bounds and decisions do not depend on
+        the others in its block."""
         B = XA.shape[0]
         finite = np.all(np.isfinite(XA), axis=1) & np.all(np.isfinite(XB), axis=1)
         D = np.where(finite[:, None], XB - XA, 0.0)
-        L = self.lipschitz()
-        travel = np.array([float(L @ np.abs(d)) for d in D])  # as sphere_travel, bit for bit
         N = np.maximum(1, np.ceil(travel / self.model.motion_step_m).astype(np.int64))
         counts = N + 1
         seg = np.repeat(np.arange(B), counts)
         starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
         k = np.arange(counts.sum()) - np.repeat(starts, counts)
         Nr = np.repeat(N, counts)
-        tt = np.where(k == Nr, 1.0, k * (1.0 / Nr))  # as np.linspace(0, 1, N + 1) in motion_valid
+        tt = np.where(k == Nr, 1.0, k * (1.0 / Nr))  # the values of np.linspace(0, 1, N + 1)
         ok, _, d = self.evaluate_bounds(np.where(finite[seg, None], XA[seg] + tt[:, None] * D[seg], 0.0))
         out = np.logical_and.reduceat(ok, starts) & finite
         d = d - self.margin_m  # certify d_O > δ between samples, as at them
