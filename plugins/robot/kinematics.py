@@ -159,19 +159,17 @@ class Kinematics:
         Rt, pt = self._frame(jp, self.tool_id)
         Rv, pv = self._frame(jp, self.vehicle_id)
         sv = Rv[:, :, 0]
-        out = {"p_t": pt, "n_t": Rt[:, :, 0], "eta_p": pv, "sigma_v": sv,
-               "clearance": np.einsum("bi,bi->b", sv, pt - pv)}
+        out = {"p_t": pt, "n_t": Rt[:, :, 0], "eta_p": pv, "sigma_v": sv, "clearance": self._clearance(sv, pt, pv)}
         return {k: v[0] for k, v in out.items()} if single else out
 
     def clearance(self, XI: np.ndarray) -> np.ndarray:
         """σ_v(ξ)·(k_t(ξ) − η_p) of eq. (2e): tool x-coordinate in the vehicle frame [m]."""
         return self.evaluate(XI)["clearance"]
 
-    def _clearance(self, jp: JointPoses) -> np.ndarray:
-        """Eq. (2e)'s clearance (B,) from joint poses, as :meth:`evaluate` computes it."""
-        _, pt = self._frame(jp, self.tool_id)
-        Rv, pv = self._frame(jp, self.vehicle_id)
-        return np.einsum("bi,bi->b", Rv[:, :, 0], pt - pv)
+    @staticmethod
+    def _clearance(sigma_v: np.ndarray, p_t: np.ndarray, eta_p: np.ndarray) -> np.ndarray:
+        """Eq. (2e)'s σ_v·(k_t − η_p) (B,) from the frames' vectors (B, 3)."""
+        return np.einsum("bi,bi->b", sigma_v, p_t - eta_p)
 
     def sphere_centers(self, XI: np.ndarray) -> np.ndarray:
         """World centres of the collision spheres P_R(ξ): (B, S, 3)."""
@@ -184,7 +182,9 @@ class Kinematics:
         (``CollisionChecker.evaluate_bounds``), the same values as the two calls."""
         XI, _ = self._batch(XI)
         jp = self.joint_poses(XI)
-        return self._sphere_centers(jp), self._clearance(jp)
+        _, pt = self._frame(jp, self.tool_id)
+        Rv, pv = self._frame(jp, self.vehicle_id)
+        return self._sphere_centers(jp), self._clearance(Rv[:, :, 0], pt, pv)
 
     def _sphere_centers(self, jp: JointPoses) -> np.ndarray:
         """Sphere centres (B, S, 3) from joint poses."""
