@@ -116,7 +116,12 @@ class Sweep:
         return exps.pop() if len(exps) == 1 else self.name
 
     def values(self, key: str, scale: float = 1.0) -> list[float]:
-        return [v * scale for j in self.counted if (v := j.value(key)) is not None and math.isfinite(v)]
+        return [v * scale for v in finite_values(self.counted, key)]
+
+
+def finite_values(jobs: list[Job], key: str) -> list[float]:
+    """The finite values of metric ``key`` over ``jobs`` (jobs without it are left out)."""
+    return [v for j in jobs if (v := j.value(key)) is not None and math.isfinite(v)]
 
 
 def _read_json(path: Path) -> dict[str, Any] | None:
@@ -640,12 +645,16 @@ class Setting:
     label: str
     jobs: list[Job]
 
+    def stats(self, key: str) -> tuple[float, float] | None:
+        """(mean, std) of ``key`` over the jobs that have a finite value, or None."""
+        return mean_std(finite_values(self.jobs, key))
+
     def mean(self, key: str) -> float | None:
-        ms = mean_std([v for j in self.jobs if (v := j.value(key)) is not None and math.isfinite(v)])
+        ms = self.stats(key)
         return None if ms is None else ms[0]
 
     def std(self, key: str) -> float | None:
-        ms = mean_std([v for j in self.jobs if (v := j.value(key)) is not None and math.isfinite(v)])
+        ms = self.stats(key)
         return None if ms is None else ms[1]
 
 
