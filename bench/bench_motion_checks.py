@@ -2,8 +2,8 @@
 
     .venv/bin/python bench/bench_motion_checks.py [RUN_FOLDER]
 
-Reads the run's robot and collision model from its cache (``run.json``) and its C-space path
-(``path.csv``), then times, in CPU seconds (process time, best of 3; on a shared machine
+Reads the run's robot, collision model and C-space path from its cache (``run.json``), then
+times, in CPU seconds (process time, best of 3; on a shared machine
 this is what one core spends):
 
 * ``motion_valid`` on every consecutive pair of path rows, one call each (what RRT-Connect's
@@ -25,8 +25,6 @@ for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_v, "1")
 
 import argparse  # noqa: E402
-import csv  # noqa: E402
-import json  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
@@ -51,27 +49,12 @@ def newest_run(root: Path) -> Path | None:
 
 
 def load(run: Path):
-    """(robot spec, collision model, path configurations (N, n), kinds (N,)) of a run folder."""
-    from propcover.core.cache import Cache
-    from propcover.core.registry import REGISTRY
+    """(robot spec, collision model, path configurations (N, n), kind of each row (N,)) of a run folder."""
+    from propcover.experiments.report import run_output
 
-    REGISTRY.load()
-    doc = json.loads((run / "run.json").read_text())
-    cache = Cache(doc["cache_root"])
-
-    def art(node: str, port: str):
-        hit = cache.get(doc["nodes"][node]["key"])
-        if hit is None:
-            raise SystemExit(f"bench_motion_checks: {node} of {run} is no longer in its cache {doc['cache_root']}")
-        return hit[0][port]
-
-    robot, model = art("robot", "robot"), art("collision", "collision")
-    rows = list(csv.reader((run / "path.csv").open()))
-    head = rows[0]
-    cols = [head.index(n) for n in robot.dof_names]
-    X = np.array([[float(r[i]) for i in cols] for r in rows[1:]])
-    kinds = np.array([r[head.index("kind")] for r in rows[1:]])
-    return robot, model, X, kinds
+    path = run_output(run, "path", "path")
+    kinds = np.asarray(path.segment_kind)[np.asarray(path.segment)]
+    return run_output(run, "robot", "robot"), run_output(run, "collision", "collision"), np.asarray(path.xi), kinds
 
 
 def stretches(kinds: np.ndarray) -> list[tuple[int, int]]:
@@ -101,7 +84,13 @@ def main(argv: list[str] | None = None) -> int:
     from propcover.motion.shorten import ShortenParams, shorten
     from propcover.plugins.collision.checker import CollisionChecker
 
-    robot, model, X, kinds = load(run)
+    from propcover.core.errors import PropcoverError
+
+    try:
+        robot, model, X, kinds = load(run)
+    except PropcoverError as exc:
+        print(f"bench_motion_checks: {exc}", file=sys.stderr)
+        return 1
     ck = CollisionChecker(model, robot)
     ck.lipschitz()
     A, B = X[:-1], X[1:]

@@ -14,7 +14,6 @@ run's path (issue #24's target).
 from __future__ import annotations
 
 import argparse
-import json
 import time
 from pathlib import Path
 
@@ -39,14 +38,9 @@ def timed(cls, params, inputs):
 
 def run_path(run: Path):
     """(path, robot) of a finished run folder, from its cache."""
-    from propcover.core.cache import Cache
-    from propcover.core.registry import REGISTRY
+    from propcover.experiments.report import run_output
 
-    REGISTRY.load()
-    meta = json.loads((run / "run.json").read_text())
-    cache = Cache(meta["cache_root"])
-    get = lambda node, port: cache.get(meta["nodes"][node]["key"])[0][port]  # noqa: E731
-    return get("path", "path"), get("robot", "robot")
+    return run_output(run, "path", "path"), run_output(run, "robot", "robot")
 
 
 def jerk_table(cases: list[tuple[str, object, object]]) -> bool:

@@ -124,6 +124,22 @@ def finite_values(jobs: list[Job], key: str) -> list[float]:
     return [v for j in jobs if (v := j.value(key)) is not None and math.isfinite(v)]
 
 
+def run_output(folder: Path | str, node: str, port: str) -> Any:
+    """Output ``port`` of ``node`` of a finished run folder, read from the cache its run.json
+    names; InputError (naming the run, node and cache) when the run or the entry is gone."""
+    from propcover.core.cache import Cache
+    from propcover.core.registry import REGISTRY
+
+    REGISTRY.load()
+    doc = _read_json(Path(folder) / "run.json")
+    if doc is None or node not in doc.get("nodes", {}):
+        raise InputError(f"{folder}: no run.json with a node {node!r} (is it a run folder?)")
+    hit = Cache(doc["cache_root"]).get(doc["nodes"][node]["key"])
+    if hit is None:
+        raise InputError(f"{folder}: {node} is no longer in its cache {doc['cache_root']} (re-run it)")
+    return hit[0][port]
+
+
 def _read_json(path: Path) -> dict[str, Any] | None:
     try:
         doc = json.loads(path.read_text())

@@ -28,16 +28,16 @@ from pathlib import Path
 
 import numpy as np
 
+from propcover.core.errors import PropcoverError
+
 CAUSES = ("join", "cluster", "row change", "in isoline")
 
 
 def load(run: Path) -> tuple[dict, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(metrics, tool positions (N, 3), point ids (N,), segment per row, contact flag per row,
     isoline id per sample, cluster id per sample)."""
-    from propcover.core.cache import Cache
-    from propcover.core.registry import REGISTRY
+    from propcover.experiments.report import run_output
 
-    REGISTRY.load()
     metrics = json.loads((run / "metrics.json").read_text())
     with open(run / "path.csv", newline="") as f:
         rows = list(csv.DictReader(f))
@@ -45,10 +45,8 @@ def load(run: Path) -> tuple[dict, np.ndarray, np.ndarray, np.ndarray, np.ndarra
     pid = np.array([int(r["point_id"]) for r in rows])
     seg = np.array([int(r["segment"]) for r in rows])
     contact = np.array([r["kind"] == "contact" for r in rows])
-    meta = json.loads((run / "run.json").read_text())
-    cache = Cache(meta["cache_root"])
-    samples = cache.get(meta["nodes"]["samples"]["key"])[0]["samples"]
-    clusters = cache.get(meta["nodes"]["clusters"]["key"])[0]["clusters"]
+    samples = run_output(run, "samples", "samples")
+    clusters = run_output(run, "clusters", "clusters")
     return metrics, tool, pid, seg, contact, np.asarray(samples.isoline_id), np.asarray(clusters.labels)
 
 
@@ -94,7 +92,11 @@ def main(argv: list[str] | None = None) -> int:
             if not (run / f).is_file():
                 print(f"error: {run / f} does not exist (a finished run folder is needed)", file=sys.stderr)
                 return 2
-        c, rev, n = causes(run)
+        try:
+            c, rev, n = causes(run)
+        except PropcoverError as exc:  # e.g. the run's cache entries are gone
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
         if sum(c.values()) != n:
             print(f"error: {run}: counted {sum(c.values())} turns, metrics.json says {n}", file=sys.stderr)
             return 1
