@@ -41,6 +41,7 @@ from typing import Any
 
 from propcover.core.artifacts import CorruptArtifact, atomic_write_bytes, load, read_verified, save
 from propcover.core.errors import RegistryError
+from propcover.core import exports as _exports  # noqa: F401  (registers the exported_files artifact kind)
 from propcover.core.hashing import canonical_json
 
 KEY_RE = re.compile(r"[0-9a-f]{64}")

@@ -43,6 +43,7 @@ from propcover.core.cache import Cache
 from propcover.core.dag import Node, Pipeline
 from propcover.core.errors import PropcoverError, VerificationError
 from propcover.core.executors import Executor, SerialExecutor
+from propcover.core.exports import restore_or_export
 from propcover.core.hashing import cache_key, key_document, source_digest
 from propcover.core.progress import Progress, quiet
 from propcover.core.stage import RunTimes, StageContext
@@ -164,13 +165,13 @@ class Runner:
                 except VerificationError:
                     if self.run_dir is not None and self.record:
                         # For inspection only: a recording under debug/, no exports.
-                        self._log_and_export(order, values, rrd=self.run_dir / "debug" / "failed_run.rrd",
+                        self._log_and_export(order, values, digests, rrd=self.run_dir / "debug" / "failed_run.rrd",
                                              export=False)
                         self.progress.print(f"the failed run's stage outputs are in {self.run_dir / 'debug'} "
                                             "(for debugging; not a result)")
                     raise
                 if self.run_dir is not None:
-                    exports = self._log_and_export(order, values, rrd=self.run_dir / "run.rrd")
+                    exports = self._log_and_export(order, values, digests, rrd=self.run_dir / "run.rrd")
         except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM turned into Interrupted by the CLI
             status, signal_name = "interrupted", getattr(exc, "signal_name", "SIGINT")
             raise
@@ -282,7 +283,8 @@ class Runner:
                 raise RuntimeError(f"{node.plugin} (node {node.name!r}) port {port!r}: "
                                    f"{type(outputs[port]).__name__} is not {tp.__name__}")
 
-    def _log_and_export(self, order: list[str], values: dict, rrd: Path, export: bool = True) -> list[str]:
+    def _log_and_export(self, order: list[str], values: dict, digests: dict, rrd: Path,
+                        export: bool = True) -> list[str]:
         assert self.run_dir is not None
         rrd.parent.mkdir(parents=True, exist_ok=True)
         written: list[str] = []
@@ -299,8 +301,8 @@ class Runner:
             if rec is not None:
                 stage.log(values[name], rec, name)
             if export:
-                for p in stage.export(values[name], self.run_dir) or []:
-                    rel = str(Path(p).relative_to(self.run_dir)) if Path(p).is_absolute() else str(p)
+                files, _ = restore_or_export(self.cache, name, stage, values[name], digests[name], self.run_dir)
+                for rel in files:
                     if rel in writer:  # a plugin bug: the second file would replace the first one's
                         raise RuntimeError(f"{rel} is written by node {writer[rel]!r} and again by node {name!r} "
                                            f"({node.plugin}): every exported file needs its own name")

@@ -8,7 +8,8 @@ A stage is a class with
   inputs, outputs          named ports -> artifact type, checked before anything runs
   run(inputs, ctx)         pure function of params and inputs -> {port: artifact}
   log(outputs, rec)        writes its outputs to a rerun recording (called on hits too)
-  export(outputs, folder)  writes user-facing files into the run folder (hits too)
+  export(outputs, folder)  writes user-facing files into the run folder (on hits the runner
+                           writes the cached files back: ``core/exports.py``)
   check(outputs)           raises VerificationError to fail the run (verifier stages)
   finish(outputs, folder, run)
                            after a successful run: completes the stage's exports with what
@@ -121,8 +122,17 @@ class Stage:
         """Log ``outputs`` to the rerun recording ``rec`` under entity ``path``."""
 
     def export(self, outputs: dict[str, Any], folder: Path) -> list[Path]:
-        """Write user-facing files for ``outputs`` into ``folder``; return what was written."""
+        """Write user-facing files for ``outputs`` into ``folder``; return every file written.
+
+        A function of ``outputs`` and the params (and of ``export_inputs``): the runner keeps
+        the files in the cache and writes them back on the next run instead of calling this
+        (``core/exports.py``)."""
         return []
+
+    def export_inputs(self, folder: Path) -> dict[str, Any]:
+        """What ``export`` reads from the run folder besides the outputs (JSON values, part
+        of the exported files' cache key); the playback stage's run start time, say."""
+        return {}
 
     def input_files(self) -> list[Path]:
         """Files named in the params whose *content* decides the output.

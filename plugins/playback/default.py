@@ -120,12 +120,21 @@ class DefaultPlayback(Stage):
         rec.log("/", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)  # the world frame: z up (docs/outputs.md)
         rec.send_blueprint(run_blueprint({"playback": path}))
 
+    def start_ns(self, folder: Path) -> int:
+        """The MCAP's log time of t = 0 [ns]: ``start_time``, else the run's start."""
+        start = parse_start_time(self.params.start_time)
+        return run_start_ns(Path(folder)) if start is None else start
+
+    def export_inputs(self, folder: Path) -> dict[str, Any]:
+        """The log times of trajectory.mcap depend on the run's start: a new run writes a new
+        bag (a cached one is reused with a fixed ``start_time``, or in the same run folder)."""
+        return {"start_time_ns": self.start_ns(folder)}
+
     def export(self, outputs: dict[str, Any], folder: Path) -> list[Path]:
         """``trajectory.mcap`` (docs/outputs.md), its log times from ``start_time`` or the run's start."""
         from propcover.export.ros2_bag import write_mcap
 
         folder = Path(folder)
-        start = parse_start_time(self.params.start_time)
-        start = run_start_ns(folder) if start is None else start
+        start = self.start_ns(folder)
         return [write_mcap(outputs["trajectory"], outputs["robot"], folder / "trajectory.mcap", start_time_ns=start,
                            metadata={"propcover.verification": verification_metadata(outputs["report"])})]

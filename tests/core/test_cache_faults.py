@@ -290,8 +290,8 @@ def test_gc_under_a_running_pipeline_keeps_what_it_uses(tmp_path):
     doc = json.loads((tmp_path / "r" / "run.json").read_text())
     assert doc["status"] == "ok"
     cache = Cache(tmp_path / "cache")
-    assert len(cache.keys()) == 3 and cache.verify() == []
-    assert len(cache.gc(max_bytes=1).removed) == 3  # nothing in use any more
+    assert len(cache.keys()) == 4 and cache.verify() == []  # 3 nodes and the files toy_sum exported
+    assert len(cache.gc(max_bytes=1).removed) == 4  # nothing in use any more
 
 
 def test_ls_verify_gc_skip_foreign_folders_with_a_warning(toy_cli, tmp_path):
@@ -319,7 +319,7 @@ def test_ls_prints_human_sizes(toy_cli, tmp_path):
     p = cli("cache", "ls", "--root", str(tmp_path / "cache"), cwd=tmp_path)
     lines = p.stdout.splitlines()
     assert any(ln.split()[-4:-2] == ["1.5", "MB"] for ln in lines[1:-1]), p.stdout  # 200 000 float64
-    assert lines[-1].startswith("3 entries, 3.1 MB in ")
+    assert lines[-1].startswith("4 entries, 3.1 MB in ")  # 3 nodes and toy_sum's exported total.txt
 
 
 @pytest.mark.parametrize("args", [("--max-size", "-5"), ("--max-size=-5G",), ("--older-than=-1d",),

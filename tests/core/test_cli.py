@@ -128,10 +128,11 @@ def test_multirun_shares_cache(tmp_path):
 def test_cache_ls_and_gc(toy_cli, tmp_path):
     assert toy_cli().returncode == 0
     ls = cli("cache", "ls", "--root", str(tmp_path / "cache"), cwd=tmp_path)
-    assert ls.returncode == 0 and "3 entries" in ls.stdout and "toy_square/square" in ls.stdout
+    assert ls.returncode == 0 and "4 entries" in ls.stdout and "toy_square/square" in ls.stdout
+    assert "export/toy_sum/sum" in ls.stdout  # the run folder's total.txt, kept for the next run
     assert " MB " in ls.stdout or " KB " in ls.stdout  # human-readable sizes
     gc = cli("cache", "gc", "--root", str(tmp_path / "cache"), "--max-size", "1", cwd=tmp_path)
-    assert gc.returncode == 0 and "removed 3 entries" in gc.stdout
+    assert gc.returncode == 0 and "removed 4 entries" in gc.stdout
     bad = cli("cache", "gc", "--root", str(tmp_path / "cache"), "--older-than", "soon", cwd=tmp_path)
     assert bad.returncode == 2 and "error:" in bad.stderr
     _no_traceback(bad)

@@ -183,6 +183,12 @@ def test_second_run_is_all_hits(small_run):
     assert all(n["hit"] for n in doc["nodes"].values())
     first = json.loads((root / "run" / "run.json").read_text())
     assert {k: v["outputs"] for k, v in doc["nodes"].items()} == {k: v["outputs"] for k, v in first["nodes"].items()}
+    # the exports came from the cache (core/exports.py): the same bytes as the first run's, except
+    # the run's own times (metrics.json) and the bag stamped with this run's start
+    assert doc["exports"] == first["exports"]
+    for rel in doc["exports"]:
+        if rel not in ("metrics.json", "trajectory.mcap", "run.rrd"):
+            assert (root / "run2" / rel).read_bytes() == (root / "run" / rel).read_bytes(), rel
 
 
 def test_rudder_change_keeps_blade_stages_cached(small_run):
