@@ -12,8 +12,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from sklearn.cluster import AffinityPropagation
-from sklearn.exceptions import ConvergenceWarning
 
 from propcover.core.params import param
 from propcover.core.registry import register
@@ -39,6 +37,9 @@ class AffinityPropagationParams:
 def affinity_propagation(points: np.ndarray, normals: np.ndarray, p: AffinityPropagationParams,
                          where: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(labels, exemplar ids, S) by AP on eq. (1) over the given points."""
+    from sklearn.cluster import AffinityPropagation  # 0.8 s to import: only where it runs
+    from sklearn.exceptions import ConvergenceWarning
+
     n = len(points)
     S = common.similarity(points, normals, p.w_s)
     if n == 1:

@@ -10,7 +10,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from sklearn.cluster import KMeans
 
 from propcover.core.params import param
 from propcover.core.registry import register
@@ -47,6 +46,8 @@ class KMeansClusterer(Stage):
         if p.n_clusters > len(s):
             raise common.ClusteringError(
                 f"clusterer/kmeans: n_clusters = {p.n_clusters} exceeds the number of samples ({len(s)})")
+        from sklearn.cluster import KMeans  # 0.8 s to import: only where it runs
+
         X = np.c_[s.points, p.w_n * s.normals]
         km = KMeans(n_clusters=p.n_clusters, n_init=p.n_init, random_state=p.random_state).fit(X)
         raw = np.asarray(km.labels_, np.int64)

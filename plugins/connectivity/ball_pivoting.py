@@ -22,9 +22,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-import networkx as nx
 import numpy as np
-import open3d as o3d
 from scipy.spatial import cKDTree
 
 from propcover.core.errors import ConfigError
@@ -59,6 +57,8 @@ class BallPivotingParams:
 
 def bpa_triangles(points: np.ndarray, normals: np.ndarray, radii: list[float]) -> np.ndarray:
     """Triangles (T, 3) over the given points by Open3D ball pivoting (indices preserved)."""
+    import open3d as o3d  # 0.7 s to import: only where it runs (a warm run never does)
+
     if len(points) < 3:
         return np.zeros((0, 3), np.int64)
     pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(np.ascontiguousarray(points, np.float64)))
@@ -130,6 +130,8 @@ def bridges(points: np.ndarray, normals: np.ndarray, edges: np.ndarray, max_len:
     d = np.linalg.norm(points[pairs[:, 0]] - points[pairs[:, 1]], axis=1)
     other_side = (normals[pairs[:, 0]] * normals[pairs[:, 1]]).sum(1) <= 0.5
     order = np.lexsort((pairs[:, 1], pairs[:, 0], d, other_side))
+    import networkx as nx
+
     uf = nx.utils.UnionFind(range(comp.max() + 1))
     out = []
     for i, j in pairs[order]:

@@ -5,12 +5,13 @@ without IK are removed) and the LL stage (after its drop) all build G_C the same
 """
 from __future__ import annotations
 
-import networkx as nx
 import numpy as np
 
 
 def components(n: int, edges: np.ndarray) -> np.ndarray:
     """Component of each of ``n`` nodes joined by ``edges`` (E, 2), numbered by smallest member."""
+    import networkx as nx  # imported where it runs (a warm run never does)
+
     g = nx.Graph()
     g.add_nodes_from(range(n))
     g.add_edges_from(map(tuple, np.asarray(edges, np.int64).reshape(-1, 2).tolist()))

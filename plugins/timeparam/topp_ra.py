@@ -8,39 +8,47 @@ at s_{i+1} with u_i (TOPP-RA's default), with ``collocation`` only at s_i (eq. 8
 """
 from __future__ import annotations
 
+import functools
 from typing import Any
 
 import numpy as np
-import toppra as ta
-import toppra.algorithm as algo
-import toppra.constraint as constraint
-from toppra.interpolator import AbstractGeometricPath
 
 from propcover.core.registry import register
 from propcover.plugins.timeparam.common import (TimeParamError, TimeParamParams, TimeParamStage,
                                                 make_trajectory, prepare, solve_within_limits)
 from propcover.plugins.timeparam.spline import ArclengthPath, Piece, consistent_time_law
 
-ta.setup_logging("WARNING")
 
+@functools.lru_cache(maxsize=None)
+def _toppra() -> tuple[Any, Any, type]:
+    """(toppra.algorithm, toppra.constraint, the PiecePath class), imported on first use:
+    toppra brings matplotlib.pyplot (0.4 s), which a run that only reads the cache never needs."""
+    import toppra as ta
+    import toppra.algorithm as algo
+    import toppra.constraint as constraint
+    from toppra.interpolator import AbstractGeometricPath
 
-class PiecePath(AbstractGeometricPath):
-    """One spline piece as a TOPP-RA geometric path over its local arclength."""
+    ta.setup_logging("WARNING")
 
-    def __init__(self, piece: Piece, length: float) -> None:
-        self._piece = piece
-        self._length = float(length)
+    class PiecePath(AbstractGeometricPath):
+        """One spline piece as a TOPP-RA geometric path over its local arclength."""
 
-    def __call__(self, path_positions: Any, order: int = 0) -> np.ndarray:
-        return self._piece.spline(np.asarray(path_positions, dtype=float), order)
+        def __init__(self, piece: Piece, length: float) -> None:
+            self._piece = piece
+            self._length = float(length)
 
-    @property
-    def dof(self) -> int:
-        return int(self._piece.spline.c.shape[-1])
+        def __call__(self, path_positions: Any, order: int = 0) -> np.ndarray:
+            return self._piece.spline(np.asarray(path_positions, dtype=float), order)
 
-    @property
-    def path_interval(self) -> np.ndarray:
-        return np.array([0.0, self._length])
+        @property
+        def dof(self) -> int:
+            return int(self._piece.spline.c.shape[-1])
+
+        @property
+        def path_interval(self) -> np.ndarray:
+            return np.array([0.0, self._length])
+
+    return algo, constraint, PiecePath
 
 
 def solve_toppra(ap: ArclengthPath, grids: list[np.ndarray], v: np.ndarray, a: np.ndarray,
@@ -49,6 +57,7 @@ def solve_toppra(ap: ArclengthPath, grids: list[np.ndarray], v: np.ndarray, a: n
 
     ``v``, ``a``: the limits (n,), or per piece (P, n).
     """
+    algo, constraint, PiecePath = _toppra()
     scheme = (constraint.DiscretizationType.Interpolation if discretization == "interpolation"
               else constraint.DiscretizationType.Collocation)
     V = np.broadcast_to(np.asarray(v, float), (len(ap.pieces), ap.n))
