@@ -266,13 +266,47 @@ def lookup_for(model: CollisionModel) -> Any:
     return ExactSDF(model.vertices, model.faces, model.watertight, model.no_go)
 
 
+def _trilinear(grid: np.ndarray, origin: np.ndarray, spacing_m: float, points: np.ndarray) -> np.ndarray:
+    """Trilinear f_SDF at ``points`` (K,3) straight from a grid, clamped to its box: for a few
+    thousand points (the rerun slice), without :class:`GridSDF`'s re-layout of the whole grid."""
+    u = np.clip((np.asarray(points, dtype=np.float64) - origin) / spacing_m, 0.0, np.array(grid.shape) - 1.0)
+    i = np.minimum(np.floor(u).astype(np.int64), np.array(grid.shape) - 2)
+    w = u - i
+    out = np.zeros(len(u))
+    for dx in (0, 1):
+        for dy in (0, 1):
+            for dz in (0, 1):
+                wt = (w[:, 0] if dx else 1 - w[:, 0]) * (w[:, 1] if dy else 1 - w[:, 1]) * (w[:, 2] if dz else 1 - w[:, 2])
+                out += wt * grid[i[:, 0] + dx, i[:, 1] + dy, i[:, 2] + dz]
+    return out
+
+
+def slice_lookup(model: CollisionModel) -> Any:
+    """f_SDF(points) for the rerun slice: the fine grid where it reaches, else the coarse one
+    (as :func:`layered_sdf`), or exact for an fcl model."""
+    if model.method != "sdf_grid":
+        return lookup_for(model)
+
+    def f(points: np.ndarray) -> np.ndarray:
+        p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+        val = _trilinear(model.grid, model.grid_origin, model.spacing_m, p)
+        if model.fine_grid.size:
+            lo = np.asarray(model.fine_origin, dtype=np.float64)
+            hi = lo + model.fine_spacing_m * (np.array(model.fine_grid.shape) - 1)
+            inside = np.all((p >= lo) & (p <= hi), axis=1)
+            if inside.any():
+                val[inside] = _trilinear(model.fine_grid, lo, model.fine_spacing_m, p[inside])
+        return val
+
+    return f
+
+
 def log_model(model: CollisionModel, rec: Any, path: str) -> None:
     """A horizontal f_SDF slice (coloured points) to rerun; the scene stage logs the meshes and
     no-go regions the model was built from (once, under ``/scene``)."""
     import rerun as rr
 
-    sdf = lookup_for(model)
-    pts, d = sdf_slice(model, sdf)
+    pts, d = sdf_slice(model, slice_lookup(model))
     rec.log(f"{path}/sdf_slice", rr.Points3D(pts, colors=_colour(d, 0.3), radii=0.004))
 
 

@@ -205,6 +205,8 @@ def test_fine_grid_answers_inside_its_box_with_its_smaller_error(scene):
     inside = rng.uniform(lo, hi, (3000, 3))
     outside = inside + [0.0, 0.0, 0.6]
     val, err = layered_sdf(model)(np.r_[inside, outside])
+    from propcover.plugins.collision.model import slice_lookup
+    assert np.abs(slice_lookup(model)(np.r_[inside, outside]) - val).max() < 1e-5  # the rerun slice's values
     ck = CollisionChecker(model, ball_robot())
     exact = ck.exact_sdf(np.r_[inside, outside])
     assert np.all(err[:3000] == pytest.approx(max(model.fine_error_m, np.sqrt(3) / 2 * 0.01)))
@@ -240,3 +242,12 @@ def test_bounding_box_shortcut_gives_the_exact_values_of_the_full_query(scene):
     short = exact_signed_distance(P, mesh, scene.no_go, boxes)
     assert np.array_equal(full, short)
     assert (full < 0).sum() > 500  # points inside meshes and no-go regions are part of it
+
+
+def test_rerun_slice_values_are_the_planners_lookup(grid_model):
+    """The slice reads the grids directly (no GridSDF re-layout); it shows the f_SDF the planner uses."""
+    from propcover.plugins.collision.model import sdf_slice, slice_lookup
+
+    pts, d = sdf_slice(grid_model, slice_lookup(grid_model))
+    planner = np.asarray(lookup_for(grid_model)(pts), dtype=np.float64)
+    assert np.abs(d - planner).max() < 1e-5
