@@ -314,6 +314,42 @@ class StreamTemplate:
             return self.encode_library(self.make(sec, nanosec, f, shape))
         return self._patch(t, sec, nanosec, f)
 
+    def encode_all(self, sec: np.ndarray, nanosec: np.ndarray, F: np.ndarray, shapes: list[Any]) -> list[bytes]:
+        """``encode`` of every instant k (``sec[k]``, ``nanosec[k]``, ``F[k]``, ``shapes[k]``) at
+        once: per shape, the template's bytes tiled into an (n, L) array and the stamps and
+        numbers written column-wise, so the bytes are those ``encode`` gives, without its
+        per-message Python loop over fields."""
+        sec, nanosec = np.asarray(sec, dtype=np.int64), np.asarray(nanosec, dtype=np.int64)
+        F = np.asarray(F, dtype=np.float64).reshape(len(sec), -1)
+        out: list[bytes] = [b""] * len(sec)
+        rows: dict[Any, list[int]] = {}
+        for k, shape in enumerate(shapes):
+            rows.setdefault(shape, []).append(k)
+        for shape, ks in rows.items():
+            first = ks[0]
+            out[first] = self.encode(int(sec[first]), int(nanosec[first]), F[first], shape)  # learns and checks
+            rest = np.array(ks[1:], dtype=np.int64)
+            t = self.templates.get(shape)
+            if not len(rest):
+                continue
+            if t is None:
+                for k in rest.tolist():
+                    out[k] = self.encode(int(sec[k]), int(nanosec[k]), F[k], shape)
+                continue
+            data, secs, nsecs, offs = t
+            buf = np.tile(np.frombuffer(data, dtype=np.uint8), (len(rest), 1))
+            s4 = sec[rest].astype("<i4").view(np.uint8).reshape(-1, 4)
+            n4 = nanosec[rest].astype("<u4").view(np.uint8).reshape(-1, 4)
+            for i in secs:
+                buf[:, i:i + 4] = s4
+            for i in nsecs:
+                buf[:, i:i + 4] = n4
+            for j, i in enumerate(offs):
+                buf[:, i:i + 8] = np.ascontiguousarray(F[rest, j]).astype("<f8").view(np.uint8).reshape(-1, 8)
+            for k, row in zip(rest.tolist(), buf):
+                out[k] = row.tobytes()
+        return out
+
     @staticmethod
     def _patch(t: tuple[bytes, list[int], list[int], list[int]], sec: int, nanosec: int, f: np.ndarray) -> bytes:
         data, secs, nsecs, offs = t
@@ -452,17 +488,24 @@ def write_mcap(traj: Trajectory, robot: Robot | None, path: Path, start_time_ns:
                               + [np.concatenate([tr, q], axis=1) for _, tr, q in joint_tf], axis=1) \
             if links else np.zeros((len(traj.t_u), 0))
         js_f = np.concatenate([traj.xi_u[:, nv:], traj.xi_dot_u[:, nv:]], axis=1)
-        for k, t in enumerate(traj.t_u.tolist()):
-            ns = start + int(round(t * 1e9))
-            sec, nsec = ns // 1_000_000_000, ns % 1_000_000_000
-            w.write_bytes(TOPIC_CLOCK, clock.encode(sec, nsec, np.zeros(0), None), ns)
-            w.write_bytes(TOPIC_JOINT_STATES, joints.encode(sec, nsec, js_f[k], None), ns)
-            if TOPIC_TF in w.channels:
-                w.write_bytes(TOPIC_TF, tf_stream.encode(sec, nsec, tf_f[k], None), ns)
-            contact = bool(traj.contact_u[k])
-            w.write(TOPIC_CONTACT, {"data": contact}, ns)
-            if TOPIC_CONTACT_MARKERS in w.channels:
-                w.write_bytes(TOPIC_CONTACT_MARKERS, markers.encode(sec, nsec, marker_f[k], contact), ns)
+        log_ns = [start + int(round(t * 1e9)) for t in traj.t_u.tolist()]
+        sec = np.array([ns // 1_000_000_000 for ns in log_ns], dtype=np.int64)
+        nsec = np.array([ns % 1_000_000_000 for ns in log_ns], dtype=np.int64)
+        contact_u = [bool(c) for c in traj.contact_u.tolist()]
+        none = [None] * len(log_ns)
+        encoded = {TOPIC_CLOCK: clock.encode_all(sec, nsec, np.zeros((len(log_ns), 0)), none),
+                   TOPIC_JOINT_STATES: joints.encode_all(sec, nsec, js_f, none)}
+        if TOPIC_TF in w.channels:
+            encoded[TOPIC_TF] = tf_stream.encode_all(sec, nsec, tf_f, none)
+        bool_cdr = {c: w.encoder(TOPIC_CONTACT)({"data": c}) for c in (False, True)}  # two messages, no stamp
+        encoded[TOPIC_CONTACT] = [bool_cdr[c] for c in contact_u]
+        if TOPIC_CONTACT_MARKERS in w.channels:
+            encoded[TOPIC_CONTACT_MARKERS] = markers.encode_all(sec, nsec, marker_f, contact_u)
+        order = [tp for tp in (TOPIC_CLOCK, TOPIC_JOINT_STATES, TOPIC_TF, TOPIC_CONTACT, TOPIC_CONTACT_MARKERS)
+                 if tp in encoded]
+        for k, ns in enumerate(log_ns):
+            for topic in order:
+                w.write_bytes(topic, encoded[topic][k], ns)
         for name, record in (metadata or {}).items():
             w.w.add_metadata(name, {str(k): str(v) for k, v in record.items()})
         w.finish()

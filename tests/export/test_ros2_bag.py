@@ -223,3 +223,25 @@ def test_stream_templates_give_the_library_bytes():
             for i, (a, b) in enumerate(links)]})
         assert tfs.encode(sec, nsec, f, None) == expected
     assert all(t is not None for t in markers.templates.values()) and set(markers.templates) == {True, False}
+
+
+def test_stream_templates_encode_all_gives_the_per_message_bytes():
+    """``encode_all`` (columns written into the tiled template) = ``encode`` message by message,
+    for both marker shapes interleaved, and for a layout whose template is refused."""
+    from mcap_ros2._dynamic import serialize_dynamic
+
+    from propcover.export.ros2_bag import MSGDEFS, StreamTemplate, contact_markers
+
+    enc = serialize_dynamic("visualization_msgs/msg/MarkerArray", MSGDEFS["visualization_msgs/msg/MarkerArray"])
+    make = lambda sec, nsec, f, shape: contact_markers({"sec": sec, "nanosec": nsec}, None, None, None, shape,  # noqa: E731
+                                                       0.05, points=f)
+    rng = np.random.default_rng(5)
+    n = 57
+    sec, nsec = rng.integers(0, 2**31 - 1, n), rng.integers(0, 10**9, n)
+    F, shapes = rng.normal(size=(n, 19)), [bool(k % 4) for k in range(n)]
+    many = StreamTemplate(enc["visualization_msgs/msg/MarkerArray"], make).encode_all(sec, nsec, F, shapes)
+    one = StreamTemplate(enc["visualization_msgs/msg/MarkerArray"], make)
+    assert many == [one.encode(int(sec[k]), int(nsec[k]), F[k], shapes[k]) for k in range(n)]
+    refused = StreamTemplate(enc["visualization_msgs/msg/MarkerArray"], make)
+    refused.templates = {True: None, False: None}  # as for an ambiguous layout: the library encodes each
+    assert refused.encode_all(sec, nsec, F, shapes) == many
