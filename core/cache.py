@@ -8,6 +8,8 @@ Layout under the cache root::
     locks/<key>.compute                      flock, exclusive while a process computes or writes the key
     locks/<key>.use                          flock, shared while a run uses the entry (gc skips it)
     history/<node>.json                      the last key document per node (to say why a node missed)
+    code_memo.json                           code digests of the propcover modules by their source bytes
+                                             (``hashing.CodeMemo``: spares a run parsing every module)
     tmp/<key>.<pid>.<hex>/                   an entry being written; renamed into objects/ when complete
     tmp/trash.<key>.<hex>/                   an entry being deleted (renamed here first)
 

@@ -15,6 +15,7 @@ import hashlib
 import importlib.util
 import json
 import math
+import os
 from pathlib import Path
 from typing import Any
 
@@ -87,14 +88,16 @@ def _module_spec(name: str) -> Any:
         return None
 
 
-def _imported_modules(tree: ast.AST, name: str, is_package: bool, package: str = PACKAGE) -> set[str]:
-    """The ``propcover`` modules a module's source imports, anywhere in it (lazy imports in
-    functions too); ``from pkg import sub`` counts ``pkg.sub`` when that is a module."""
+def _import_names(tree: ast.AST, name: str, is_package: bool, package: str = PACKAGE) -> tuple[list[str], list[str]]:
+    """(modules the source imports, ``from pkg import sub`` names that are modules only if
+    ``pkg.sub`` exists), anywhere in it (lazy imports in functions too); sorted, from the syntax
+    tree alone (what :func:`_imported_modules` then resolves against the installed packages)."""
     here = name if is_package else name.rpartition(".")[0]
-    out: set[str] = set()
+    mods: set[str] = set()
+    maybe: set[str] = set()
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
-            out.update(a.name for a in node.names)
+            mods.update(a.name for a in node.names)
         elif isinstance(node, ast.ImportFrom):
             if node.level:
                 base = here.split(".")
@@ -102,11 +105,18 @@ def _imported_modules(tree: ast.AST, name: str, is_package: bool, package: str =
                 mod = ".".join(base + ([node.module] if node.module else []))
             else:
                 mod = node.module or ""
-            out.add(mod)
+            mods.add(mod)
             for a in node.names:
-                if a.name != "*" and (mod == package or mod.startswith(package + ".")) \
-                        and _module_spec(f"{mod}.{a.name}") is not None:
-                    out.add(f"{mod}.{a.name}")
+                if a.name != "*" and (mod == package or mod.startswith(package + ".")):
+                    maybe.add(f"{mod}.{a.name}")
+    return sorted(mods), sorted(maybe)
+
+
+def _imported_modules(names: tuple[list[str], list[str]], package: str = PACKAGE) -> set[str]:
+    """The ``package`` modules of :func:`_import_names`' lists, with the packages Python imports
+    on the way; ``from pkg import sub`` counts ``pkg.sub`` when that is a module."""
+    mods, maybe = names
+    out = set(mods) | {m for m in maybe if _module_spec(m) is not None}
     found = set()
     for m in out:
         if not (m == package or m.startswith(package + ".")):
@@ -114,6 +124,73 @@ def _imported_modules(tree: ast.AST, name: str, is_package: bool, package: str =
         parts = m.split(".")  # the module and the packages Python imports on the way
         found.update(".".join(parts[:k]) for k in range(1, len(parts) + 1))
     return found
+
+
+class CodeMemo:
+    """:func:`module_code`'s syntax-tree work kept in one JSON file between runs: {sha256 of a
+    module's name and source bytes: [code digest, import names]}, so a run does not parse every
+    module again (0.5 s for 150 modules). :meth:`save` writes back the entries this process
+    used, so the file holds today's code only. An entry matches only the exact source it was
+    parsed from; a file that does not read as a memo is ignored."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = Path(path)
+        self.used: dict[str, list[Any]] = {}
+        self.known: dict[str, list[Any]] = {}
+        try:
+            doc = json.loads(self.path.read_bytes())
+            if isinstance(doc, dict) and doc.get("schema") == CODE_MEMO_SCHEMA and isinstance(doc.get("modules"), dict):
+                self.known = doc["modules"]
+        except (OSError, ValueError):
+            pass
+
+    def get(self, key: str) -> tuple[str, tuple[list[str], list[str]]] | None:
+        e = self.known.get(key)
+        if not (isinstance(e, list) and len(e) == 3 and isinstance(e[0], str)
+                and all(isinstance(x, list) for x in e[1:])):
+            return None
+        self.used[key] = e
+        return e[0], (list(e[1]), list(e[2]))
+
+    def put(self, key: str, digest: str, names: tuple[list[str], list[str]]) -> None:
+        self.used[key] = self.known[key] = [digest, names[0], names[1]]
+
+    def save(self) -> None:
+        """Write the used entries (temp file + rename, no fsync: a torn file is not a memo)."""
+        if set(self.used) == set(self.known) and self.path.exists():
+            return
+        tmp = self.path.with_name(f".{self.path.name}.{os.getpid()}")
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            tmp.write_text(json.dumps({"schema": CODE_MEMO_SCHEMA, "modules": self.used}, sort_keys=True))
+            os.replace(tmp, self.path)
+        except OSError:
+            tmp.unlink(missing_ok=True)  # a read-only cache: the digests are the same without the memo
+
+
+CODE_MEMO_SCHEMA = 1
+_MEMO: dict[str, CodeMemo | None] = {"memo": None}
+
+
+def use_code_memo(memo: CodeMemo | None) -> None:
+    """Let :func:`module_code` read and fill ``memo`` (None: parse every module)."""
+    _MEMO["memo"] = memo
+
+
+def _tree_facts(name: str, src: bytes, origin: str, is_package: bool, package: str) -> tuple[str, tuple[list[str], list[str]]]:
+    """(code digest, import names) of a module's source: from the memo when it holds this
+    exact source, else parsed."""
+    memo = _MEMO["memo"]
+    key = hashlib.sha256(f"{name}\0{int(is_package)}\0{package}\0".encode() + src).hexdigest()
+    found = memo.get(key) if memo is not None else None
+    if found is not None:
+        return found
+    tree = _strip_docstrings(ast.parse(src, filename=origin))
+    digest = hashlib.sha256(ast.dump(tree, annotate_fields=True, include_attributes=False).encode()).hexdigest()
+    names = _import_names(tree, name, is_package, package)
+    if memo is not None:
+        memo.put(key, digest, names)
+    return digest, names
 
 
 @functools.lru_cache(maxsize=None)
@@ -128,11 +205,9 @@ def module_code(name: str, package: str = PACKAGE) -> tuple[str, frozenset[str]]
     origin = getattr(spec, "origin", None) if spec is not None else None
     if not origin or not str(origin).endswith(".py"):
         return hashlib.sha256(f"{name}:no-source".encode()).hexdigest(), frozenset()
-    src = Path(origin).read_text(encoding="utf-8")
-    tree = _strip_docstrings(ast.parse(src, filename=str(origin)))
-    digest = hashlib.sha256(ast.dump(tree, annotate_fields=True, include_attributes=False).encode()).hexdigest()
     is_package = spec.submodule_search_locations is not None
-    return digest, frozenset(_imported_modules(tree, name, is_package, package) - {name})
+    digest, names = _tree_facts(name, Path(origin).read_bytes(), str(origin), is_package, package)
+    return digest, frozenset(_imported_modules(names, package) - {name})
 
 
 def code_closure(module: str, package: str = PACKAGE) -> dict[str, str]:

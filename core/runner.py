@@ -44,11 +44,12 @@ from propcover.core.dag import Node, Pipeline
 from propcover.core.errors import PropcoverError, VerificationError
 from propcover.core.executors import Executor, SerialExecutor
 from propcover.core.exports import restore_or_export
-from propcover.core.hashing import cache_key, key_document, source_digest
+from propcover.core.hashing import CodeMemo, cache_key, key_document, source_digest, use_code_memo
 from propcover.core.progress import Progress, quiet
 from propcover.core.stage import RunTimes, StageContext
 
 RUN_SCHEMA = 1
+CODE_MEMO_FILE = "code_memo.json"  # under the cache root: see hashing.CodeMemo
 log = logging.getLogger("propcover")
 
 
@@ -147,6 +148,8 @@ class Runner:
         digests: dict[str, dict[str, str]] = {}
         records: dict[str, NodeRecord] = {}
         status, error, exports, signal_name = "ok", None, [], None
+        memo = CodeMemo(self.cache.root / CODE_MEMO_FILE)  # the code digests of the keys, unparsed
+        use_code_memo(memo)
         try:
             self.validate(order)
             with self.progress:
@@ -179,6 +182,8 @@ class Runner:
             status, error = "failed", str(exc) or type(exc).__name__
             raise
         finally:
+            use_code_memo(None)
+            memo.save()
             self.cache.release_all()
             self.executor.close(terminate=status == "interrupted")
             result = RunResult(status, records, values, self.run_dir, time.perf_counter() - t0, error, exports,

@@ -78,3 +78,31 @@ def test_real_stages_cover_what_they_build():
     a = hashing.source_digest(REGISTRY.get("verify", "default"))
     assert a == hashing.source_digest(REGISTRY.get("verify", "default"))
     assert a != hashing.source_digest(REGISTRY.get("sampler", "isoline"))
+
+
+def test_code_memo_gives_the_parsed_digests_and_follows_every_edit(toy, tmp_path):
+    """hashing.CodeMemo spares the parsing, never the answer: the same digests with and without it,
+    a one-character edit is seen at once, and a memo file that is not one is ignored."""
+    plain = digests("stage_a", "stage_d")
+    path = tmp_path / "memo" / "code_memo.json"
+    for _ in range(2):  # fill it, then read it
+        memo = hashing.CodeMemo(path)
+        hashing.use_code_memo(memo)
+        try:
+            assert digests("stage_a", "stage_d") == plain
+        finally:
+            hashing.use_code_memo(None)
+        memo.save()
+    assert len(hashing.CodeMemo(path).known) == 6
+    (toy / "helper_c.py").write_text((toy / "helper_c.py").read_text().replace("1.5", "1.6"))
+    memo = hashing.CodeMemo(path)
+    hashing.use_code_memo(memo)
+    try:
+        edited = digests("stage_a", "stage_d")
+    finally:
+        hashing.use_code_memo(None)
+    memo.save()
+    assert edited == digests("stage_a", "stage_d") and edited["stage_a"] != plain["stage_a"]
+    assert len(hashing.CodeMemo(path).known) == 6  # the old helper_c entry is gone with its source
+    path.write_text('{"schema": 1, "modules": {"x": 3}')  # torn
+    assert hashing.CodeMemo(path).known == {}
