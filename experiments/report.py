@@ -62,6 +62,7 @@ RATIOS = [("sharp turns", "sharp_turns", "sharp_turns"), ("trajectory time", "tr
           ("tool path length", "tool_path_length_m", "tool_path_length_m"),
           ("contact path length (paper: tool path length)", "tool_path_length_contact_m", "tool_path_length_m"),
           ("contact time (paper: trajectory time)", "contact_time_s", "trajectory_time_s")]
+TIMES_OF_COMPUTING = ("computation_time_s", "wall_time_s")  # not counted for a job that was all cache hits
 FIG5, FIG6 = "fig5_isoline_vs_uniform.png", "fig6_three_blades.png"
 KEEP_MARKER = "<!-- text below this line is kept when `make results` regenerates this page -->"
 
@@ -78,6 +79,7 @@ class Job:
     metrics: dict[str, Any]
     angle_deg: float | None
     experiment: str | None
+    all_hits: bool = False  # every node a cache hit: the run re-read a result, it computed nothing
 
     @property
     def counted(self) -> bool:
@@ -92,6 +94,10 @@ class Job:
         return "not verified (metrics.json verified is not true)"
 
     def value(self, key: str) -> float | None:
+        """Metric ``key`` as a float, or None; a job that was all cache hits has no computation
+        or wall time to report (a resumed sweep re-reads its finished jobs in seconds)."""
+        if self.all_hits and key in TIMES_OF_COMPUTING:
+            return None
         v = self.metrics.get(key)
         return float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else None
 
@@ -184,9 +190,11 @@ def read_job(folder: Path, root: Path) -> Job:
     metrics = _read_json(folder / "metrics.json") or {}
     ov = _overrides(folder)
     status = "unreadable run.json" if run is None else str(run.get("status", "unknown"))
+    nodes = (run or {}).get("nodes") or {}
+    all_hits = bool(nodes) and all(isinstance(n, dict) and n.get("hit") is True for n in nodes.values())
     return Job(folder=folder, name=str(folder.relative_to(root)) if folder != root else folder.name,
                status=status, error=None if run is None else run.get("error"), metrics=metrics,
-               angle_deg=_angle(folder, ov), experiment=ov.get("experiment"))
+               angle_deg=_angle(folder, ov), experiment=ov.get("experiment"), all_hits=all_hits)
 
 
 def _job_order(p: Path) -> tuple:
@@ -381,6 +389,10 @@ def report(folders: list[Path | str], out: Path | str | None = None, markdown: P
     lines.append("Each column is mean ± std over the sweep's verified jobs (run.json status ok and "
                  "metrics.json verified); computation time is the sum of the stages' seconds in run.json "
                  "(cache hits count their lookup), wall time the run's.")
+    rereads = [f"{s.name}/{j.name}" for s in sweeps for j in s.counted if j.all_hits]
+    if rereads:
+        lines += ["", f"Computation and wall time leave out {len(rereads)} job(s) whose every node was a cache "
+                      f"hit (a resumed sweep re-read them; their times are lookups): {', '.join(rereads)}."]
     skipped = [(s, j) for s in sweeps for j in s.jobs if not j.counted]
     if skipped:
         lines += ["", "Jobs not counted:", ""] + [f"- {s.name}/{j.name}: {j.why_not}" for s, j in skipped]

@@ -249,3 +249,25 @@ def test_pareto_front_and_its_warnings(tmp_path):
     p = cli("pareto", str(tmp_path / "a"), "--out", str(tmp_path / "o2"), "--x", "no_such_metric", cwd=tmp_path)
     assert p.returncode == 2 and "no setting has all of sharp_turns, no_such_metric" in p.stderr
     assert "Traceback" not in p.stderr
+
+
+def test_a_job_that_was_all_cache_hits_has_no_computation_time(tmp_path):
+    """A resumed sweep re-reads its finished jobs: their run.json says every node was a hit and
+    their seconds are lookups, not a computation; the table leaves them out of the times only."""
+    from propcover.experiments.report import load_sweep, report
+
+    base = {"verified": True, "tool_path_length_m": 7.0, "computation_time_s": 300.0, "wall_time_s": 310.0}
+    a = make_job(tmp_path / "sw" / "0", base, angle=-30)
+    b = make_job(tmp_path / "sw" / "1", dict(base, tool_path_length_m=9.0, computation_time_s=0.5, wall_time_s=9.0),
+                 angle=30)
+    doc = json.loads((b / "run.json").read_text())
+    doc["nodes"] = {"scene": {"hit": True}, "ik": {"hit": True}}
+    (b / "run.json").write_text(json.dumps(doc))
+    doc["nodes"] = {"scene": {"hit": True}, "ik": {"hit": False}}
+    (a / "run.json").write_text(json.dumps(doc))
+    sw = load_sweep(tmp_path / "sw")
+    assert sw.values("computation_time_s") == [300.0] and sw.values("wall_time_s") == [310.0]
+    assert sw.values("tool_path_length_m") == [7.0, 9.0]  # the plan still counts
+    report([tmp_path / "sw"], out=tmp_path / "out", figures=False)
+    table = (tmp_path / "out" / "table.md").read_text()
+    assert "leave out 1 job(s)" in table and "sw/1" in table
