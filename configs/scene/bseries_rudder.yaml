@@ -9,6 +9,8 @@
 # generated from propcover.plugins.scene.generated.BSeriesRudderParams by `make configs`: edit the dataclass, not this file
 plugin: bseries_rudder
 diameter_m: 0.8  # propeller diameter D [m] (paper: 0.8)
+scale_lengths: false  # every length below except D is given for the paper's D = 0.8 m and scaled by D / 0.8 (a geometrically similar scene: hub, shaft, rudder, gaps, no-go offsets); mesh stations are not scaled
+n_blades: 3  # number of blades Z (paper: 3; the B-series tables cover 3 … 7)
 ear: 0.5  # expanded area ratio A_E/A_0 (B3-50: 0.5, assumed)
 pitch_ratio: 0.8  # pitch over diameter P/D (constant face pitch; assumed)
 hub_ratio: 0.18  # hub diameter over D (B-series: 0.167–0.2; assumed)
@@ -22,7 +24,7 @@ blade0_angle_deg: 0.0  # angle of blade 0 from +z toward +y [deg]
 radial_stations: 40  # rings from the hub to the tip (plus the tip point)
 chord_points: 48  # chord stations per side of each section
 hub_segments: 96  # segments around the hub and shaft
-blades: [0, 1, 2]  # blades to clean (0, 1, 2)
+blades: [0, 1, 2]  # blades to clean, out of 0 … n_blades − 1
 faces: both  # blade faces to clean: both, pressure (aft face) or suction (forward back)
 rudder_angle_deg: 0.0  # rudder angle about its stock, +z positive [deg], within ±30
 rudder_span_m: 1.3  # rudder span (height) [m] (paper: 1.3)

@@ -7,11 +7,12 @@ Propeller frame (also the world frame of the generated scene)
     z  up (the rudder stock is vertical);  y = z × x completes a right-handed frame
     origin at the centre of the hub's cylindrical part, on the axis
 The propeller is right-handed: seen from astern (looking along −x) it turns clockwise,
-i.e. about −x. Blade k points along e(α_k) = (0, sin α_k, cos α_k), α_k = α_0 + k·120°,
-so with α_0 = 0 blade 0 points straight up (toward the rudder's upper half) and blades 1
-and 2 point down to +y and −y.
+i.e. about −x. Blade k of Z points along e(α_k) = (0, sin α_k, cos α_k), α_k = α_0 + k·360°/Z,
+so with α_0 = 0 blade 0 points straight up (toward the rudder's upper half); for Z = 3
+blades 1 and 2 point down to +y and −y.
 
-Blade construction (per radius r, from the tables in ``../shared/spec/scene.md``):
+Blade construction (per radius r, from the tables in ``../shared/spec/scene.md`` for Z = 3 and
+Oosterveld & van Oossanen 1975, Table 1, for Z ≥ 4):
     chord c = K·D·EAR/Z; t_max = (A_r − Z·B_r)·D; leading edge at a/c·c ahead of the
     generator line (this carries the B-series skew); max thickness at b/c from the LE;
     pitch angle φ = atan(P / (2πr)); the generator line is raked aft: x_g = r·tan(rake).
@@ -42,14 +43,20 @@ from scipy.interpolate import PchipInterpolator
 
 from propcover.core.errors import ConfigError
 
-Z_BLADES = 3  # the radial tables below are those of the Z = 3 series
+Z_BLADES = 3  # the paper's propeller (Z = 3); the generator takes Z = 3 … 7 (Z_RANGE)
+Z_RANGE = range(3, 8)  # blade counts of the B-series tables below
 RUDDER_ANGLE_LIMIT_DEG = 30.0  # the rudder turns within ±30° (paper)
 
-# Wageningen B-series radial tables for Z = 3 (scene.md; Oosterveld 1975, Kuiper 1992)
+# Wageningen B-series radial tables (scene.md; Oosterveld & van Oossanen 1975, Table 1; Kuiper
+# 1992): one for Z = 3, one for Z ≥ 4 (chord factor K = c·Z/(D·EAR), a/c and b/c differ; the
+# thickness t/D = A_r − Z·B_r takes Z itself)
 _RR = np.array([0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0])
-_K = np.array([1.633, 1.832, 2.000, 2.120, 2.186, 2.168, 2.127, 1.657, 0.0])  # c·Z/(D·EAR)
+_K = np.array([1.633, 1.832, 2.000, 2.120, 2.186, 2.168, 2.127, 1.657, 0.0])  # c·Z/(D·EAR), Z = 3
 _A_C = np.array([0.616, 0.611, 0.599, 0.583, 0.558, 0.526, 0.481, 0.400, 0.0])  # LE → generator line
 _B_C = np.array([0.350, 0.350, 0.350, 0.355, 0.389, 0.442, 0.478, 0.500, 0.0])  # LE → t_max
+_K4 = np.array([1.662, 1.882, 2.050, 2.152, 2.187, 2.144, 1.970, 1.582, 0.0])  # Z ≥ 4
+_A_C4 = np.array([0.617, 0.613, 0.601, 0.586, 0.561, 0.524, 0.463, 0.351, 0.0])
+_B_C4 = np.array([0.350, 0.350, 0.351, 0.355, 0.389, 0.443, 0.479, 0.500, 0.0])
 _A_R = np.array([0.0526, 0.0464, 0.0402, 0.0340, 0.0278, 0.0216, 0.0154, 0.0092, 0.0030])
 _B_R = np.array([0.0040, 0.0035, 0.0030, 0.0025, 0.0020, 0.0015, 0.0010, 0.0005, 0.0])
 
@@ -57,41 +64,59 @@ ROOT_EMBED = 0.75  # the blade solid starts at this fraction of the hub radius (
 
 
 # ---------------------------------------------------------------------------------- tables
-def _g_knots() -> tuple[np.ndarray, np.ndarray]:
+def check_blades(z: int) -> int:
+    """``z`` if the B-series tables cover it (3 … 7 blades), else a ConfigError naming it."""
+    if int(z) != z or int(z) not in Z_RANGE:
+        raise ConfigError(f"n_blades = {z!r}: the B-series tables cover Z = {Z_RANGE.start} … {Z_RANGE.stop - 1}")
+    return int(z)
+
+
+def _g_knots(k: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """g = K/√(1 − x) at the knots; g(1) continues the last table interval linearly."""
-    g = _K[:-1] / np.sqrt(1.0 - _RR[:-1])
+    g = k[:-1] / np.sqrt(1.0 - _RR[:-1])
     g_tip = g[-1] + (g[-1] - g[-2]) * (1.0 - _RR[-2]) / (_RR[-2] - _RR[-3])
     return _RR, np.append(g, g_tip)
 
 
-_G = PchipInterpolator(*_g_knots(), extrapolate=True)
-_AC = PchipInterpolator(_RR[:-1], _A_C[:-1], extrapolate=False)
-_BC = PchipInterpolator(_RR[:-1], _B_C[:-1], extrapolate=False)
+class _Tables:
+    """The interpolants of one table set (Z = 3, or Z ≥ 4)."""
+
+    def __init__(self, k: np.ndarray, a_c: np.ndarray, b_c: np.ndarray) -> None:
+        self.g = PchipInterpolator(*_g_knots(k), extrapolate=True)
+        self.ac = PchipInterpolator(_RR[:-1], a_c[:-1], extrapolate=False)
+        self.bc = PchipInterpolator(_RR[:-1], b_c[:-1], extrapolate=False)
 
 
-def k_factor(x: np.ndarray) -> np.ndarray:
+_TABLES = {3: _Tables(_K, _A_C, _B_C), 4: _Tables(_K4, _A_C4, _B_C4)}
+
+
+def _tables(z: int) -> _Tables:
+    return _TABLES[3 if check_blades(z) == 3 else 4]
+
+
+def k_factor(x: np.ndarray, z: int = Z_BLADES) -> np.ndarray:
     """K(r/R) = c·Z/(D·EAR): table values at the knots, elliptic (√) fall to 0 at the tip."""
     x = np.asarray(x, float)
-    return _G(x) * np.sqrt(np.clip(1.0 - x, 0.0, None))
+    return _tables(z).g(x) * np.sqrt(np.clip(1.0 - x, 0.0, None))
 
 
 def _clamped(interp: PchipInterpolator, x: np.ndarray) -> np.ndarray:
     return interp(np.clip(np.asarray(x, float), _RR[0], _RR[-2]))
 
 
-def a_over_c(x: np.ndarray) -> np.ndarray:
+def a_over_c(x: np.ndarray, z: int = Z_BLADES) -> np.ndarray:
     """Distance LE → generator line over chord (held at the end values outside 0.2–0.9)."""
-    return _clamped(_AC, x)
+    return _clamped(_tables(z).ac, x)
 
 
-def b_over_c(x: np.ndarray) -> np.ndarray:
+def b_over_c(x: np.ndarray, z: int = Z_BLADES) -> np.ndarray:
     """Distance LE → max thickness over chord (held at the end values outside 0.2–0.9)."""
-    return _clamped(_BC, x)
+    return _clamped(_tables(z).bc, x)
 
 
-def t_over_d(x: np.ndarray) -> np.ndarray:
+def t_over_d(x: np.ndarray, z: int = Z_BLADES) -> np.ndarray:
     """Max thickness over diameter, (A_r − Z·B_r); linear in r/R, extrapolated linearly."""
-    t = _A_R - Z_BLADES * _B_R
+    t = _A_R - check_blades(z) * _B_R
     x = np.asarray(x, float)
     slope = (t[1] - t[0]) / (_RR[1] - _RR[0])
     return np.where(x < _RR[0], t[0] + slope * (x - _RR[0]), np.interp(x, _RR, t))
@@ -154,6 +179,7 @@ class PropellerDesign:
     """The propeller's parameters (SI units; angles in radians)."""
 
     diameter_m: float = 0.8
+    n_blades: int = Z_BLADES
     ear: float = 0.5
     pitch_ratio: float = 0.8
     hub_ratio: float = 0.18
@@ -177,14 +203,14 @@ class PropellerDesign:
         return self.hub_ratio * self.radius_m
 
     def blade_angle(self, k: int) -> float:
-        return self.blade0_angle_rad + 2.0 * np.pi * k / Z_BLADES
+        return self.blade0_angle_rad + 2.0 * np.pi * k / self.n_blades
 
     # section quantities at radius r [m]
     def chord(self, r: np.ndarray) -> np.ndarray:
-        return k_factor(np.asarray(r) / self.radius_m) * self.diameter_m * self.ear / Z_BLADES
+        return k_factor(np.asarray(r) / self.radius_m, self.n_blades) * self.diameter_m * self.ear / self.n_blades
 
     def t_max(self, r: np.ndarray) -> np.ndarray:
-        return t_over_d(np.asarray(r) / self.radius_m) * self.diameter_m
+        return t_over_d(np.asarray(r) / self.radius_m, self.n_blades) * self.diameter_m
 
     def pitch_angle(self, r: np.ndarray) -> np.ndarray:
         return np.arctan2(self.pitch_ratio * self.diameter_m, 2.0 * np.pi * np.asarray(r))
@@ -200,8 +226,8 @@ def section_unwrapped(des: PropellerDesign, r: float, u: np.ndarray) -> tuple[np
     c = float(des.chord(r))
     t = float(des.t_max(r))
     xr = r / des.radius_m
-    a = float(a_over_c(xr)) * c
-    b = float(b_over_c(xr))
+    a = float(a_over_c(xr, des.n_blades)) * c
+    b = float(b_over_c(xr, des.n_blades))
     phi = float(des.pitch_angle(r))
     uc = u * c
     camber = des.camber_to_thickness * t * a08_meanline(u)
@@ -367,6 +393,7 @@ def build_hub(des: PropellerDesign) -> tuple[np.ndarray, np.ndarray]:
 # ----------------------------------------------------------------------------------- checks
 def check_design(des: PropellerDesign) -> None:
     """Cross-checks that need the geometry: the blade root fits the hub, blades do not overlap."""
+    check_blades(des.n_blades)
     u = chord_stations(des.chord_points)
     shift = axial_shift(des)
     half = 0.5 * des.hub_length_m
@@ -381,9 +408,10 @@ def check_design(des: PropellerDesign) -> None:
             raise ConfigError(f"hub_length_m = {des.hub_length_m} is too short for the blade root "
                               f"(the root section spans {need:.3f} m along the axis)")
         span_deg = np.rad2deg((s.max() - s.min()) / r)
-        if span_deg >= 360.0 / Z_BLADES:
+        if span_deg >= 360.0 / des.n_blades:
             raise ConfigError(f"the blade roots overlap on the hub (each spans {span_deg:.0f}° of "
-                              f"{360 / Z_BLADES:.0f}°): lower ear = {des.ear} or raise hub_ratio = {des.hub_ratio}")
+                              f"{360 / des.n_blades:.0f}° for {des.n_blades} blades): lower ear = {des.ear} "
+                              f"or raise hub_ratio = {des.hub_ratio}")
 
 
 # ----------------------------------------------------------------------------------- rudder

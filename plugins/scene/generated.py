@@ -5,7 +5,7 @@ World frame (metres): the propeller frame of ``bseries.py``.
     x       shaft axis, pointing aft: hull (−x) → propeller → rudder (+x)
     z       up; the rudder stock is vertical;  y = z × x
 Objects
-    propeller   Z = 3 right-handed B-series blades (blade 0 up by default), hub ±hub_length/2
+    propeller   Z = n_blades (3 in the paper) right-handed B-series blades (blade 0 up by default), hub ±hub_length/2
                 with an elliptic boss cap aft, the shaft running forward into the hull
     rudder      NACA 00xx, span along z from ``rudder_bottom_z_m``, leading edge toward the
                 propeller, stock vertical through (x_stock, 0) at ``rudder_stock_chord_frac``
@@ -29,6 +29,7 @@ revolution) and "rudder". The surfaces depend on the propeller params only, so c
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -45,6 +46,11 @@ from propcover.plugins.scene.artifacts import ObstacleSet, SurfaceSet
 from propcover.plugins.scene.viz import export_scene, log_scene
 
 
+PAPER_DIAMETER_M = 0.8  # the paper's propeller; the length params are its scene's
+SCALED_LENGTHS = ("hub_length_m", "hub_cap_length_m", "shaft_radius_m", "shaft_length_m", "rudder_span_m",
+                  "rudder_chord_m", "rudder_bottom_z_m", "rudder_gap_m", "hull_gap_m", "above_rudder_m")
+
+
 @dataclass
 class BSeriesRudderParams:
     """The paper's simulated scene (Sec. IV): a Wageningen B-series propeller (Z = 3, D = 0.8 m)
@@ -55,8 +61,12 @@ class BSeriesRudderParams:
     /work/shared/spec/scene.md; values marked (assumed) are ours. The mesh resolution (~1 cm
     edges on the blades) decides the geodesics' resolution (1–2 cm)."""
 
-    # propeller (B-series, Z = 3)
+    # propeller (B-series, Z = 3 in the paper)
     diameter_m: float = param(0.8, gt=0.0, help="propeller diameter D [m] (paper: 0.8)")
+    scale_lengths: bool = param(False, help="every length below except D is given for the paper's D = 0.8 m "
+                                            "and scaled by D / 0.8 (a geometrically similar scene: hub, shaft, "
+                                            "rudder, gaps, no-go offsets); mesh stations are not scaled")
+    n_blades: int = param(3, ge=3, le=7, help="number of blades Z (paper: 3; the B-series tables cover 3 … 7)")
     ear: float = param(0.5, ge=0.3, le=1.05, help="expanded area ratio A_E/A_0 (B3-50: 0.5, assumed)")
     pitch_ratio: float = param(0.8, ge=0.5, le=1.4, help="pitch over diameter P/D (constant face pitch; assumed)")
     hub_ratio: float = param(0.18, ge=0.1, le=0.35, help="hub diameter over D (B-series: 0.167–0.2; assumed)")
@@ -73,7 +83,7 @@ class BSeriesRudderParams:
     chord_points: int = param(48, ge=8, help="chord stations per side of each section")
     hub_segments: int = param(96, ge=12, help="segments around the hub and shaft")
     # what to clean
-    blades: list[int] = param([0, 1, 2], help="blades to clean (0, 1, 2)")
+    blades: list[int] = param([0, 1, 2], help="blades to clean, out of 0 … n_blades − 1")
     faces: str = param("both", choices=("both", "pressure", "suction"),
                        help="blade faces to clean: both, pressure (aft face) or suction (forward back)")
     # rudder
@@ -90,18 +100,27 @@ class BSeriesRudderParams:
     hull_gap_m: float = param(0.25, ge=0.0, help="hull-side no-go starts this far forward of the propeller [m]")
     above_rudder_m: float = param(0.1, ge=0.0, help="no-go above this height over the rudder's top edge [m]")
 
+    def effective(self) -> "BSeriesRudderParams":
+        """These params with ``scale_lengths`` applied: the lengths the scene is built from."""
+        if not self.scale_lengths:
+            return self
+        f = self.diameter_m / PAPER_DIAMETER_M
+        return dataclasses.replace(self, scale_lengths=False, **{k: getattr(self, k) * f for k in SCALED_LENGTHS})
+
     def validate(self, where: str) -> None:
-        bad = [b for b in self.blades if b not in range(bs.Z_BLADES)]
+        eff = self.effective()
+        bad = [b for b in self.blades if b not in range(self.n_blades)]
         if bad or len(set(self.blades)) != len(self.blades) or not self.blades:
             raise ConfigError(f"{where}.blades = {self.blades!r}: give distinct blade numbers out of "
-                              f"{list(range(bs.Z_BLADES))}, at least one")
-        if self.shaft_radius_m >= self.hub_ratio * self.diameter_m / 2:
-            raise ConfigError(f"{where}.shaft_radius_m = {self.shaft_radius_m} must be below the hub radius "
+                              f"{list(range(self.n_blades))} (n_blades = {self.n_blades}), at least one")
+        if eff.shaft_radius_m >= self.hub_ratio * self.diameter_m / 2:
+            scaled = f" (× D/{PAPER_DIAMETER_M} = {eff.shaft_radius_m:.4f} m)" if self.scale_lengths else ""
+            raise ConfigError(f"{where}.shaft_radius_m = {self.shaft_radius_m}{scaled} must be below the hub radius "
                               f"{self.hub_ratio * self.diameter_m / 2:.4f} m (hub_ratio·D/2)")
 
     def design(self) -> bs.PropellerDesign:
         return bs.PropellerDesign(
-            diameter_m=self.diameter_m, ear=self.ear, pitch_ratio=self.pitch_ratio, hub_ratio=self.hub_ratio,
+            diameter_m=self.diameter_m, n_blades=self.n_blades, ear=self.ear, pitch_ratio=self.pitch_ratio, hub_ratio=self.hub_ratio,
             rake_rad=float(np.deg2rad(self.rake_deg)), camber_to_thickness=self.camber_to_thickness,
             hub_length_m=self.hub_length_m, hub_cap_length_m=self.hub_cap_length_m,
             shaft_radius_m=self.shaft_radius_m, shaft_length_m=self.shaft_length_m,
@@ -112,7 +131,7 @@ class BSeriesRudderParams:
 def build_propeller(des: bs.PropellerDesign) -> tuple[list[bs.BladeMesh], tuple[np.ndarray, np.ndarray]]:
     """All blades (watertight solids) and the hub + shaft."""
     bs.check_design(des)
-    return [bs.build_blade(des, k) for k in range(bs.Z_BLADES)], bs.build_hub(des)
+    return [bs.build_blade(des, k) for k in range(des.n_blades)], bs.build_hub(des)
 
 
 def build_rudder(p: BSeriesRudderParams, propeller_verts: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray, dict[str, float]]:
@@ -145,6 +164,7 @@ def no_go_regions(p: BSeriesRudderParams, x_fwd: float, z_top: float) -> list[di
 
 def generate(p: BSeriesRudderParams) -> tuple[SurfaceSet, ObstacleSet, dict[str, float], list[str]]:
     """The whole scene: (surfaces, obstacles, placement facts, warnings of the shared checks)."""
+    p = p.effective()
     des = p.design()
     blades, (hub_v, hub_f) = build_propeller(des)
     names, verts, faces, roots = [], [], [], []
@@ -162,7 +182,7 @@ def generate(p: BSeriesRudderParams) -> tuple[SurfaceSet, ObstacleSet, dict[str,
     rud_v, rud_f, where = build_rudder(p, prop)
     x_fwd = min(float(v[:, 0].min()) for v in prop)
     obstacles = ObstacleSet(
-        names=[f"prop_blade_{k}" for k in range(bs.Z_BLADES)] + ["hub", "rudder"],
+        names=[f"prop_blade_{k}" for k in range(des.n_blades)] + ["hub", "rudder"],
         vertices=[b.vertices for b in blades] + [hub_v, rud_v],
         faces=[b.faces for b in blades] + [hub_f, rud_f],
         no_go=no_go_regions(p, x_fwd, where["z_top"]),
@@ -187,7 +207,7 @@ class BSeriesRudderScene(Stage):
     Params = BSeriesRudderParams
     inputs: dict[str, type] = {}
     outputs = {"surfaces": SurfaceSet, "obstacles": ObstacleSet}
-    description = "generated B-series propeller (Z=3) and rudder; blades to clean, obstacles, no-go regions"
+    description = "generated B-series propeller (Z = 3 … 7) and rudder; blades to clean, obstacles, no-go regions"
 
     def run(self, inputs: dict[str, Any], ctx: StageContext) -> dict[str, Any]:
         surfaces, obstacles, where, warnings = generate(self.params)

@@ -313,3 +313,77 @@ def test_generator_checks_are_the_shared_ones():
     assert warnings == []
     for V, F in zip(s.vertices, s.faces):
         assert not val.degenerate_faces(V, F).any()
+
+
+# ------------------------------------------------------------- Z = 3 … 7 and real sizes (#23)
+def test_b_series_z4_tables_at_knots():
+    """Z ≥ 4 takes the Z ≥ 4 series (Oosterveld & van Oossanen 1975, Table 1); t/D = A_r − Z·B_r."""
+    x = np.array([0.2, 0.3, 0.5, 0.7, 0.9])
+    for z in (4, 5, 7):
+        assert np.allclose(bs.k_factor(x, z), [1.662, 1.882, 2.152, 2.144, 1.582])
+        assert np.allclose(bs.a_over_c(x, z), [0.617, 0.613, 0.586, 0.524, 0.351])
+        assert np.allclose(bs.b_over_c(x, z), [0.350, 0.350, 0.355, 0.443, 0.500])
+    assert np.allclose(bs.t_over_d(x, 5), [0.0526 - 0.02, 0.0464 - 0.0175, 0.0340 - 0.0125, 0.0216 - 0.0075,
+                                           0.0092 - 0.0025])
+    with pytest.raises(ConfigError, match="n_blades = 8"):
+        bs.k_factor(x, 8)
+
+
+def test_five_blades_evenly_spaced_and_blade_numbers_checked():
+    s, o, _, _ = generate(build_params(BSeriesRudderParams, {**SMALL, "n_blades": 5, "ear": 0.6, "pitch_ratio": 1.0,
+                                                             "blades": [0, 4]}, "scene"))
+    assert o.names[:5] == [f"prop_blade_{k}" for k in range(5)] and o.names[5:] == ["hub", "rudder"]
+    assert s.names == ["blade_0", "blade_4"]
+    tips = []
+    for V in o.vertices[:5]:
+        far = V[np.argmax(np.hypot(V[:, 1], V[:, 2]))]
+        tips.append(np.degrees(np.arctan2(far[1], far[2])))
+    gaps = np.diff(np.unwrap(np.radians(tips))) % (2 * np.pi)
+    assert np.allclose(np.degrees(gaps), 72.0, atol=2.0)
+    with pytest.raises(ConfigError, match=r"blades = \[5\].*n_blades = 5"):
+        build_params(BSeriesRudderParams, {"n_blades": 5, "blades": [5]}, "scene")
+    with pytest.raises(ConfigError, match="n_blades"):
+        build_params(BSeriesRudderParams, {"n_blades": 8, "blades": [0]}, "scene")
+
+
+def test_scale_lengths_gives_a_geometrically_similar_scene():
+    """With scale_lengths, the scene at 2·D is the paper's scene ×2, vertex for vertex (same stations)."""
+    base = {**SMALL, "scale_lengths": True, "rudder_angle_deg": 12.0}
+    s1, o1, w1, _ = generate(build_params(BSeriesRudderParams, {**base, "diameter_m": 0.8}, "scene"))
+    s2, o2, w2, _ = generate(build_params(BSeriesRudderParams, {**base, "diameter_m": 1.6}, "scene"))
+    rud = o1.names.index("rudder")  # its span is meshed every 10 cm whatever its size: compare its box
+    for k, (a, b) in enumerate(zip(o1.vertices + s1.vertices, o2.vertices + s2.vertices)):
+        if k == rud:
+            assert np.allclose(2.0 * a.min(0), b.min(0)) and np.allclose(2.0 * a.max(0), b.max(0))
+        else:
+            assert np.allclose(2.0 * a, b, atol=1e-9)
+    assert w2["x_stock"] == pytest.approx(2 * w1["x_stock"])
+    for r1, r2 in zip(o1.no_go, o2.no_go):
+        assert r2["offset"] == pytest.approx(2 * r1["offset"])
+    plain, _, _, _ = generate(build_params(BSeriesRudderParams, {**SMALL, "rudder_angle_deg": 12.0}, "scene"))
+    assert content_digest(plain) == content_digest(s1)  # at the paper's D, scaling changes nothing
+
+
+def test_ship_preset_configs_compose_and_scale():
+    """scene=bseries_ship_1m6 (the ship design at D = 1.6 m): 5 blades, ~2.5 m² of blade faces,
+    ~2 cm edges; bseries_ship is the same design at 6 m (~35 m², measured in docs/examples.md)."""
+    from pathlib import Path
+
+    import yaml
+
+    cfg_dir = Path(__file__).resolve().parents[3] / "configs" / "scene"
+    base = yaml.safe_load((cfg_dir / "bseries_rudder.yaml").read_text())
+    for name, d in (("bseries_ship", 6.0), ("bseries_ship_3m2", 3.2), ("bseries_ship_1m6", 1.6)):
+        over = yaml.safe_load((cfg_dir / f"{name}.yaml").read_text())
+        assert over["diameter_m"] == d and over["n_blades"] == 5 and over["scale_lengths"] is True
+    over.pop("defaults")
+    vals = {k: v for k, v in {**base, **over}.items() if k != "plugin"}
+    s, o, _, warn = generate(build_params(BSeriesRudderParams, vals, "scene"))
+    assert len(s.names) == 5 and not warn
+    area = 0.0
+    for V, F in zip(s.vertices, s.faces):
+        area += 0.5 * np.linalg.norm(np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]), axis=1).sum()
+    assert 2.3 < area < 2.7
+    V, F = s.vertices[0], s.faces[0]
+    edges = np.linalg.norm(V[F[:, 0]] - V[F[:, 1]], axis=1)
+    assert 0.01 < np.median(edges) < 0.03
