@@ -22,6 +22,7 @@ import time  # noqa: E402
 import numpy as np  # noqa: E402
 from scipy.ndimage import map_coordinates  # noqa: E402
 
+from propcover.plugins.scene.artifacts import SurfaceSet
 from propcover.core.registry import REGISTRY  # noqa: E402
 from propcover.core.testing import run_stage  # noqa: E402
 from propcover.plugins.collision.checker import CollisionChecker  # noqa: E402
@@ -62,7 +63,7 @@ def main(B: int = 10_000) -> None:
         scene_name = "scene/bseries_rudder (default)"
     except Exception as exc:  # noqa: BLE001 - benchmark falls back and says so
         obstacles, scene_name = fallback_scene(), f"box fallback ({type(exc).__name__}: {exc})"
-    robot = run_stage(REGISTRY.get("robot", "uvms"), {}, {})["robot"]
+    robot = run_stage(REGISTRY.get("robot", "uvms"), {}, {"surfaces": SurfaceSet.empty()})["robot"]
     p = SdfGridParams()
     t = time.perf_counter()
     model = make_model(obstacles, "sdf_grid", p)

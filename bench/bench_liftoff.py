@@ -16,6 +16,7 @@ import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 
+from propcover.plugins.scene.artifacts import SurfaceSet
 from propcover.core.registry import REGISTRY  # noqa: E402
 from propcover.core.testing import run_stage  # noqa: E402
 from propcover.plugins.collision.checker import CollisionChecker  # noqa: E402
@@ -43,7 +44,7 @@ def main(queries: int = 8, max_states_checked: int = 200_000) -> None:
         from bench_collision import fallback_scene
 
         obstacles, scene_name = fallback_scene(), f"box fallback ({type(exc).__name__})"
-    robot = run_stage(REGISTRY.get("robot", "uvms"), {}, {})["robot"]
+    robot = run_stage(REGISTRY.get("robot", "uvms"), {}, {"surfaces": SurfaceSet.empty()})["robot"]
     model = make_model(obstacles, "sdf_grid", SdfGridParams())
     ck = CollisionChecker(model, robot)
     rng = np.random.default_rng(0)

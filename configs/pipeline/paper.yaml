@@ -3,7 +3,7 @@
 # (or of `config:`), e.g. `sampler=uniform`, `gtsp=glns`, `timeparam=casadi_nlp`.
 nodes:
   scene: {family: scene}
-  robot: {family: robot}
+  robot: {family: robot, inputs: {surfaces: scene.surfaces}}  # the surfaces size the vehicle box if asked
   collision: {family: collision, inputs: {obstacles: scene.obstacles, surfaces: scene.surfaces, robot: robot.robot}}
   # III-A: sampling, connectivity, clustering
   samples: {family: sampler, inputs: {surfaces: scene.surfaces}}

@@ -8,6 +8,7 @@ vehicle_frame: base_link  # URDF link/frame of the vehicle frame F_v
 floating_base: true  # the root link is a free-floating vehicle (6 extra DOF)
 base_lower: [-2.5, -2.5, -2.5, -0.7854, -0.7854, -6.283185307179586]  # floating base x, y, z [m], roll, pitch, yaw [rad] lower bounds
 base_upper: [2.5, 2.5, 2.5, 0.7854, 0.7854, 6.283185307179586]  # floating base upper bounds
+workspace_padding_m: null  # floating base: if set, its x, y, z bounds are the surfaces' bounding box padded by this on every side [m]; null = base_lower / base_upper
 base_vel: [0.1, 0.1, 0.1, 0.1, 0.1, 0.1]  # floating base velocity limits [m/s, rad/s]
 base_acc: [0.05, 0.05, 0.05, 0.05, 0.05, 0.05]  # floating base acceleration limits [m/s², rad/s²]
 joint_lower: []  # joint lower limits overriding the URDF (empty: from the URDF)

@@ -17,6 +17,7 @@ tool_cover_sphere_radius_m: 0.025  # radius of the spheres covering the tool dis
 d_safe_m: 0.5  # vehicle-arm clearance of eq. (2e) [m]
 workspace_lower_m: [-2.5, -2.5, -2.5]  # vehicle position lower bound η_p [m]
 workspace_upper_m: [2.5, 2.5, 2.5]  # vehicle position upper bound η_p [m]
+workspace_padding_m: null  # if set, the vehicle position bounds are the surfaces' bounding box padded by this on every side [m] (scenes of any size); null = workspace_lower_m / workspace_upper_m
 rpy_lower_rad: [-0.7854, -0.7854, -6.283185307179586]  # vehicle roll, pitch, yaw lower bounds (assumed) [rad]
 rpy_upper_rad: [0.7854, 0.7854, 6.283185307179586]  # vehicle roll, pitch, yaw upper bounds (assumed) [rad]
 arm_lower_rad: [0.0, 0.0, 0.0, 0.0]  # axis_e, d, c, b lower limits (bpl xacro) [rad]

@@ -1,8 +1,8 @@
 # Preset of scene/bseries_rudder: the ship propeller's design (Z = 5, EAR 0.6, P/D 1.0) at D = 1.6 m, for the growth curve of issue #23 (~2.5 m² of blade faces).
 # The rest of the scene is the paper's, scaled with D (scale_lengths: the rudder 1.3 × 0.82 m
 # and its 0.2 m gap, the hub, shaft and no-go offsets are × D / 0.8 m); the mesh stations give
-# ~2 cm edges on the blades (the paper's scene: ~1 cm). The vehicle's workspace box (robot
-# params) is not scaled yet: plans at this size are issue #23's work.
+# ~2 cm edges on the blades (the paper's scene: ~1 cm). Give the vehicle a box that holds the
+# scene with robot.workspace_padding_m (e.g. 1.5: the blades' box ± 1.5 m).
 defaults:
   - bseries_rudder
   - _self_

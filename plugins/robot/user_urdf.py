@@ -28,7 +28,7 @@ import numpy as np
 from propcover.core.errors import ConfigError, InputError
 from propcover.core.params import param
 from propcover.core.registry import register
-from propcover.plugins.robot.common import RobotStage
+from propcover.plugins.robot.common import RobotStage, check_workspace_padding, workspace_from_surfaces
 from propcover.plugins.robot.chain import build_chain
 from propcover.plugins.robot.self_collision import read_srdf_disabled, with_self_collision
 from propcover.plugins.robot.spheres import FrontLimit, spheres_from_urdf
@@ -47,6 +47,9 @@ class URDFParams:
                                     help="floating base x, y, z [m], roll, pitch, yaw [rad] lower bounds")
     base_upper: list[float] = param([2.5, 2.5, 2.5, 0.7854, 0.7854, 2 * math.pi],
                                     help="floating base upper bounds")
+    workspace_padding_m: float | None = param(None, help="floating base: if set, its x, y, z bounds are the "
+                                                         "surfaces' bounding box padded by this on every side [m]; "
+                                                         "null = base_lower / base_upper")
     base_vel: list[float] = param([0.1, 0.1, 0.1, 0.1, 0.1, 0.1], help="floating base velocity limits [m/s, rad/s]")
     base_acc: list[float] = param([0.05, 0.05, 0.05, 0.05, 0.05, 0.05],
                                   help="floating base acceleration limits [m/s², rad/s²]")
@@ -80,6 +83,12 @@ class URDFParams:
                                             "verifier checks the URDF bodies exactly either way")
     srdf_path: str = param("", help="an SRDF whose <disable_collisions> pairs may touch (empty: none)")
     self_collision_disabled: list[list[str]] = param([], help="more link pairs that may touch: [[link_a, link_b], ...]")
+
+    def validate(self, where: str) -> None:
+        check_workspace_padding(self.workspace_padding_m, where)
+        if self.workspace_padding_m is not None and not self.floating_base:
+            raise ConfigError(f"{where}.workspace_padding_m = {self.workspace_padding_m}: it bounds a floating "
+                              "base's position, and floating_base is false (leave it null for a fixed-base arm)")
 
 
 def check_urdf_xml(urdf: str, label: str) -> None:
@@ -269,7 +278,8 @@ class URDFRobot(RobotStage):
     def run(self, inputs, ctx):
         notes: list[str] = []
         spec = build_urdf_spec(self.params, notes)
-        for msg in notes:
+        spec, box = workspace_from_surfaces(spec, inputs["surfaces"], self.params.workspace_padding_m)
+        for msg in notes + ([box] if box else []):
             ctx.note(msg)
         return {"robot": spec}
 

@@ -54,7 +54,7 @@ import numpy as np
 from propcover.core.errors import ConfigError
 from propcover.core.params import param
 from propcover.core.registry import register
-from propcover.plugins.robot.common import RobotStage
+from propcover.plugins.robot.common import RobotStage, check_workspace_padding, workspace_from_surfaces
 from propcover.plugins.robot.chain import build_chain
 from propcover.plugins.robot.spheres import FrontLimit, spheres_from_urdf
 from propcover.plugins.robot.artifacts import RobotSpec
@@ -89,6 +89,9 @@ class UVMSParams:
     d_safe_m: float = param(0.5, gt=0.0, help="vehicle-arm clearance of eq. (2e) [m]")
     workspace_lower_m: list[float] = param([-2.5, -2.5, -2.5], help="vehicle position lower bound η_p [m]")
     workspace_upper_m: list[float] = param([2.5, 2.5, 2.5], help="vehicle position upper bound η_p [m]")
+    workspace_padding_m: float | None = param(None, help="if set, the vehicle position bounds are the surfaces' "
+                                                         "bounding box padded by this on every side [m] (scenes of "
+                                                         "any size); null = workspace_lower_m / workspace_upper_m")
     rpy_lower_rad: list[float] = param([-0.7854, -0.7854, -2 * math.pi],
                                        help="vehicle roll, pitch, yaw lower bounds (assumed) [rad]")
     rpy_upper_rad: list[float] = param([0.7854, 0.7854, 2 * math.pi],
@@ -113,6 +116,7 @@ class UVMSParams:
                                             "m1_link; the verifier checks the URDF bodies exactly either way)")
 
     def validate(self, where: str) -> None:
+        check_workspace_padding(self.workspace_padding_m, where)
         for name, k in (("hull_size_m", 3), ("arm_mount_xyz_m", 3), ("arm2_mount_xyz_m", 3),
                         ("arm2_folded_size_m", 3), ("workspace_lower_m", 3), ("workspace_upper_m", 3),
                         ("rpy_lower_rad", 3), ("rpy_upper_rad", 3), ("arm_lower_rad", 4),
@@ -257,7 +261,8 @@ class UVMSRobot(RobotStage):
         from propcover.plugins.robot.self_collision import with_self_collision
 
         spec, notes = with_self_collision(build_uvms_spec(self.params), self.params.self_collision)
-        for msg in notes:
+        spec, box = workspace_from_surfaces(spec, inputs["surfaces"], self.params.workspace_padding_m)
+        for msg in notes + ([box] if box else []):
             ctx.note(msg)
 
         kin = Kinematics(spec)

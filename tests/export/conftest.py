@@ -4,6 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from propcover.plugins.scene.artifacts import SurfaceSet
 from propcover.core.registry import REGISTRY
 from propcover.core.testing import run_stage
 from propcover.plugins.timeparam.synthetic import synthetic_path, synthetic_robot
@@ -13,7 +14,7 @@ from propcover.plugins.timeparam.topp_ra import ToppraTimeParam
 @pytest.fixture(scope="session")
 def uvms():
     """The default robot (robot/uvms): its URDF has the DOF names of the synthetic path."""
-    return run_stage(REGISTRY.get("robot", "uvms"), {}, {})["robot"]
+    return run_stage(REGISTRY.get("robot", "uvms"), {}, {"surfaces": SurfaceSet.empty()})["robot"]
 
 
 @pytest.fixture(scope="session")

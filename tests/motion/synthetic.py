@@ -62,8 +62,9 @@ def uvms():
     global _ROBOT
     if _ROBOT is None:
         from propcover.plugins.robot.uvms import UVMSRobot
+        from propcover.plugins.scene.artifacts import SurfaceSet
 
-        _ROBOT = run_stage(UVMSRobot, {}, {})["robot"]
+        _ROBOT = run_stage(UVMSRobot, {}, {"surfaces": SurfaceSet.empty()})["robot"]
     return _ROBOT
 
 

@@ -21,7 +21,7 @@ def upstream(scene: str = "bseries_small", scene_overrides: dict | None = None, 
     cls, p = config("scene", scene, **(scene_overrides or {}))
     out.update(run_stage(cls, p, {}))
     cls, p = config("robot", "uvms")
-    out.update(run_stage(cls, p, {}))
+    out.update(run_stage(cls, p, {"surfaces": out["surfaces"]}))
     cls, p = config("collision", "sdf_grid")
     out.update(run_stage(cls, p, {"obstacles": out["obstacles"], "surfaces": out["surfaces"], "robot": out["robot"]}))
     cls, p = config("sampler", sampler)

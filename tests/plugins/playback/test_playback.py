@@ -9,6 +9,7 @@ import time
 import numpy as np
 import pytest
 
+from propcover.plugins.scene.artifacts import SurfaceSet
 from propcover.core.errors import ConfigError, InputError
 from propcover.core.registry import REGISTRY
 from propcover.core.testing import StageContract, run_stage
@@ -26,7 +27,7 @@ def _inputs():
                           tool_t=np.zeros(0), tool_p=np.zeros((0, 3)), tool_axis=np.zeros((0, 3)),
                           tool_contact=np.zeros(0, np.int8), sphere_centers=np.zeros((0, 1, 3)),
                           sphere_radius=np.ones(1))
-    return {"trajectory": traj, "robot": run_stage(REGISTRY.get("robot", "uvms"), {}, {})["robot"], "report": report}
+    return {"trajectory": traj, "robot": run_stage(REGISTRY.get("robot", "uvms"), {}, {"surfaces": SurfaceSet.empty()})["robot"], "report": report}
 
 
 class TestPlaybackContract(StageContract):

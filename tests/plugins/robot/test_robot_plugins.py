@@ -10,12 +10,14 @@ import pytest
 from propcover.core.errors import ConfigError, InputError
 from propcover.core.params import build_params
 from propcover.core.testing import StageContract, run_stage
+from propcover.plugins.scene.artifacts import SurfaceSet
 from propcover.plugins.robot.kinematics import Kinematics
 from propcover.plugins.robot.user_urdf import URDFRobot
 from propcover.plugins.robot.uvms import UVMSParams, UVMSRobot, build_uvms_spec
 
 DATA = Path(__file__).parent / "data"
 ARM = str(DATA / "testarm.urdf")
+NO_SURFACES = {"surfaces": SurfaceSet.empty()}
 
 
 class TestUVMSContract(StageContract):
@@ -23,7 +25,7 @@ class TestUVMSContract(StageContract):
     params = {"d_safe_m": 0.5}
 
     def make_inputs(self):
-        return {}
+        return {"surfaces": SurfaceSet.empty()}
 
 
 class TestURDFContract(StageContract):
@@ -31,7 +33,7 @@ class TestURDFContract(StageContract):
     params = {"urdf_path": ARM, "tool_frame": "tip", "vehicle_frame": "base", "floating_base": False}
 
     def make_inputs(self):
-        return {}
+        return {"surfaces": SurfaceSet.empty()}
 
 
 def test_uvms_chart_limits_and_paper_numbers():
@@ -197,7 +199,7 @@ def test_uvms_bad_params():
 
 
 def test_urdf_plugin_floating_and_fixed():
-    out = run_stage(URDFRobot, {"urdf_path": ARM, "tool_frame": "tip", "vehicle_frame": "base"}, {})
+    out = run_stage(URDFRobot, {"urdf_path": ARM, "tool_frame": "tip", "vehicle_frame": "base"}, NO_SURFACES)
     spec = out["robot"]
     assert spec.floating_base and len(spec.dof_names) == 10
     # continuous joint j2 without override gets ±2π
@@ -207,7 +209,7 @@ def test_urdf_plugin_floating_and_fixed():
     assert kin.within_limits(spec.home)
     fixed = run_stage(URDFRobot, {"urdf_path": ARM, "tool_frame": "tip", "vehicle_frame": "base",
                                   "floating_base": False, "exclude_links": ["tip"],
-                                  "extra_spheres": [{"frame": "tip", "center": [-0.02, 0, 0], "radius": 0.01}]}, {})
+                                  "extra_spheres": [{"frame": "tip", "center": [-0.02, 0, 0], "radius": 0.01}]}, NO_SURFACES)
     assert len(fixed["robot"].dof_names) == 4 and "tip" in fixed["robot"].sphere_frame
     # the user's collision geometry is contained by P_R too, the tool link covered one-sided
     assert assert_cover_contains_primitives(spec.urdf, spec.sphere_frame, spec.sphere_center, spec.sphere_radius) >= 4
@@ -218,7 +220,7 @@ def test_urdf_plugin_floating_and_fixed():
 def _urdf(params):
     base = {"urdf_path": ARM, "tool_frame": "tip", "vehicle_frame": "base"}
     base.update(params)
-    return run_stage(URDFRobot, base, {})
+    return run_stage(URDFRobot, base, NO_SURFACES)
 
 
 def test_urdf_bad_inputs(tmp_path):
@@ -280,3 +282,26 @@ def test_urdf_mesh_collision_uses_bounding_box(tmp_path):
         assert np.allclose(c.min(axis=0) + c.max(axis=0), 0) and len(idx) == count  # 1 x 2 x 3 cells of ≤ 0.14 m,
         # or 2 x 4 x 6 within the default 2 cm (5 cm cubes reach 1.83 cm); how far past the faces:
         assert np.max(np.abs(c) + r[:, None] - np.array([0.05, 0.1, 0.15])) == pytest.approx(reach, abs=1e-3)
+
+
+def test_workspace_padding_sizes_the_vehicle_box_from_the_surfaces():
+    """workspace_padding_m: the vehicle position bounds are the surfaces' box ± the padding (a
+    scene of any size); null keeps workspace_lower_m / upper_m; a fixed base refuses it."""
+    from propcover.core.errors import ConfigError
+    from propcover.core.params import build_params
+    from propcover.plugins.robot.user_urdf import URDFParams
+
+    V = np.array([[0.0, -3.0, -2.0], [1.0, 4.0, 5.0], [0.5, 0.0, 0.0]])
+    surf = {"surfaces": SurfaceSet(names=["s"], vertices=[V], faces=[np.array([[0, 1, 2]])],
+                                   root_vertices=[np.array([0])])}
+    plain = run_stage(UVMSRobot, {}, surf)["robot"]
+    assert np.allclose(plain.pos_lower[:3], -2.5) and np.allclose(plain.pos_upper[:3], 2.5)
+    big = run_stage(UVMSRobot, {"workspace_padding_m": 1.5}, surf)["robot"]
+    assert np.allclose(big.pos_lower[:3], [-1.5, -4.5, -3.5]) and np.allclose(big.pos_upper[:3], [2.5, 5.5, 6.5])
+    assert np.array_equal(big.pos_lower[3:], plain.pos_lower[3:]) and np.array_equal(big.pos_upper[3:], plain.pos_upper[3:])
+    with pytest.raises(ConfigError, match="workspace_padding_m = -1"):
+        build_params(UVMSParams, {"workspace_padding_m": -1.0}, "robot")
+    with pytest.raises(ConfigError, match="floating_base is false"):
+        build_params(URDFParams, {"urdf_path": ARM, "floating_base": False, "workspace_padding_m": 1.0}, "robot")
+    with pytest.raises(ConfigError, match="has none"):
+        run_stage(UVMSRobot, {"workspace_padding_m": 1.0}, NO_SURFACES)
