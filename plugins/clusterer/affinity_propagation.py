@@ -82,18 +82,15 @@ class AffinityPropagationClusterer(Stage):
             groups = [g for g in (np.flatnonzero(s.surface_id == i) for i in range(len(s.surface_names))) if len(g)]
         raw = np.empty(n, np.int64)
         exemplars = []
-        S_full = np.full((n, n), -np.inf) if p.scope == "surface" else None
+        sim = common.BlockSimilarity(n)  # per surface: no N × N matrix
         offset = 0
         for g in groups:
             labels, centers, S = affinity_propagation(s.points[g], s.normals[g], p, "clusterer/affinity_propagation")
             raw[g] = labels + offset
             exemplars.append(g[centers])
             offset += len(centers)
-            if S_full is not None:
-                S_full[np.ix_(g, g)] = S
-            else:
-                S_full = S
-        clusters, n_split = common.finish(s, adj, raw, np.concatenate(exemplars), S_full)
+            sim.add(g, S)
+        clusters, n_split = common.finish(s, adj, raw, np.concatenate(exemplars), sim)
         ctx.note(f"affinity propagation: {offset} exemplars; {n_split} extra cluster(s) from splitting "
                  f"clusters not connected in E_c; {common.summary(clusters)}")
         return {"clusters": clusters}

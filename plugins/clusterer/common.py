@@ -49,11 +49,38 @@ def check_inputs(s: Samples, adj: Adjacency) -> None:
                               f"only {n} samples: the adjacency was built for other samples")
 
 
-def _medoid(members: np.ndarray, S: np.ndarray | None, points: np.ndarray) -> int:
+class BlockSimilarity:
+    """Eq. (1) similarities of groups of points (one surface each, ``scope: surface``) kept per
+    group, not as one N × N matrix (23,235 points of a ship propeller: 4.3 GB): a cluster's
+    members always lie in one group, and only their block is ever read."""
+
+    def __init__(self, n: int) -> None:
+        self.group = np.full(n, -1, np.int64)
+        self.local = np.zeros(n, np.int64)
+        self.blocks: list[np.ndarray] = []
+
+    def add(self, ids: np.ndarray, S: np.ndarray) -> None:
+        """The similarities ``S`` (len(ids) × len(ids)) among the points ``ids``."""
+        self.group[ids] = len(self.blocks)
+        self.local[ids] = np.arange(len(ids))
+        self.blocks.append(S)
+
+    def among(self, members: np.ndarray) -> np.ndarray:
+        """S[members, members], the members all of one group."""
+        g = np.unique(self.group[members])
+        if len(g) != 1 or g[0] < 0:
+            raise ValueError(f"points {members[:5].tolist()}… are not all of one similarity block")
+        k = self.local[members]
+        return self.blocks[int(g[0])][np.ix_(k, k)]
+
+
+def _medoid(members: np.ndarray, S: "np.ndarray | BlockSimilarity | None", points: np.ndarray) -> int:
     """Member with the greatest total similarity to the others (Euclidean if S is None)."""
     if len(members) == 1:
         return int(members[0])
-    if S is not None:
+    if isinstance(S, BlockSimilarity):
+        score = S.among(members).sum(1)
+    elif S is not None:
         score = S[np.ix_(members, members)].sum(1)
     else:
         P = points[members]
@@ -62,7 +89,7 @@ def _medoid(members: np.ndarray, S: np.ndarray | None, points: np.ndarray) -> in
 
 
 def finish(s: Samples, adj: Adjacency, raw_labels: np.ndarray, raw_exemplars: np.ndarray,
-           S: np.ndarray | None) -> tuple[Clusters, int]:
+           S: "np.ndarray | BlockSimilarity | None") -> tuple[Clusters, int]:
     """Connected clusters, exemplars, E_C and κ from a raw labelling; returns (clusters, #splits).
 
     A raw cluster whose members are not connected by E_c edges among themselves becomes

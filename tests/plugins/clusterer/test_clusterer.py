@@ -148,3 +148,26 @@ def test_log_and_export(tmp_path):
     assert (tmp_path / "t.rrd").stat().st_size > 1000
     files = AffinityPropagationClusterer().export({"clusters": c}, tmp_path)
     assert files and files[0].stat().st_size > 10_000
+
+
+def test_block_similarity_gives_the_dense_matrix_medoids():
+    """scope: surface keeps eq. (1) per surface (BlockSimilarity) instead of an N × N matrix with
+    −inf between surfaces: every medoid of a split cluster is the one the dense matrix gives."""
+    s, _ = scene("two_sheets")
+    n = len(s)
+    dense = np.full((n, n), -np.inf)
+    blocks = common.BlockSimilarity(n)
+    for i in range(len(s.surface_names)):
+        g = np.flatnonzero(s.surface_id == i)
+        S = common.similarity(s.points[g], s.normals[g], 0.1)
+        dense[np.ix_(g, g)] = S
+        blocks.add(g, S)
+    rng = np.random.default_rng(2)
+    for _ in range(30):
+        g = np.flatnonzero(s.surface_id == rng.integers(len(s.surface_names)))
+        members = np.sort(rng.choice(g, size=min(len(g), int(rng.integers(2, 12))), replace=False))
+        assert common._medoid(members, blocks, s.points) == common._medoid(members, dense, s.points)
+        assert np.array_equal(blocks.among(members), dense[np.ix_(members, members)])
+    two = np.array([np.flatnonzero(s.surface_id == 0)[0], np.flatnonzero(s.surface_id == 1)[0]])
+    with pytest.raises(ValueError, match="one similarity block"):
+        blocks.among(two)
