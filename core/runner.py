@@ -183,7 +183,8 @@ class Runner:
             raise
         finally:
             use_code_memo(None)
-            memo.save()
+            if self.cache.root.is_dir():  # the memo never creates a cache (a run refused at validation writes nothing)
+                memo.save()
             self.cache.release_all()
             self.executor.close(terminate=status == "interrupted")
             result = RunResult(status, records, values, self.run_dir, time.perf_counter() - t0, error, exports,
