@@ -7,9 +7,12 @@ node's outputs and params only (``Stage.export``'s contract), so its files are c
 their own key (:func:`export_key`): the stage's identity and code digest (its module
 closure, which covers the exporters it imports), *all* its params (a param that does not
 change the plan may still change a file, e.g. ``playback.start_time``), the content digests
-of its outputs, and what ``Stage.export_inputs`` names from the run folder (the playback
-stage: the run's start time, which stamps ``trajectory.mcap``). A hit writes the stored bytes
-back (each file atomically), a miss exports and stores what was written.
+of its outputs, and what ``Stage.export_inputs`` names from the run folder. A hit writes the
+stored bytes back (each file atomically), a miss exports and stores what was written. A stage
+whose files differ from run to run says so (``export_inputs`` returns None) and is exported
+every time without an entry: the playback stage's ``trajectory.mcap`` is stamped with the
+run's start unless ``playback.start_time`` is fixed (a cached bag per run would add ~20 MB
+to the cache each time and never be read).
 
 The entry is an ordinary cache entry (one port ``files``, an :class:`ExportedFiles`), so it is
 verified on read, written atomically, listed by ``propcover cache ls`` as node ``<node>:export``
@@ -66,7 +69,10 @@ def restore_or_export(cache: Any, node: str, stage: Any, outputs: dict[str, Any]
     """Write the node's exports into ``folder``: from the cache when stored (``hit``), else by
     ``stage.export`` and then stored. Returns (paths relative to ``folder``, hit)."""
     folder = Path(folder)
-    key, doc = export_key(stage, output_digests, stage.export_inputs(folder))
+    extra = stage.export_inputs(folder)
+    if extra is None:  # depends on this run: export, keep nothing
+        return [_relative(p, folder) for p in stage.export(outputs, folder) or []], False
+    key, doc = export_key(stage, output_digests, extra)
     try:
         found = cache.get(key)
     except CorruptArtifact:  # damaged: exported again below, and put() replaces it

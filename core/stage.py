@@ -129,9 +129,10 @@ class Stage:
         (``core/exports.py``)."""
         return []
 
-    def export_inputs(self, folder: Path) -> dict[str, Any]:
+    def export_inputs(self, folder: Path) -> dict[str, Any] | None:
         """What ``export`` reads from the run folder besides the outputs (JSON values, part
-        of the exported files' cache key); the playback stage's run start time, say."""
+        of the exported files' cache key), or None if that differs from run to run (the
+        playback stage's bag stamped with the run's start): then nothing is cached."""
         return {}
 
     def input_files(self) -> list[Path]:

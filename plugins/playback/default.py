@@ -125,10 +125,11 @@ class DefaultPlayback(Stage):
         start = parse_start_time(self.params.start_time)
         return run_start_ns(Path(folder)) if start is None else start
 
-    def export_inputs(self, folder: Path) -> dict[str, Any]:
-        """The log times of trajectory.mcap depend on the run's start: a new run writes a new
-        bag (a cached one is reused with a fixed ``start_time``, or in the same run folder)."""
-        return {"start_time_ns": self.start_ns(folder)}
+    def export_inputs(self, folder: Path) -> dict[str, Any] | None:
+        """With a fixed ``start_time`` the bag is a function of the outputs (cached); by default
+        its log times start at the run's start, so every run writes its own (None: not cached)."""
+        start = parse_start_time(self.params.start_time)
+        return None if start is None else {"start_time_ns": start}
 
     def export(self, outputs: dict[str, Any], folder: Path) -> list[Path]:
         """``trajectory.mcap`` (docs/outputs.md), its log times from ``start_time`` or the run's start."""

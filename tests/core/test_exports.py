@@ -112,7 +112,15 @@ def test_playback_bag_depends_on_the_run_start(tmp_path):
     (tmp_path / ".hydra").mkdir()
     (tmp_path / ".hydra" / "config.yaml").write_text("x: 1\n")
     st = DefaultPlayback()
-    got = st.export_inputs(tmp_path)["start_time_ns"]
-    assert got == (tmp_path / ".hydra" / "config.yaml").stat().st_mtime_ns
+    assert st.start_ns(tmp_path) == (tmp_path / ".hydra" / "config.yaml").stat().st_mtime_ns
+    assert st.export_inputs(tmp_path) is None  # stamped with this run's start: never cached
     fixed = DefaultPlayback(PlaybackParams(start_time="2024-06-01T12:00:00Z"))
     assert fixed.export_inputs(tmp_path) == {"start_time_ns": 1_717_243_200_000_000_000}
+
+
+def test_a_run_dependent_export_is_written_and_not_cached(tmp_path, calls, monkeypatch):
+    monkeypatch.setattr(ToySum, "export_inputs", lambda self, folder: None)
+    run(tmp_path, "a")
+    run(tmp_path, "b")
+    assert calls["export"] == 2 and export_entries(tmp_path) == []
+    assert (tmp_path / "b" / "total.txt").read_bytes() == (tmp_path / "a" / "total.txt").read_bytes()
