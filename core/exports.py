@@ -65,24 +65,25 @@ def export_key(stage: Any, output_digests: dict[str, str], extra: dict[str, Any]
 
 
 def restore_or_export(cache: Any, node: str, stage: Any, outputs: dict[str, Any], output_digests: dict[str, str],
-                      folder: Path) -> tuple[list[str], bool]:
-    """Write the node's exports into ``folder``: from the cache when stored (``hit``), else by
-    ``stage.export`` and then stored. Returns (paths relative to ``folder``, hit)."""
+                      folder: Path) -> list[str]:
+    """Write the node's exports into ``folder``: from the cache when stored, else by
+    ``stage.export`` and then stored (unless ``export_inputs`` is None: a run-dependent
+    export is written and kept nowhere). Returns the paths relative to ``folder``."""
     folder = Path(folder)
     extra = stage.export_inputs(folder)
-    if extra is None:  # depends on this run: export, keep nothing
-        return [_relative(p, folder) for p in stage.export(outputs, folder) or []], False
-    key, doc = export_key(stage, output_digests, extra)
-    try:
-        found = cache.get(key)
-    except CorruptArtifact:  # damaged: exported again below, and put() replaces it
-        found = None
-    if found is not None:
-        return found[0]["files"].write(folder), True
+    key = doc = None
+    if extra is not None:
+        key, doc = export_key(stage, output_digests, extra)
+        try:
+            found = cache.get(key)
+        except CorruptArtifact:  # damaged: exported again below, and put() replaces it
+            found = None
+        if found is not None:
+            return found[0]["files"].write(folder)
     rel = [_relative(p, folder) for p in stage.export(outputs, folder) or []]
-    if rel:  # a stage that exports nothing costs nothing to ask again: no entry
+    if rel and key is not None:  # a stage that exports nothing costs nothing to ask again: no entry
         cache.put(key, doc, f"{node}:export", {"files": ExportedFiles.read(folder, rel)}, 0.0, [])
-    return rel, False
+    return rel
 
 
 def _relative(p: str | Path, folder: Path) -> str:

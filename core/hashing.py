@@ -126,6 +126,9 @@ def _imported_modules(names: tuple[list[str], list[str]], package: str = PACKAGE
     return found
 
 
+CODE_MEMO_SCHEMA = 1  # bump when what a memo entry holds changes
+
+
 class CodeMemo:
     """:func:`module_code`'s syntax-tree work kept in one JSON file between runs: {sha256 of a
     module's name and source bytes: [code digest, import names]}, so a run does not parse every
@@ -168,7 +171,6 @@ class CodeMemo:
             tmp.unlink(missing_ok=True)  # a read-only cache: the digests are the same without the memo
 
 
-CODE_MEMO_SCHEMA = 1
 _MEMO: dict[str, CodeMemo | None] = {"memo": None}
 
 

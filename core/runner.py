@@ -307,8 +307,7 @@ class Runner:
             if rec is not None:
                 stage.log(values[name], rec, name)
             if export:
-                files, _ = restore_or_export(self.cache, name, stage, values[name], digests[name], self.run_dir)
-                for rel in files:
+                for rel in restore_or_export(self.cache, name, stage, values[name], digests[name], self.run_dir):
                     if rel in writer:  # a plugin bug: the second file would replace the first one's
                         raise RuntimeError(f"{rel} is written by node {writer[rel]!r} and again by node {name!r} "
                                            f"({node.plugin}): every exported file needs its own name")
