@@ -24,12 +24,10 @@ def workspace_from_surfaces(spec: RobotSpec, surfaces: SurfaceSet, padding_m: fl
     """``spec`` with the vehicle position bounds (ξ[0:3]) set to the surfaces' bounding box
     padded by ``padding_m`` on every side, and a note saying so; unchanged for None. A scene of
     any size gets a box that holds it (the default ±2.5 m box is Test 2's), and a rudder change
-    leaves it alone (the surfaces are the propeller's)."""
+    leaves it alone (the surfaces are the propeller's). A fixed base never gets here: its params
+    refuse ``workspace_padding_m`` (``URDFParams.validate``)."""
     if padding_m is None:
         return spec, None
-    if not spec.floating_base:
-        raise ConfigError("robot: workspace_padding_m sets the vehicle's position bounds; this robot has a fixed "
-                          "base (set floating_base or leave workspace_padding_m null)")
     allv = np.concatenate([np.asarray(v, float) for v in surfaces.vertices]) if surfaces.vertices else np.zeros((0, 3))
     if not len(allv):
         raise ConfigError("robot: workspace_padding_m needs surfaces to size the box, and the scene has none")
