@@ -17,6 +17,7 @@ defaults:
   - assembly: default
   - timeparam: toppra
   - verify: default
+  - simulate: none
   - playback: default
   - _self_
 

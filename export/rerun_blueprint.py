@@ -5,7 +5,8 @@ opens the recording shows this layout.
 
 Left, the scene and the robot (its URDF moving on ``sim_time``, the tool and its path) above
 the time series of ξ and ξ̇ against the limits; right, one tab per stage (samples, clusters,
-IK, guide, tour, the collision model). Views name entity paths by node name; ``NODES`` holds
+IK, guide, tour, the collision model). With ``simulate=mujoco`` the simulated robot moves
+beside the planned one, and a time-series tab shows its tracking error and contact force. Views name entity paths by node name; ``NODES`` holds
 the paper pipeline's names (``configs/pipeline/paper.yaml``). A view whose node did not run
 is empty.
 """
@@ -17,7 +18,7 @@ from typing import Any
 NODES: dict[str, str] = {
     "scene": "scene", "collision": "collision", "samples": "samples", "clusters": "clusters", "ik": "ik",
     "hl_graph": "hl_graph", "ll_graph": "ll_graph", "path": "path", "trajectory": "trajectory",
-    "report": "report", "playback": "playback",
+    "report": "report", "simulate": "simulate", "playback": "playback",
 }
 
 
@@ -28,9 +29,10 @@ def run_blueprint(nodes: dict[str, str] | None = None) -> Any:
 
     n = {**NODES, **(nodes or {})}
     scene, surfaces = f"+ /{n['scene']}/**", f"+ /{n['scene']}/surfaces/**"
-    pb, rep, traj = n["playback"], n["report"], n["trajectory"]
+    pb, rep, traj, sim = n["playback"], n["report"], n["trajectory"], n["simulate"]
     robot_view = rrb.Spatial3DView(name="scene and robot", origin="/", contents=[
         scene, f"+ /{pb}/**", f"- /{pb}/**/collision_geometries/**",
+        f"+ /{sim}/**", f"- /{sim}/**/collision_geometries/**", f"- /{sim}/series/**",
         f"+ /{rep}/playback/tool", f"+ /{rep}/playback/tool_axis", f"+ /{rep}/playback/tool_path"])
     series = rrb.Tabs(
         rrb.TimeSeriesView(name="ξ̇ / limit", origin=f"/{traj}/xi_dot_over_limit"),
@@ -38,6 +40,7 @@ def run_blueprint(nodes: dict[str, str] | None = None) -> Any:
         rrb.TimeSeriesView(name="ξ̇ [m/s, rad/s]", origin=f"/{traj}/xi_dot"),
         rrb.TimeSeriesView(name="ξ [m, rad]", origin=f"/{traj}/xi"),
         rrb.TimeSeriesView(name="contact (1) / lift-off (0)", origin=f"/{traj}/contact"),
+        rrb.TimeSeriesView(name="simulation: tool error, normal force", origin=f"/{sim}/series"),
     )
     stages = rrb.Tabs(
         rrb.Spatial3DView(name="samples", origin="/", contents=[surfaces, f"+ /{n['samples']}/**"]),

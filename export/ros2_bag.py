@@ -14,14 +14,25 @@ rerun and the ``mcap`` CLI. Channels (docs/outputs.md has the full table):
   joint's parent → child transform: what robot_state_publisher would publish),
   ``/joint_states`` (sensor_msgs/JointState), ``/uvms/contact`` (std_msgs/Bool) and
   ``/uvms/contact_markers`` (visualization_msgs/MarkerArray: the tool disk coloured by the
-  contact state, the surface point being cleaned, the tool axis σ_t and a text label).
+  contact state, the surface point being cleaned, the tool axis σ_t and a text label);
+* with a closed-loop physics run (``simulation``, a ``Simulation`` with ``simulated``), at every
+  simulated instant (the simulation's own ``rate_hz``), offered reliable + volatile:
+  ``/sim/joint_states`` (sensor_msgs/JointState: simulated arm positions, velocities and motor
+  torques), ``/sim/tf`` (the simulated robot's moving transforms, every frame but ``world``
+  prefixed ``sim/``, so the planned and the simulated robot show side by side; its fixed joints
+  go on ``/tf_static``, ``sim/``-prefixed too), ``/sim/wrench`` (geometry_msgs/WrenchStamped: the
+  thrusters' body wrench in ``sim/<vehicle frame>``, floating base only) and
+  ``/sim/contact_force`` (geometry_msgs/WrenchStamped: the normal force along the x of
+  ``sim/<tool frame>``, the disk axis toward the surface).
 
 Log times and header stamps are ``start_time_ns + t`` [ns since the Unix epoch]: t = 0 of the
-trajectory is ``start_time_ns``. Every channel carries rosbag2's ``offered_qos_profiles``
-metadata (``qos_profile``).
+trajectory (and of the simulation) is ``start_time_ns``. Messages are written in non-decreasing
+log-time order across channels (the trajectory's topics first at equal times). Every channel
+carries rosbag2's ``offered_qos_profiles`` metadata (``qos_profile``).
 """
 from __future__ import annotations
 
+import heapq
 import struct
 import time
 from dataclasses import dataclass
@@ -33,12 +44,15 @@ from scipy.spatial.transform import Rotation
 
 from propcover.export.urdf_frames import UrdfFrames, pose_matrices
 
-#: a ``propcover.plugins.timeparam.artifacts.Trajectory`` / ``propcover.plugins.robot.artifacts.RobotSpec``;
-#: read by attribute, so this library imports no stage family
+#: a ``propcover.plugins.timeparam.artifacts.Trajectory`` / ``propcover.plugins.robot.artifacts.RobotSpec`` /
+#: ``propcover.plugins.simulate.artifacts.Simulation``; read by attribute, so this library imports no stage family
 Trajectory = Any
 Robot = Any
+Simulation = Any
 
 WORLD_FRAME = "world"
+#: prefix of the simulated robot's frames (``sim/base_link``); ``world`` is shared
+SIM_PREFIX = "sim/"
 _SEP = "=" * 80
 
 _TIME = "int32 sec\nuint32 nanosec\n"
@@ -89,6 +103,11 @@ MSGDEFS: dict[str, str] = {
          "geometry_msgs/Transform transform\n",
          "std_msgs/Header": _HEADER, "builtin_interfaces/Time": _TIME,
          "geometry_msgs/Transform": _TRANSFORM, "geometry_msgs/Vector3": _VEC3, "geometry_msgs/Quaternion": _QUAT}),
+    "geometry_msgs/msg/WrenchStamped": _defs(
+        "std_msgs/Header header\ngeometry_msgs/Wrench wrench\n",
+        {"std_msgs/Header": _HEADER, "builtin_interfaces/Time": _TIME,
+         "geometry_msgs/Wrench": "geometry_msgs/Vector3 force\ngeometry_msgs/Vector3 torque\n",
+         "geometry_msgs/Vector3": _VEC3}),
     "std_msgs/msg/Bool": "bool data\n",
     "std_msgs/msg/String": "string data\n",
     "rosgraph_msgs/msg/Clock": _defs("builtin_interfaces/Time clock\n", {"builtin_interfaces/Time": _TIME}),
@@ -113,6 +132,10 @@ TOPIC_JOINT_STATES = "/joint_states"
 TOPIC_TF = "/tf"
 TOPIC_CONTACT = "/uvms/contact"
 TOPIC_CONTACT_MARKERS = "/uvms/contact_markers"
+TOPIC_SIM_JOINT_STATES = "/sim/joint_states"
+TOPIC_SIM_TF = "/sim/tf"
+TOPIC_SIM_WRENCH = "/sim/wrench"
+TOPIC_SIM_CONTACT_FORCE = "/sim/contact_force"
 
 #: topic → (message type, durability): the one-shot topics are transient_local, the streams volatile
 CHANNELS: dict[str, tuple[str, str]] = {
@@ -125,7 +148,13 @@ CHANNELS: dict[str, tuple[str, str]] = {
     TOPIC_JOINT_STATES: ("sensor_msgs/msg/JointState", "volatile"),
     TOPIC_CONTACT: ("std_msgs/msg/Bool", "volatile"),
     TOPIC_CONTACT_MARKERS: ("visualization_msgs/msg/MarkerArray", "volatile"),
+    TOPIC_SIM_JOINT_STATES: ("sensor_msgs/msg/JointState", "volatile"),
+    TOPIC_SIM_TF: ("tf2_msgs/msg/TFMessage", "volatile"),
+    TOPIC_SIM_WRENCH: ("geometry_msgs/msg/WrenchStamped", "volatile"),
+    TOPIC_SIM_CONTACT_FORCE: ("geometry_msgs/msg/WrenchStamped", "volatile"),
 }
+#: the channels of a simulation (written only with a ``simulation`` that ran)
+SIM_TOPICS = (TOPIC_SIM_JOINT_STATES, TOPIC_SIM_TF, TOPIC_SIM_WRENCH, TOPIC_SIM_CONTACT_FORCE)
 
 # rmw enum values, as rosbag2 writes them in bag metadata version ≤ 8 and as its MCAP storage
 # plugin decodes them for a stand-alone .mcap (it reports metadata version 2): history
@@ -411,8 +440,35 @@ class _Writer:
         self.w.finish()
 
 
+def sim_frame(name: str) -> str:
+    """The simulated robot's name of frame ``name``: ``sim/<name>``; ``world`` is shared."""
+    return name if name == WORLD_FRAME else SIM_PREFIX + name
+
+
+def _ran(simulation: Simulation | None) -> bool:
+    """Whether ``simulation`` holds states to write: given, ``simulated`` and with samples."""
+    return simulation is not None and bool(getattr(simulation, "simulated", False)) and len(simulation.t) > 0
+
+
+def _sim_arrays(simulation: Simulation) -> tuple[int, list[str], dict[str, np.ndarray]]:
+    """nv (6 or 0), the arm joint names and the arrays of ``simulation`` the bag reads, their
+    shapes checked: ``ValueError`` names the first that does not fit t (K,)."""
+    nv = 6 if simulation.floating_base else 0
+    arm = list(simulation.arm_names)
+    t = np.asarray(simulation.t, dtype=float).reshape(-1)
+    K, n = len(t), nv + len(arm)
+    a = {"t": t}
+    for name, shape in (("xi", (K, n)), ("xi_dot", (K, n)), ("joint_effort", (K, len(arm))),
+                        ("normal_force_n", (K,))) + ((("wrench", (K, 6)),) if nv else ()):
+        a[name] = np.asarray(getattr(simulation, name), dtype=float)
+        if a[name].shape != shape:
+            raise ValueError(f"simulation.{name} has shape {a[name].shape}; {shape} expected "
+                             f"(K = {K} samples of simulation.t, {n} DOFs of simulation.dof_names)")
+    return nv, arm, a
+
+
 def write_mcap(traj: Trajectory, robot: Robot | None, path: Path, start_time_ns: int | None = None,
-               metadata: dict[str, dict[str, str]] | None = None) -> Path:
+               metadata: dict[str, dict[str, str]] | None = None, simulation: Simulation | None = None) -> Path:
     """Write ``trajectory.mcap`` (ROS 2 profile, CDR) for ``traj`` and the robot it moves.
 
     ``robot`` (a RobotSpec: ``urdf``, ``tool_frame``, ``tool_radius_m``) adds
@@ -420,6 +476,12 @@ def write_mcap(traj: Trajectory, robot: Robot | None, path: Path, start_time_ns:
     it only the trajectory channels are written. ``start_time_ns`` [ns since the Unix epoch] is
     the log time of t = 0; None takes the wall clock now (the playback stage passes the run's
     start, or ``playback.start_time``). ``metadata`` {name: {key: value}} adds MCAP metadata records.
+
+    ``simulation`` (a ``Simulation``: the closed-loop physics run) adds, when it ran
+    (``simulated`` and samples in ``t``), ``/sim/joint_states``, ``/sim/tf`` (frames ``sim/…``),
+    ``/sim/wrench`` (floating base) and ``/sim/contact_force`` at its instants ``t`` (its own
+    ``rate_hz``), and the ``sim/`` fixed joints on ``/tf_static``; None or a simulation that did
+    not run (``Simulation.empty()``) writes the same bytes as no argument.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -428,6 +490,13 @@ def write_mcap(traj: Trajectory, robot: Robot | None, path: Path, start_time_ns:
     nv, arm = _split(traj)
     root = frames.tree.root if frames else (getattr(robot, "vehicle_frame", None) or traj.vehicle_frame)
     static, moving = frames.tree.split(arm) if frames else ([], [])
+    sim = _ran(simulation)
+    snv, s_links = 0, []
+    if sim:
+        snv, sarm, sa = _sim_arrays(simulation)
+        s_static, s_moving = frames.tree.split(sarm) if frames else ([], [])
+        s_links = ([(WORLD_FRAME, sim_frame(root))] if snv else []) + [(sim_frame(j.parent), sim_frame(j.child))
+                                                                        for j in s_moving]
     s0 = _stamp(start)
     with open(path, "wb") as fh:
         w = _Writer(fh)
@@ -436,9 +505,11 @@ def write_mcap(traj: Trajectory, robot: Robot | None, path: Path, start_time_ns:
         streams = [TOPIC_CLOCK, TOPIC_JOINT_STATES, TOPIC_CONTACT]
         streams += [TOPIC_TF] if (nv or moving) else []
         streams += [TOPIC_CONTACT_MARKERS] if frames and frames.tool_frame in frames.tree.links else []
+        sim_streams = ([TOPIC_SIM_JOINT_STATES] + ([TOPIC_SIM_TF] if s_links else [])
+                       + ([TOPIC_SIM_WRENCH] if snv else []) + [TOPIC_SIM_CONTACT_FORCE]) if sim else []
         for topic in one_shot:
             w.channel(topic, depth=1)
-        for topic in streams:
+        for topic in streams + sim_streams:
             w.channel(topic, depth=10)
 
         if frames:
@@ -446,6 +517,11 @@ def write_mcap(traj: Trajectory, robot: Robot | None, path: Path, start_time_ns:
             tfs = [_tf(s0, j.parent, j.child, *(a[0] for a in j.transform(0.0))) for j in static]
             if not nv and root != WORLD_FRAME:  # a fixed base stands at the world origin
                 tfs.insert(0, _tf(s0, WORLD_FRAME, root, np.zeros(3), np.array([0.0, 0.0, 0.0, 1.0])))
+            if sim:  # the simulated robot's tree: its fixed joints, and world → sim/root for a fixed base
+                if not snv and root != WORLD_FRAME:
+                    tfs.append(_tf(s0, WORLD_FRAME, sim_frame(root), np.zeros(3), np.array([0.0, 0.0, 0.0, 1.0])))
+                tfs += [_tf(s0, sim_frame(j.parent), sim_frame(j.child), *(a[0] for a in j.transform(0.0)))
+                        for j in s_static]
             w.write(TOPIC_TF_STATIC, {"transforms": tfs}, start)
         header0 = {"stamp": s0, "frame_id": WORLD_FRAME}
         points = [{"positions": traj.xi[i, nv:].tolist(), "velocities": traj.xi_dot[i, nv:].tolist(),
@@ -503,10 +579,58 @@ def write_mcap(traj: Trajectory, robot: Robot | None, path: Path, start_time_ns:
             encoded[TOPIC_CONTACT_MARKERS] = markers.encode_all(sec, nsec, marker_f, contact_u)
         order = [tp for tp in (TOPIC_CLOCK, TOPIC_JOINT_STATES, TOPIC_TF, TOPIC_CONTACT, TOPIC_CONTACT_MARKERS)
                  if tp in encoded]
-        for k, ns in enumerate(log_ns):
-            for topic in order:
-                w.write_bytes(topic, encoded[topic][k], ns)
+        # per-instant groups of each source, merged by log time (stable: the trajectory's first at equal times)
+        sources = [((ns, order, encoded, k) for k, ns in enumerate(log_ns))]
+        if sim:
+            sim_ns, sim_encoded = _encode_sim(w, simulation, start, snv, sarm, sa, root, s_moving, s_links,
+                                              frames.tool_frame if frames else "")
+            sim_order = [tp for tp in SIM_TOPICS if tp in sim_encoded]
+            perm = np.argsort(sim_ns, kind="stable").tolist()  # its own instants in time order
+            sim_list = sim_ns.tolist()
+            sources.append((sim_list[k], sim_order, sim_encoded, k) for k in perm)
+        for ns, topics, enc, k in heapq.merge(*sources, key=lambda group: group[0]):
+            for topic in topics:
+                w.write_bytes(topic, enc[topic][k], ns)
         for name, record in (metadata or {}).items():
             w.w.add_metadata(name, {str(k): str(v) for k, v in record.items()})
         w.finish()
     return path
+
+
+def _encode_sim(w: _Writer, simulation: Simulation, start: int, nv: int, arm: list[str], a: dict[str, np.ndarray],
+                root: str, moving: list[Any], links: list[tuple[str, str]],
+                tool_frame: str) -> tuple[np.ndarray, dict[str, list[bytes]]]:
+    """Log times (K,) [ns] and CDR bytes {topic: [K messages]} of the simulation's streams (those
+    of ``w``'s channels), each instant's stamp = its log time = ``start`` + t."""
+    t, K, na = a["t"], len(a["t"]), len(arm)
+    log_ns = start + np.round(t * 1e9).astype(np.int64)
+    sec, nsec = log_ns // 1_000_000_000, log_ns % 1_000_000_000
+    none = [None] * K
+    encoded: dict[str, list[bytes]] = {}
+    joints = StreamTemplate(w.encoder(TOPIC_SIM_JOINT_STATES), lambda sec, nsec, f, shape: {
+        "header": {"stamp": {"sec": sec, "nanosec": nsec}, "frame_id": ""}, "name": arm,
+        "position": f[:na].tolist(), "velocity": f[na:2 * na].tolist(), "effort": f[2 * na:].tolist()})
+    encoded[TOPIC_SIM_JOINT_STATES] = joints.encode_all(
+        sec, nsec, np.concatenate([a["xi"][:, nv:], a["xi_dot"][:, nv:], a["joint_effort"]], axis=1), none)
+    if TOPIC_SIM_TF in w.channels:
+        tf_stream = StreamTemplate(w.encoder(TOPIC_SIM_TF), lambda sec, nsec, f, shape: {"transforms": [
+            _tf({"sec": sec, "nanosec": nsec}, p, c, f[7 * i:7 * i + 3], f[7 * i + 3:7 * i + 7])
+            for i, (p, c) in enumerate(links)]})
+        cols = [np.concatenate([a["xi"][:, :3], rpy_to_quat(a["xi"][:, 3:6])], axis=1)] if nv else []
+        cols += [np.concatenate(j.transform(a["xi"][:, nv + arm.index(j.name)]), axis=1) for j in moving]
+        encoded[TOPIC_SIM_TF] = tf_stream.encode_all(sec, nsec, np.concatenate(cols, axis=1), none)
+
+    def wrenches(topic: str, frame: str, F: np.ndarray) -> list[bytes]:  # F (K, 6): force, torque
+        stream = StreamTemplate(w.encoder(topic), lambda sec, nsec, f, shape: {
+            "header": {"stamp": {"sec": sec, "nanosec": nsec}, "frame_id": shape},
+            "wrench": {"force": dict(zip("xyz", f[:3].tolist())), "torque": dict(zip("xyz", f[3:6].tolist()))}})
+        return stream.encode_all(sec, nsec, F, [frame] * K)
+
+    if TOPIC_SIM_WRENCH in w.channels:  # the thrusters' body wrench, in the vehicle frame
+        encoded[TOPIC_SIM_WRENCH] = wrenches(
+            TOPIC_SIM_WRENCH, sim_frame(str(getattr(simulation, "vehicle_frame", "") or root)), a["wrench"])
+    force = np.zeros((K, 6))
+    force[:, 0] = a["normal_force_n"]  # along the tool's x, the disk axis toward the surface
+    encoded[TOPIC_SIM_CONTACT_FORCE] = wrenches(
+        TOPIC_SIM_CONTACT_FORCE, sim_frame(str(getattr(simulation, "tool_frame", "") or tool_frame)), force)
+    return log_ns, encoded

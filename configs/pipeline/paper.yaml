@@ -37,5 +37,13 @@ nodes:
     family: verify
     inputs: {trajectory: trajectory.trajectory, path: path.path, robot: robot.robot,
              collision: collision.collision, surfaces: scene.surfaces}
+  # the verified trajectory executed in closed loop in a physics engine (simulate=mujoco; none by default)
+  simulate:
+    family: simulate
+    inputs: {trajectory: trajectory.trajectory, robot: robot.robot, surfaces: scene.surfaces,
+             obstacles: scene.obstacles, report: report.report}
   # the verified trajectory with its robot: trajectory.mcap (ROS 2), the URDF robot in run.rrd
-  playback: {family: playback, inputs: {trajectory: trajectory.trajectory, robot: robot.robot, report: report.report}}
+  playback:
+    family: playback
+    inputs: {trajectory: trajectory.trajectory, robot: robot.robot, report: report.report,
+             simulation: simulate.simulation}

@@ -7,8 +7,10 @@ link, ``/joint_states``, ``/clock``, the contact markers; ``propcover.export.ros
 in run.rrd, the URDF as the robot with its joints animated on ``sim_time``
 (``propcover.export.rerun_playback.log_robot_motion``) and the run's blueprint
 (``propcover.export.rerun_blueprint``); the MCAP's metadata record ``propcover.verification``
-holds the verdict and the metrics. Its outputs are its inputs, unchanged: nothing is
-computed, only checked (every arm DOF is a joint of the URDF). It comes last, after verify.
+holds the verdict and the metrics. With a simulation (``simulate=mujoco``) the bag also holds
+the simulated states (``/sim/*``) and run.rrd the simulated robot beside the planned one. Its
+outputs are its inputs, unchanged: nothing is computed, only checked (every arm DOF is a joint
+of the URDF). It comes last, after verify and simulate.
 
 Log times of the MCAP start at ``start_time``; by default the run's wall-clock start, i.e.
 when Hydra wrote the run folder's ``.hydra/config.yaml`` (the job's first step; without it,
@@ -27,6 +29,7 @@ from propcover.core.params import param
 from propcover.core.registry import register
 from propcover.core.stage import Stage, StageContext
 from propcover.plugins.robot.artifacts import RobotSpec
+from propcover.plugins.simulate.artifacts import Simulation
 from propcover.plugins.timeparam.artifacts import Trajectory
 from propcover.plugins.verify.artifacts import VerifyReport
 
@@ -96,10 +99,10 @@ class DefaultPlayback(Stage):
 
     family = "playback"
     name = "default"
-    version = "1"
+    version = "2"
     Params = PlaybackParams
-    inputs = {"trajectory": Trajectory, "robot": RobotSpec, "report": VerifyReport}
-    outputs = {"trajectory": Trajectory, "robot": RobotSpec, "report": VerifyReport}
+    inputs = {"trajectory": Trajectory, "robot": RobotSpec, "report": VerifyReport, "simulation": Simulation}
+    outputs = {"trajectory": Trajectory, "robot": RobotSpec, "report": VerifyReport, "simulation": Simulation}
     description = "the trajectory with its robot: ROS 2 MCAP, the URDF robot in rerun, the run's blueprint"
 
     def run(self, inputs: dict[str, Any], ctx: StageContext) -> dict[str, Any]:
@@ -138,4 +141,5 @@ class DefaultPlayback(Stage):
         folder = Path(folder)
         start = self.start_ns(folder)
         return [write_mcap(outputs["trajectory"], outputs["robot"], folder / "trajectory.mcap", start_time_ns=start,
-                           metadata={"propcover.verification": verification_metadata(outputs["report"])})]
+                           metadata={"propcover.verification": verification_metadata(outputs["report"])},
+                           simulation=outputs["simulation"])]

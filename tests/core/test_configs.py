@@ -66,7 +66,7 @@ def test_default_and_experiment_configs_validate(overrides):
     c = _compose(overrides)
     pipe = build_pipeline(c["pipeline"], c)
     assert not pipe.missing
-    assert pipe.order[-2:] == ["report", "playback"]
+    assert pipe.order[-3:] == ["report", "simulate", "playback"]
     assert pipe.upstream_closure("playback") == pipe.order
 
 

@@ -31,7 +31,7 @@ def test_small_scene_runs_and_verifies(small_run):
     run = root / "run"
     doc = json.loads((run / "run.json").read_text())
     assert doc["status"] == "ok"
-    assert doc["order"][-2:] == ["report", "playback"]
+    assert doc["order"][-3:] == ["report", "simulate", "playback"]
     verification = json.loads((run / "verification.json").read_text())
     assert verification["passed"] is True
     m = json.loads((run / "metrics.json").read_text())
@@ -93,21 +93,22 @@ def test_stage_lines_say_cached_or_computed(small_run):
     assert "{'" not in out, "a terminal line shows a Python dict"
 
 
-def check_playback_outputs(run: Path) -> None:
-    """trajectory.mcap and run.rrd of a run folder: every MCAP channel with its QoS, log times from
-    the run's start, the robot's links through rerun's MCAP loader; in run.rrd the URDF robot with
-    its joints on sim_time, the blueprint, and the obstacles logged once."""
+def check_playback_outputs(run: Path, simulated: bool = False) -> None:
+    """trajectory.mcap and run.rrd of a run folder: every MCAP channel with its QoS (the ``/sim/*``
+    ones only with a simulation), log times from the run's start, the robot's links through rerun's
+    MCAP loader; in run.rrd the URDF robot with its joints on sim_time, the blueprint, and the
+    obstacles logged once."""
     import yaml
     from mcap.reader import make_reader
     from rerun.chunk import McapReader, RrdReader
 
-    from propcover.export.ros2_bag import CHANNELS
+    from propcover.export.ros2_bag import CHANNELS, SIM_TOPICS
 
     n = len((run / "trajectory.csv").read_text().splitlines()) - 1
     with open(run / "trajectory.mcap", "rb") as fh:
         summary = make_reader(fh).get_summary()
     channels = {c.topic: c for c in summary.channels.values()}
-    assert set(channels) == set(CHANNELS)
+    assert set(channels) == set(CHANNELS) - (set() if simulated else set(SIM_TOPICS))
     for topic, c in channels.items():
         assert summary.schemas[c.schema_id].name == CHANNELS[topic][0]
         (qos,) = yaml.safe_load(c.metadata["offered_qos_profiles"])
@@ -171,6 +172,45 @@ def test_an_enlarged_tool_disk_fails_the_exact_check_with_the_pair_named(small_r
                        text=True, timeout=900)
     assert c.returncode == 1, c.stdout + c.stderr
     assert "FAILED: tool_link_1 (tool_link) to " in c.stderr
+
+
+def test_small_scene_executes_in_mujoco(small_run):
+    """#25: `propcover run scene=bseries_small simulate=mujoco` on the planned run's cache: only the
+    simulation and the playback compute; the plan executes under water without touching anything
+    but the blade with its cleaning face, the face on the blade ≥ 90 % of the contact time, the
+    tool within 1 cm RMS."""
+    root, p0 = small_run
+    assert p0.returncode == 0, p0.stderr[-3000:]
+    exe = Path(sys.executable).parent / "propcover"
+    p = subprocess.run([str(exe), "run", "scene=bseries_small", "simulate=mujoco", f"hydra.run.dir={root / 'sim'}",
+                        f"cache.root={root / 'cache'}"], cwd=root, capture_output=True, text=True, timeout=900)
+    assert p.returncode == 0, p.stderr[-3000:]
+    run = root / "sim"
+    doc = json.loads((run / "run.json").read_text())
+    assert not doc["nodes"]["simulate"]["hit"]
+    assert all(n["hit"] for name, n in doc["nodes"].items() if name not in ("simulate", "playback"))
+    m = json.loads((run / "metrics.json").read_text())
+    assert m["sim_robot_obstacle_contacts"] == 0
+    assert m["sim_contact_time_share"] >= 0.9
+    assert m["sim_tool_position_error_rms_cm"] <= 1.0
+    assert m["sim_duration_s"] == pytest.approx(m["trajectory_time_s"], abs=0.01)
+    assert 0 < m["sim_area_coverage"] <= 1 and m["sim_peak_thrust_ratio"] < 1 and m["sim_peak_joint_effort_ratio"] < 1
+    sim = json.loads((run / "simulation.json").read_text())
+    assert sim["metrics"]["sim_contact_time_share"] == m["sim_contact_time_share"]
+    assert len(sim["series"]["t_s"]) == len(sim["series"]["normal_force_n"]) > 1000
+    assert "simulation (pid" in p.stdout
+    check_playback_outputs(run, simulated=True)
+    from rerun.chunk import RrdReader
+
+    reader = RrdReader(run / "run.rrd")
+    entities = {str(c.entity_path) for c in reader.stream(store=reader.recordings()[0]).to_chunks()}
+    assert "/simulate/joints/sim_base_link" in entities and "/simulate/series/normal_force_n" in entities
+    import fnmatch
+
+    pats = documented_files()
+    for f in sorted(q for q in run.rglob("*") if q.is_file()):
+        rel = f.relative_to(run).as_posix()
+        assert any(fnmatch.fnmatchcase(rel, pat) for pat in pats), f"{rel} is not in docs/outputs.md"
 
 
 def test_second_run_is_all_hits(small_run):

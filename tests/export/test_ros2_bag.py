@@ -10,11 +10,14 @@ import pytest
 import yaml
 from scipy.spatial.transform import Rotation
 
-from propcover.export.ros2_bag import (CHANNELS, TOPIC_ARM_TRAJECTORY, TOPIC_CLOCK, TOPIC_CONTACT,
-                                       TOPIC_CONTACT_MARKERS, TOPIC_JOINT_STATES, TOPIC_ROBOT_DESCRIPTION, TOPIC_TF,
-                                       TOPIC_TF_STATIC, TOPIC_VEHICLE_TRAJECTORY, qos_profile, write_mcap)
+from propcover.export.ros2_bag import (CHANNELS, SIM_TOPICS, TOPIC_ARM_TRAJECTORY, TOPIC_CLOCK, TOPIC_CONTACT,
+                                       TOPIC_CONTACT_MARKERS, TOPIC_JOINT_STATES, TOPIC_ROBOT_DESCRIPTION,
+                                       TOPIC_SIM_CONTACT_FORCE, TOPIC_SIM_JOINT_STATES, TOPIC_SIM_TF,
+                                       TOPIC_SIM_WRENCH, TOPIC_TF, TOPIC_TF_STATIC, TOPIC_VEHICLE_TRAJECTORY,
+                                       qos_profile, write_mcap)
 from propcover.export.urdf_frames import UrdfFrames
 from propcover.plugins.robot.kinematics import Kinematics
+from propcover.plugins.simulate.artifacts import Simulation
 
 #: 2024-06-01T12:00:00Z in ns: a start time no clock gives by accident
 START_NS = 1_717_243_200_000_000_000
@@ -63,7 +66,7 @@ def _matrix(tf) -> np.ndarray:
 
 def test_every_topic_with_its_schema_and_qos(bag):
     _, msgs, channels, schemas = bag
-    assert set(msgs) == ONE_SHOT | STREAMS == set(CHANNELS)
+    assert set(msgs) == ONE_SHOT | STREAMS == set(CHANNELS) - set(SIM_TOPICS)  # no simulation: no /sim
     for topic, channel in channels.items():
         assert schemas[topic].name == TYPES[topic] and schemas[topic].encoding == "ros2msg"
         assert channel.message_encoding == "cdr"
@@ -245,3 +248,131 @@ def test_stream_templates_encode_all_gives_the_per_message_bytes():
     refused = StreamTemplate(enc["visualization_msgs/msg/MarkerArray"], make)
     refused.templates = {True: None, False: None}  # as for an ambiguous layout: the library encodes each
     assert refused.encode_all(sec, nsec, F, shapes) == many
+
+
+def _read(f):
+    """[(topic, log_time_ns, ros_msg)] in file order, {topic: schema}, {topic: channel}."""
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    out, schemas, channels = [], {}, {}
+    with open(f, "rb") as fh:
+        reader = make_reader(fh, decoder_factories=[DecoderFactory()])
+        for schema, channel, message, ros in reader.iter_decoded_messages(log_time_order=False):
+            out.append((channel.topic, message.log_time, ros))
+            schemas[channel.topic], channels[channel.topic] = schema, channel
+    return out, schemas, channels
+
+
+def _simulation(traj, K: int = 20, rate_hz: float = 10.0) -> Simulation:
+    """A synthetic closed-loop run of ``traj``: its ξ(t) at 10 Hz (every other instant on a 5 Hz
+    t_u) plus noise, random rates, motor torques, thruster wrench and normal force."""
+    rng = np.random.default_rng(11)
+    t = np.arange(K) / rate_hz
+    ref = np.stack([np.interp(t, traj.t, traj.xi[:, i]) for i in range(traj.xi.shape[1])], axis=1)
+    n, m = ref.shape[1], ref.shape[1] - 6
+    z3 = np.zeros((K, 3))
+    return Simulation(
+        method="synthetic", simulated=True, controller="pd", dof_names=list(traj.dof_names), floating_base=True,
+        vehicle_frame="base_link", tool_frame="tool_link", rate_hz=rate_hz, t=t, xi=ref + 0.01 * rng.normal(size=(K, n)),
+        xi_dot=rng.normal(size=(K, n)), xi_ref=ref, tool_p=z3, tool_axis=z3, tool_p_ref=z3,
+        tool_pos_err_m=np.zeros(K), tool_ang_err_rad=np.zeros(K), planned_contact=np.zeros(K, np.int8),
+        in_contact=(np.arange(K) % 3 == 0).astype(np.int8), normal_force_n=np.abs(rng.normal(size=K)) * 20.0,
+        wrench=rng.normal(size=(K, 6)) * 50.0, joint_effort=rng.normal(size=(K, m)), obstacle_contacts=[],
+        metrics={}, model_xml="<mujoco/>")
+
+
+def test_the_simulated_states_stream_beside_the_plan(small_traj, uvms, tmp_path):
+    """/sim/joint_states, /sim/tf (frames sim/…), /sim/wrench and /sim/contact_force at the
+    simulation's own instants, the sim/ fixed joints on /tf_static, one time-ordered file."""
+    sim = _simulation(small_traj)
+    K = len(sim.t)
+    f = write_mcap(small_traj, uvms, tmp_path / "sim.mcap", start_time_ns=START_NS, simulation=sim)
+    out, schemas, channels = _read(f)
+    by_topic: dict[str, list] = defaultdict(list)
+    for topic, t, m in out:
+        by_topic[topic].append((t, m))
+    sim_types = {TOPIC_SIM_JOINT_STATES: "sensor_msgs/msg/JointState", TOPIC_SIM_TF: "tf2_msgs/msg/TFMessage",
+                 TOPIC_SIM_WRENCH: "geometry_msgs/msg/WrenchStamped",
+                 TOPIC_SIM_CONTACT_FORCE: "geometry_msgs/msg/WrenchStamped"}
+    assert set(by_topic) == ONE_SHOT | STREAMS | set(SIM_TOPICS)
+    expected = (START_NS + np.round(sim.t * 1e9).astype(np.int64)).tolist()
+    for topic, mtype in sim_types.items():
+        assert schemas[topic].name == mtype and CHANNELS[topic][0] == mtype
+        assert channels[topic].metadata["offered_qos_profiles"] == qos_profile("volatile", 10)
+        assert len(by_topic[topic]) == K, topic
+        assert [t for t, _ in by_topic[topic]] == expected, topic
+        for t, m in by_topic[topic]:
+            stamps = [_ns(tf.header.stamp) for tf in m.transforms] if topic == TOPIC_SIM_TF else [_ns(m.header.stamp)]
+            assert stamps == [t] * len(stamps), topic
+    for topic in STREAMS:  # the plan's streams are untouched
+        assert len(by_topic[topic]) == len(small_traj.t_u), topic
+
+    js = [m for _, m in by_topic[TOPIC_SIM_JOINT_STATES]]
+    assert all(list(m.name) == sim.arm_names for m in js)
+    assert np.array_equal([m.position for m in js], sim.xi[:, 6:])
+    assert np.array_equal([m.velocity for m in js], sim.xi_dot[:, 6:])
+    assert np.array_equal([m.effort for m in js], sim.joint_effort)
+    wr = [m for _, m in by_topic[TOPIC_SIM_WRENCH]]
+    assert all(m.header.frame_id == "sim/base_link" for m in wr)
+    assert np.array_equal([[m.wrench.force.x, m.wrench.force.y, m.wrench.force.z, m.wrench.torque.x,
+                            m.wrench.torque.y, m.wrench.torque.z] for m in wr], sim.wrench)
+    cf = [m for _, m in by_topic[TOPIC_SIM_CONTACT_FORCE]]
+    assert all(m.header.frame_id == "sim/tool_link" for m in cf)
+    assert np.array_equal([[m.wrench.force.x, m.wrench.force.y, m.wrench.force.z, m.wrench.torque.x,
+                            m.wrench.torque.y, m.wrench.torque.z] for m in cf],
+                          np.column_stack([sim.normal_force_n, np.zeros((K, 5))]))
+
+    # the sim/ tree: /tf_static's sim/ fixed joints and /sim/tf's moving ones reach every link, and
+    # compose the tool where pinocchio puts it for the simulated ξ
+    tree = UrdfFrames.parse(uvms.urdf)
+    (_, static), = by_topic[TOPIC_TF_STATIC]
+    pairs = {(tf.header.frame_id, tf.child_frame_id) for tf in static.transforms}
+    fixed = {(j.parent, j.child) for j in tree.joints if not j.moving}
+    assert pairs == fixed | {(f"sim/{a}", f"sim/{b}") for a, b in fixed}
+    moving = {("world", "sim/base_link")} | {(f"sim/{j.parent}", f"sim/{j.child}") for j in tree.joints if j.moving}
+    for _, m in by_topic[TOPIC_SIM_TF]:
+        assert {(tf.header.frame_id, tf.child_frame_id) for tf in m.transforms} == moving
+    children = [c for _, c in pairs | moving if c.startswith("sim/")]
+    assert len(children) == len(set(children)) and set(children) == {f"sim/{lk}" for lk in tree.links}
+    p_ref, n_ref = Kinematics(uvms).tool_pose(sim.xi)
+    for k, (_, m) in enumerate(by_topic[TOPIC_SIM_TF]):
+        edges = {tf.child_frame_id: (tf.header.frame_id, _matrix(tf)) for tf in [*static.transforms, *m.transforms]}
+        T, frame = np.eye(4), "sim/tool_link"
+        while frame != "world":
+            parent, M = edges[frame]
+            T, frame = M @ T, parent
+        assert np.allclose(T[:3, 3], p_ref[k], atol=1e-9) and np.allclose(T[:3, 0], n_ref[k], atol=1e-9)
+
+    # one time-ordered file; at equal log times the plan's messages come first
+    times = [t for _, t, _ in out]
+    assert all(a <= b for a, b in zip(times, times[1:]))
+    assert set(expected) & set((START_NS + np.round(small_traj.t_u * 1e9).astype(np.int64)).tolist())
+    for ns in expected:
+        at = [topic for topic, t, _ in out if t == ns and topic not in ONE_SHOT]
+        first_sim = next(i for i, tp in enumerate(at) if tp in SIM_TOPICS)
+        assert all(tp in SIM_TOPICS for tp in at[first_sim:]), at
+
+
+def test_a_simulation_that_did_not_run_changes_no_byte(small_traj, uvms, tmp_path):
+    for robot in (uvms, None):
+        plain = write_mcap(small_traj, robot, tmp_path / "plain.mcap", start_time_ns=START_NS,
+                           metadata={"propcover.verification": {"passed": "1"}})
+        empty = write_mcap(small_traj, robot, tmp_path / "empty.mcap", start_time_ns=START_NS,
+                           metadata={"propcover.verification": {"passed": "1"}}, simulation=Simulation.empty())
+        assert plain.read_bytes() == empty.read_bytes()
+
+
+def test_a_simulation_without_a_robot_and_a_wrong_shape(small_traj, tmp_path):
+    """Without a URDF the sim/ tree is world → sim/<root> only; a misshapen array is refused by name."""
+    sim = _simulation(small_traj)
+    out, _, _ = _read(write_mcap(small_traj, None, tmp_path / "t.mcap", start_time_ns=0, simulation=sim))
+    tfs = [m for topic, _, m in out if topic == TOPIC_SIM_TF]
+    assert len(tfs) == len(sim.t)
+    assert all([(tf.header.frame_id, tf.child_frame_id) for tf in m.transforms] == [("world", "sim/base_link")]
+               for m in tfs)
+    assert np.array_equal([[m.transforms[0].transform.translation.x, m.transforms[0].transform.translation.y,
+                            m.transforms[0].transform.translation.z] for m in tfs], sim.xi[:, :3])
+    sim.joint_effort = sim.joint_effort[:, :2]
+    with pytest.raises(ValueError, match="joint_effort"):
+        write_mcap(small_traj, None, tmp_path / "bad.mcap", start_time_ns=0, simulation=sim)

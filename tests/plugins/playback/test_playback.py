@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from propcover.plugins.scene.artifacts import SurfaceSet
+from propcover.plugins.simulate.artifacts import Simulation
 from propcover.core.errors import ConfigError, InputError
 from propcover.core.registry import REGISTRY
 from propcover.core.testing import StageContract, run_stage
@@ -27,7 +28,8 @@ def _inputs():
                           tool_t=np.zeros(0), tool_p=np.zeros((0, 3)), tool_axis=np.zeros((0, 3)),
                           tool_contact=np.zeros(0, np.int8), sphere_centers=np.zeros((0, 1, 3)),
                           sphere_radius=np.ones(1))
-    return {"trajectory": traj, "robot": run_stage(REGISTRY.get("robot", "uvms"), {}, {"surfaces": SurfaceSet.empty()})["robot"], "report": report}
+    return {"trajectory": traj, "robot": run_stage(REGISTRY.get("robot", "uvms"), {}, {"surfaces": SurfaceSet.empty()})["robot"], "report": report,
+            "simulation": Simulation.empty()}
 
 
 class TestPlaybackContract(StageContract):
