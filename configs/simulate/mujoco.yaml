@@ -2,7 +2,7 @@
 # simulate/mujoco: closed-loop execution of the trajectory in MuJoCo (docs/stages/simulate.md).
 # generated from propcover.plugins.simulate.mujoco_sim.MujocoParams by `make configs`: edit the dataclass, not this file
 plugin: mujoco
-controller: pid  # pid = the paper's PID on ξ; computed_torque = M(q)(q̈_ref + PID) + c − passive: the trajectory's accelerations fed forward through MuJoCo's dynamics
+controller: computed_torque  # computed_torque = M(q)(q̈_ref + PID) + c − passive (not the water's forces): the trajectory's accelerations fed forward through MuJoCo's rigid-body dynamics (default: the decoupled pid loses the default scene's plan at a touch-down, docs/stages/simulate.md); pid = the paper's PID on ξ
 duration_s: 0.0  # simulate the first this many seconds of the trajectory; 0 = all of it
 timestep_s: 0.002  # physics and control step [s]
 rate_hz: 50.0  # rate of the recorded states (simulation.json, the bag, rerun) [Hz]
@@ -11,7 +11,7 @@ fluid_model: inertia  # MuJoCo fluid forces: inertia = each body's equivalent-in
 buoyancy_ratio: 1.0  # buoyancy / weight of every robot body (1 = neutral)
 link_masses_kg: {base_link: 9.0, arm2_home: 0.8, alpha_base_link: 0.34, m2_1_1_link: 0.19, m2_link: 0.14, m2_1_3_link: 0.19, m1_link: 0.18, tool_link: 0.5}  # mass of URDF links [kg], spread over each link's collision geoms by volume; {} = the URDF's <inertial> (or its geoms at water density)
 thrust_max_n: [60.0, 60.0, 60.0]  # thruster force limit along the vehicle's x, y, z [N]
-torque_max_nm: [10.0, 10.0, 10.0]  # thruster torque limit about the vehicle's x, y, z [N·m]
+torque_max_nm: [20.0, 20.0, 20.0]  # thruster torque limit about the vehicle's x, y, z [N·m] (assumed; at 10 the default scene saturates 31 % of the time)
 joint_effort_default_nm: 9.0  # arm motor torque limit where the URDF states no effort [N·m]
 joint_armature_kgm2: 0.01  # reflected inertia of each arm motor [kg·m²]
 joint_damping_nms: 0.05  # viscous friction of each arm joint [N·m·s/rad]

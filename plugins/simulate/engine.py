@@ -17,8 +17,10 @@ Controllers (``controller``):
   K_p = M_ii ω_i², K_d = 2ζ M_ii ω_i, K_i = K_p ω_i · ``integral_ratio`` (the integral is
   clamped so K_i ∫e stays within ``integral_limit`` of the actuator's limit).
 * ``computed_torque``: τ = M(q)(q̈_ref + ω² e + 2ζω ė + ω²·ω·ratio ∫e) + c(q, q̇) − τ_passive
-  (Coriolis, gravity and buoyancy, fluid and joint friction from MuJoCo's own model: the
-  trajectory's accelerations fed forward through the rigid-body dynamics).
+  (Coriolis, gravity and buoyancy and joint friction from MuJoCo's own model: the
+  trajectory's accelerations fed forward through the rigid-body dynamics). The fluid forces
+  are left out of τ_passive: drag and the current are the disturbance the feedback rejects,
+  not something a vehicle's controller knows.
 
 On contact segments both add the commanded normal force along the tool axis, Jᵀ(F_n σ_t), at
 the contact plane's centre. The generalized force is mapped to the actuators (thrusters:
@@ -216,7 +218,7 @@ def simulate(model: Any, idx: ModelIndex, traj: Any, robot: Any, p: Any,
             qacc[idx.arm_dof] = ref.qdd[k]
             qacc[slots] += gains.kp * e + gains.kd * ed + gains.ki * integ
             mujoco.mj_fullM(model, d, M)
-            qfrc = M @ qacc + d.qfrc_bias - d.qfrc_passive
+            qfrc = M @ qacc + d.qfrc_bias - (d.qfrc_passive - d.qfrc_fluid)  # the water is not known to it
             tau = qfrc[slots]
         else:
             tau = gains.kp * e + gains.kd * ed + gains.ki * integ

@@ -43,9 +43,10 @@ UVMS_LINK_MASSES_KG = {"base_link": 9.0, "arm2_home": 0.8, "alpha_base_link": 0.
 class MujocoParams:
     """simulate/mujoco: closed-loop execution of the trajectory in MuJoCo (docs/stages/simulate.md)."""
 
-    controller: str = param("pid", choices=("pid", "computed_torque"),
-                            help="pid = the paper's PID on ξ; computed_torque = M(q)(q̈_ref + PID) + c − passive: the "
-                                 "trajectory's accelerations fed forward through MuJoCo's dynamics")
+    controller: str = param("computed_torque", choices=("pid", "computed_torque"),
+                            help="computed_torque = M(q)(q̈_ref + PID) + c − passive (not the water's forces): the trajectory's "
+                                 "accelerations fed forward through MuJoCo's rigid-body dynamics (default: the decoupled pid loses the default scene's "
+                                 "plan at a touch-down, docs/stages/simulate.md); pid = the paper's PID on ξ")
     duration_s: float = param(0.0, ge=0.0, help="simulate the first this many seconds of the trajectory; 0 = all of it")
     timestep_s: float = param(0.002, gt=0.0, le=0.01, help="physics and control step [s]")
     rate_hz: float = param(50.0, gt=0.0, help="rate of the recorded states (simulation.json, the bag, rerun) [Hz]")
@@ -58,7 +59,8 @@ class MujocoParams:
                                                            "collision geoms by volume; {} = the URDF's <inertial> (or "
                                                            "its geoms at water density)")
     thrust_max_n: list[float] = param([60.0, 60.0, 60.0], help="thruster force limit along the vehicle's x, y, z [N]")
-    torque_max_nm: list[float] = param([10.0, 10.0, 10.0], help="thruster torque limit about the vehicle's x, y, z [N·m]")
+    torque_max_nm: list[float] = param([20.0, 20.0, 20.0], help="thruster torque limit about the vehicle's x, y, z [N·m] "
+                                                                "(assumed; at 10 the default scene saturates 31 % of the time)")
     joint_effort_default_nm: float = param(9.0, gt=0.0, help="arm motor torque limit where the URDF states no effort [N·m]")
     joint_armature_kgm2: float = param(0.01, ge=0.0, help="reflected inertia of each arm motor [kg·m²]")
     joint_damping_nms: float = param(0.05, ge=0.0, help="viscous friction of each arm joint [N·m·s/rad]")

@@ -132,9 +132,10 @@ def test_none_writes_nothing(tmp_path):
     assert write_simulation(out["simulation"], tmp_path) == [] and not any(tmp_path.iterdir())
 
 
-def test_the_tool_presses_on_the_plate_and_nothing_else_touches():
-    sim: Simulation = run_stage(MujocoSimulate, {"duration_s": 2.0, "coverage_samples": 4000}, _inputs(duration_s=2.0))[
-        "simulation"]
+@pytest.mark.parametrize("controller", ["computed_torque", "pid"])
+def test_the_tool_presses_on_the_plate_and_nothing_else_touches(controller):
+    sim: Simulation = run_stage(MujocoSimulate, {"duration_s": 2.0, "coverage_samples": 4000, "controller": controller},
+                                _inputs(duration_s=2.0))["simulation"]
     m = sim.metrics
     assert sim.simulated and len(sim.t) == 101  # 50 Hz over 2 s, both ends
     assert m["sim_contact_time_share"] >= 0.95
@@ -181,7 +182,7 @@ def test_holding_still_in_still_water_and_in_a_current():
 
 def test_computed_torque_tracks_at_least_as_well_on_the_plate():
     common = {"duration_s": 2.0, "coverage_samples": 1000}
-    pid = run_stage(MujocoSimulate, common, _inputs(duration_s=2.0))["simulation"].metrics
+    pid = run_stage(MujocoSimulate, {**common, "controller": "pid"}, _inputs(duration_s=2.0))["simulation"].metrics
     ct = run_stage(MujocoSimulate, {**common, "controller": "computed_torque"}, _inputs(duration_s=2.0))[
         "simulation"].metrics
     assert ct["sim_contact_time_share"] >= 0.95
