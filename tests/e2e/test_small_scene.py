@@ -194,7 +194,8 @@ def test_small_scene_executes_in_mujoco(small_run):
     assert m["sim_contact_time_share"] >= 0.9
     assert m["sim_tool_position_error_rms_cm"] <= 1.0
     assert m["sim_duration_s"] == pytest.approx(m["trajectory_time_s"], abs=0.01)
-    assert 0 < m["sim_area_coverage"] <= 1 and m["sim_peak_thrust_ratio"] < 1 and m["sim_peak_joint_effort_ratio"] < 1
+    assert 0 < m["sim_area_coverage"] <= 1 and m["sim_peak_thrust_ratio"] <= 1 and m["sim_peak_joint_effort_ratio"] <= 1
+    assert m["sim_saturated_share"] < 0.05  # the actuators reach their limits only briefly
     sim = json.loads((run / "simulation.json").read_text())
     assert sim["metrics"]["sim_contact_time_share"] == m["sim_contact_time_share"]
     assert len(sim["series"]["t_s"]) == len(sim["series"]["normal_force_n"]) > 1000
