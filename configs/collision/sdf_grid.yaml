@@ -16,3 +16,7 @@ seed: 0  # seed of the validation points
 fine_spacing_m: 0.004  # spacing of the finer grid over the surfaces [m]; 0 = none (its error bound √3/2·h decides which tool spheres need an exact mesh query in contact)
 fine_padding_m: 0.08  # the fine grid covers the surfaces' bounding box padded by this [m]
 fine_max_nodes: 16000000  # refuse fine grids with more nodes than this (memory guard)
+storage: auto  # grid storage: dense = every node; blocks = only blocks near the obstacles (a narrow band; elsewhere a certified bound per block, for ship-size scenes); auto = blocks for a grid above max_nodes / fine_max_nodes, dense otherwise (every scene that fits is unchanged)
+block_cells: 8  # blocks: cells per block edge
+narrow_band_m: 0.2  # blocks: the coarse grid stores every block that may be within this of an obstacle surface [m] (above the largest robot sphere, 0.11 m for robot/uvms, plus the exact band: elsewhere the bounds decide alone)
+fine_band_m: 0.05  # blocks: the fine grid stores the blocks within this of a surface [m]; elsewhere the coarse grid answers

@@ -57,3 +57,49 @@ class CollisionModel:
     fine_error_m: float = 0.0  # max |fine grid − exact| measured on validation points inside it [m]
     #: which meshes are surfaces to clean (``surface:<name>``), obstacles for every robot body too
     is_surface: list[bool] = field(default_factory=list)
+    #: block storage (``geometry.BlockSDF``, a narrow band) of a grid too large to store whole:
+    #: cells per block edge (0: both grids dense), and per grid the block slots (−1: not stored),
+    #: the stored blocks' node values and each block's bound. ``grid`` / ``fine_grid`` are then
+    #: empty; the grid's origin and spacing keep their meaning.
+    block_cells: int = 0
+    grid_block_index: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 0), np.int32))
+    grid_blocks: np.ndarray = field(default_factory=lambda: np.zeros((0, 1, 1, 1), np.float32))
+    grid_block_bound: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 0), np.float32))
+    fine_block_index: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 0), np.int32))
+    fine_blocks: np.ndarray = field(default_factory=lambda: np.zeros((0, 1, 1, 1), np.float32))
+    fine_block_bound: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 0), np.float32))
+
+    def coarse_sdf(self):
+        """The coarse f_SDF lookup: a ``GridSDF`` (dense) or a ``BlockSDF`` (``sdf_grid`` only)."""
+        from propcover.plugins.collision.geometry import BlockSDF, GridSDF
+
+        if self.grid_block_index.size:
+            return BlockSDF(self.grid_origin, self.spacing_m, self.block_cells, self.grid_block_index,
+                            self.grid_blocks, self.grid_block_bound)
+        return GridSDF(self.grid_origin, self.spacing_m, self.grid)
+
+    def fine_sdf(self):
+        """The fine f_SDF lookup over the surfaces (dense or blocks), or None without one."""
+        from propcover.plugins.collision.geometry import BlockSDF, GridSDF
+
+        if self.fine_block_index.size:
+            return BlockSDF(self.fine_origin, self.fine_spacing_m, self.block_cells, self.fine_block_index,
+                            self.fine_blocks, self.fine_block_bound)
+        return GridSDF(self.fine_origin, self.fine_spacing_m, self.fine_grid) if self.fine_grid.size else None
+
+    @property
+    def has_fine(self) -> bool:
+        return bool(self.fine_grid.size or self.fine_block_index.size)
+
+    def grid_shape(self, fine: bool = False) -> tuple[int, int, int]:
+        """Nodes per axis of the coarse (or fine) grid, dense or in blocks."""
+        index, grid = (self.fine_block_index, self.fine_grid) if fine else (self.grid_block_index, self.grid)
+        if index.size:
+            return tuple(int(n) * self.block_cells + 1 for n in index.shape)
+        return tuple(int(n) for n in grid.shape)
+
+    def grid_box(self, fine: bool = False) -> tuple[np.ndarray, np.ndarray]:
+        """(lo, hi) corners [m] of the coarse (or fine) grid's box."""
+        lo = np.asarray(self.fine_origin if fine else self.grid_origin, float)
+        h = self.fine_spacing_m if fine else self.spacing_m
+        return lo, lo + h * (np.array(self.grid_shape(fine)) - 1)

@@ -114,8 +114,7 @@ class CollisionChecker:
         self.exact_band_m = (float(exact_band_m) if exact_band_m is not None else floor) if self._grid else np.inf
         self._band_given = exact_band_m is not None
         if self._grid is not None:
-            self._box_lo = np.asarray(model.grid_origin, float)
-            self._box_hi = self._box_lo + model.spacing_m * (np.array(model.grid.shape) - 1)
+            self._box_lo, self._box_hi = model.grid_box()
         self._exact: ExactSDF | None = None
         self._mesh: MeshSDF | None = None
         self._mesh_boxes: np.ndarray | None = None  # the meshes' bounding boxes (a bound that skips queries)

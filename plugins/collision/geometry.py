@@ -11,6 +11,8 @@
   meshes), for cross-checks and verification. fcl treats a mesh as a surface, so the
   sign (inside/outside) still comes from Open3D occupancy.
 * :class:`GridSDF`: batched trilinear lookup of f_SDF sampled on a regular grid.
+* :class:`BlockSDF`: the same grid stored only in blocks near the obstacles (a narrow band),
+  for scenes whose full grid would not fit; elsewhere a certified bound per block.
 
 Inside overlapping obstacles the depth reported is the distance to the nearest surface of
 any obstacle (an underestimate of the true depth); the sign is always right, and outside
@@ -234,13 +236,81 @@ class GridSDF:
         return val
 
 
+class BlockSDF:
+    """f_SDF on a regular grid stored in blocks of ``b`` × ``b`` × ``b`` cells, only near the obstacles.
+
+    Block (I, J, K) holds the (b+1)³ nodes from node (I·b, J·b, K·b) on (neighbours share their
+    face nodes), so a point is interpolated from its own block's nodes, exactly as a dense
+    grid would (the same node values, the same trilinear weights). ``index[I, J, K]`` is the
+    block's slot in ``blocks`` or −1 where it is not stored: there the block's ``bound`` answers,
+    a certified bound on f_SDF anywhere in the block (outside the obstacles a lower bound
+    d(centre) − half-diagonal ≥ the band; inside them an upper bound d(centre) + half-diagonal ≤
+    −band), from the 1-Lipschitz property. ``known`` of :meth:`lookup` says which points came
+    from stored nodes. Outside the grid box a point gets the value at the nearest box point minus
+    its distance to the box, as :class:`GridSDF`.
+    """
+
+    def __init__(self, origin: np.ndarray, spacing_m: float, block_cells: int, index: np.ndarray,
+                 blocks: np.ndarray, bound: np.ndarray) -> None:
+        b = int(block_cells)
+        if b < 1 or index.ndim != 3 or bound.shape != index.shape or blocks.shape[1:] != (b + 1,) * 3:
+            raise InputError(f"block SDF: inconsistent storage (block_cells {b}, index {index.shape}, "
+                             f"blocks {blocks.shape}, bound {bound.shape})")
+        self.origin = np.asarray(origin, dtype=np.float64)
+        self.h = float(spacing_m)
+        self.b = b
+        self.index = np.ascontiguousarray(index, dtype=np.int64)
+        self.flat = np.ascontiguousarray(blocks, dtype=np.float32).reshape(-1)
+        self.bound = np.asarray(bound, dtype=np.float32)
+        self.shape = tuple(int(n) * b + 1 for n in index.shape)  # nodes per axis
+        self.u_max = np.array(self.shape, dtype=np.float64) - 1.0
+        n1 = b + 1
+        self.strides = np.array([n1 * n1, n1, 1], dtype=np.int64)
+        self.corner = np.array([dx * n1 * n1 + dy * n1 + dz for dx in (0, 1) for dy in (0, 1) for dz in (0, 1)])
+
+    @property
+    def stored_nodes(self) -> int:
+        return int(self.flat.size)
+
+    def lookup(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(f_SDF (K,) float32, known (K,) bool) at ``points`` (K, 3): known where a stored block answered."""
+        p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+        u = (p - self.origin) / self.h
+        uc = np.clip(u, 0.0, self.u_max)
+        cell = np.minimum(np.floor(uc).astype(np.int64), np.array(self.shape) - 2)
+        blk = cell // self.b
+        slot = self.index[blk[:, 0], blk[:, 1], blk[:, 2]]
+        known = slot >= 0
+        val = self.bound[blk[:, 0], blk[:, 1], blk[:, 2]].astype(np.float32)
+        k = np.flatnonzero(known)
+        if len(k):
+            local = cell[k] - blk[k] * self.b
+            f = uc[k] - cell[k]
+            base = slot[k] * (self.b + 1) ** 3 + local @ self.strides
+            c = self.flat[base[:, None] + self.corner[None, :]].astype(np.float64)  # (k, 8): dx, dy, dz bits
+            fz = f[:, 2:3]
+            c4 = c[:, 0::2] + (c[:, 1::2] - c[:, 0::2]) * fz  # (dx, dy)
+            fy = f[:, 1:2]
+            c2 = c4[:, 0::2] + (c4[:, 1::2] - c4[:, 0::2]) * fy  # (dx)
+            val[k] = (c2[:, 0] + (c2[:, 1] - c2[:, 0]) * f[:, 0]).astype(np.float32)
+        out = np.flatnonzero(np.any(u != uc, axis=1))
+        if len(out):
+            val[out] -= (np.linalg.norm(u[out] - uc[out], axis=1) * self.h).astype(np.float32)
+        return val, known
+
+    def __call__(self, points: np.ndarray) -> np.ndarray:
+        """f_SDF [m] at ``points`` (K, 3) → (K,) float32 (a block's bound where it is not stored)."""
+        return self.lookup(points)[0]
+
+
 class LayeredSDF:
     """f_SDF from a coarse grid and finer grids over parts of it, with a per-point error bound.
 
     Each level is (GridSDF, its worst-case error [m], box lo, box hi). A point takes the value
     of the finest level whose box contains it (levels are given finest first), and that
     level's error bound; outside every fine box the coarse grid answers (a lower bound
-    beyond its own box, see :class:`GridSDF`).
+    beyond its own box, see :class:`GridSDF`). A fine level stored in blocks
+    (:class:`BlockSDF`) answers only where it holds nodes; its other points go to the next level.
     """
 
     def __init__(self, coarse: GridSDF, coarse_error_m: float,
@@ -264,7 +334,13 @@ class LayeredSDF:
             inside = todo & (p[:, 0] >= lo[0]) & (p[:, 0] <= hi[0]) & (p[:, 1] >= lo[1]) & (p[:, 1] <= hi[1]) \
                 & (p[:, 2] >= lo[2]) & (p[:, 2] <= hi[2])
             idx = np.flatnonzero(inside)
-            if len(idx):
+            if len(idx) and isinstance(g, BlockSDF):
+                v, known = g.lookup(p[idx])
+                idx, v = idx[known], v[known]
+                val[idx] = v
+                err[idx] = e
+                todo[idx] = False
+            elif len(idx):
                 val[idx] = g(p[idx])
                 err[idx] = e
                 todo[idx] = False

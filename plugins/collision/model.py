@@ -16,6 +16,7 @@ from propcover.core.params import param
 from propcover.core.stage import Stage
 from propcover.plugins.collision.artifacts import CollisionModel
 from propcover.plugins.collision.geometry import (
+    BlockSDF,
     ExactSDF,
     GridSDF,
     LayeredSDF,
@@ -86,6 +87,71 @@ def build_grid(mesh: MeshSDF, no_go: Sequence[dict], lo: np.ndarray, hi: np.ndar
     return origin, grid
 
 
+def build_blocks(mesh: MeshSDF, no_go: Sequence[dict], lo: np.ndarray, hi: np.ndarray, spacing_m: float,
+                 block_cells: int, band_m: float, max_nodes: int, track: Any = None, what: str = "SDF blocks",
+                 param: str = "spacing_m", boxes: np.ndarray | None = None
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """f_SDF on the grid covering [lo, hi], stored in blocks of ``block_cells`` cells near the
+    obstacles (:class:`~propcover.plugins.collision.geometry.BlockSDF`): (origin, index, blocks,
+    bound). A block is stored when |f_SDF(centre)| ≤ ``band_m`` + its half-diagonal, i.e. when
+    any point of it may be within ``band_m`` of an obstacle surface; the others keep the bound
+    f(centre) ∓ half-diagonal. Stored nodes hold the exact values a dense grid would."""
+    b = int(block_cells)
+    nb = tuple(max(1, int(np.ceil((hi[k] - lo[k]) / (spacing_m * b)))) for k in range(3))
+    origin = np.asarray(lo, dtype=np.float64)
+    edge = spacing_m * b
+    ci = np.stack(np.meshgrid(*[np.arange(n) for n in nb], indexing="ij"), axis=-1).reshape(-1, 3)
+    centres = origin + (ci + 0.5) * edge
+    half = 0.5 * np.sqrt(3.0) * edge
+    d_c = np.concatenate([exact_signed_distance(centres[a:a + CHUNK_NODES], mesh, no_go, boxes)
+                          for a in range(0, len(centres), CHUNK_NODES)])
+    store = np.abs(d_c) <= band_m + half
+    nodes = int(store.sum()) * (b + 1) ** 3
+    if nodes > max_nodes:
+        cap = "fine_max_nodes" if param == "fine_spacing_m" else "max_nodes"
+        raise ConfigError(f"collision {what}: {int(store.sum()):,} blocks near the obstacles = {nodes:,} nodes exceed "
+                          f"{cap} = {max_nodes:,}: raise {param} (now {spacing_m}) or narrow the band (now {band_m} m)")
+    index = np.full(nb, -1, dtype=np.int32)
+    kept = ci[store]
+    index[kept[:, 0], kept[:, 1], kept[:, 2]] = np.arange(len(kept), dtype=np.int32)
+    bound = np.where(d_c >= 0, d_c - half, d_c + half).astype(np.float32).reshape(nb)
+    blocks = np.empty((len(kept), b + 1, b + 1, b + 1), dtype=np.float32)
+    local = np.stack(np.meshgrid(*[np.arange(b + 1)] * 3, indexing="ij"), axis=-1).reshape(-1, 3)
+    per = max(1, CHUNK_NODES // len(local))
+    starts = list(range(0, len(kept), per))
+    it = track(starts, total=len(starts), desc=what) if track else starts
+    for a in it:
+        sel = kept[a:a + per]
+        pts = origin + spacing_m * (sel[:, None, :] * b + local[None, :, :]).reshape(-1, 3)
+        blocks[a:a + len(sel)] = exact_signed_distance(pts, mesh, no_go, boxes).reshape(len(sel), b + 1, b + 1, b + 1)
+    return origin, index, blocks, bound
+
+
+def use_blocks(storage: str, lo: np.ndarray, hi: np.ndarray, spacing_m: float, max_nodes: int) -> bool:
+    """Whether a grid over [lo, hi] is stored in blocks: ``storage`` = blocks, or auto and the
+    dense grid would exceed ``max_nodes`` (so every scene that fits keeps its dense grid)."""
+    if storage != "auto":
+        return storage == "blocks"
+    shape = [int(np.ceil((hi[k] - lo[k]) / spacing_m)) + 1 for k in range(3)]
+    return shape[0] * shape[1] * shape[2] > max_nodes
+
+
+def grid_error(sdf: Any, q: np.ndarray, mesh: MeshSDF, no_go: Sequence[dict]) -> float:
+    """max |grid − exact| on the points ``q`` where the grid holds nodes (a block grid's other
+    points hold a bound, checked to be one)."""
+    if not len(q):
+        return 0.0
+    exact = exact_signed_distance(q, mesh, no_go)
+    if isinstance(sdf, BlockSDF):
+        val, known = sdf.lookup(q)
+        far = ~known
+        bad = far & (((exact >= 0) & (val > exact + 1e-6)) | ((exact < 0) & (val < exact - 1e-6)))
+        if bad.any():
+            raise AssertionError(f"a block bound is not a bound at {q[bad][0].tolist()}: {val[bad][0]} vs {exact[bad][0]}")
+        return float(np.max(np.abs(val[known] - exact[known]))) if known.any() else 0.0
+    return float(np.max(np.abs(sdf(q) - exact)))
+
+
 def validation_points(obstacles: ObstacleSet, lo: np.ndarray, hi: np.ndarray, count: int, spread_m: float,
                       seed: int) -> np.ndarray:
     """Random points: half uniform in the box, half near obstacle vertices (within ``spread_m``)."""
@@ -149,27 +215,46 @@ def make_model(obstacles: ObstacleSet, method: str, p: Any, track: Any = None,
     faces = [np.asarray(f, dtype=np.int64) for f in obstacles.faces]
     closed = [is_watertight(v, f) for v, f in zip(verts, faces)]
     fine: dict[str, Any] = {}
+    blocks: dict[str, Any] = {}
     if method == "sdf_grid":
         mesh = MeshSDF(verts, faces, closed, occupancy_rays=p.occupancy_rays)
         lo, hi = grid_bounds(obstacles, p.bounds_min, p.bounds_max, p.padding_m)
         boxes = mesh_boxes(verts)
-        origin, grid = build_grid(mesh, obstacles.no_go, lo, hi, p.spacing_m, p.max_nodes, track, boxes=boxes)
         spacing = float(p.spacing_m)
-        top = origin + spacing * (np.array(grid.shape) - 1)
+        if use_blocks(p.storage, lo, hi, spacing, p.max_nodes):
+            origin, index, stored, bound = build_blocks(mesh, obstacles.no_go, lo, hi, spacing, p.block_cells,
+                                                        p.narrow_band_m, p.max_nodes, track, boxes=boxes)
+            grid = np.zeros((0, 0, 0), np.float32)
+            blocks.update(block_cells=int(p.block_cells), grid_block_index=index, grid_blocks=stored,
+                          grid_block_bound=bound)
+            coarse = BlockSDF(origin, spacing, p.block_cells, index, stored, bound)
+        else:
+            origin, grid = build_grid(mesh, obstacles.no_go, lo, hi, spacing, p.max_nodes, track, boxes=boxes)
+            coarse = GridSDF(origin, spacing, grid)
+        top = origin + spacing * (np.array(coarse.shape) - 1)
         q = validation_points(obstacles, origin, top, p.validation_points, 2 * spacing, p.seed)
-        err = float(np.max(np.abs(GridSDF(origin, spacing, grid)(q) - exact_signed_distance(q, mesh, obstacles.no_go))))
+        err = grid_error(coarse, q, mesh, obstacles.no_go)
         box = fine_box(surfaces, p.fine_padding_m, origin, top) if surfaces is not None and surfaces.names and \
             p.fine_spacing_m > 0 else None
         if box is not None:
-            f_origin, f_grid = build_grid(mesh, obstacles.no_go, box[0], box[1], p.fine_spacing_m, p.fine_max_nodes,
-                                          track, what="fine SDF grid", param="fine_spacing_m", boxes=boxes)
-            f_top = f_origin + p.fine_spacing_m * (np.array(f_grid.shape) - 1)
-            fq = validation_points(obstacles, f_origin, f_top, p.validation_points, 2 * p.fine_spacing_m, p.seed + 1)
+            fs = float(p.fine_spacing_m)
+            if use_blocks(p.storage, box[0], box[1], fs, p.fine_max_nodes):
+                f_origin, f_index, f_stored, f_bound = build_blocks(
+                    mesh, obstacles.no_go, box[0], box[1], fs, p.block_cells, p.fine_band_m, p.fine_max_nodes, track,
+                    what="fine SDF blocks", param="fine_spacing_m", boxes=boxes)
+                blocks.update(block_cells=int(p.block_cells), fine_block_index=f_index, fine_blocks=f_stored,
+                              fine_block_bound=f_bound)
+                f_sdf = BlockSDF(f_origin, fs, p.block_cells, f_index, f_stored, f_bound)
+                f_grid = np.zeros((0, 0, 0), np.float32)
+            else:
+                f_origin, f_grid = build_grid(mesh, obstacles.no_go, box[0], box[1], fs, p.fine_max_nodes,
+                                              track, what="fine SDF grid", param="fine_spacing_m", boxes=boxes)
+                f_sdf = GridSDF(f_origin, fs, f_grid)
+            f_top = f_origin + fs * (np.array(f_sdf.shape) - 1)
+            fq = validation_points(obstacles, f_origin, f_top, p.validation_points, 2 * fs, p.seed + 1)
             fq = fq[np.all((fq >= f_origin) & (fq <= f_top), axis=1)]
-            f_err = float(np.max(np.abs(GridSDF(f_origin, p.fine_spacing_m, f_grid)(fq)
-                                        - exact_signed_distance(fq, mesh, obstacles.no_go)))) if len(fq) else 0.0
-            fine = {"fine_origin": f_origin, "fine_spacing_m": float(p.fine_spacing_m), "fine_grid": f_grid,
-                    "fine_error_m": f_err}
+            f_err = grid_error(f_sdf, fq, mesh, obstacles.no_go)
+            fine = {"fine_origin": f_origin, "fine_spacing_m": fs, "fine_grid": f_grid, "fine_error_m": f_err}
     else:
         origin, grid, spacing, err = np.zeros(3), np.zeros((0, 0, 0), np.float32), 0.0, 0.0
     return CollisionModel(
@@ -188,6 +273,7 @@ def make_model(obstacles: ObstacleSet, method: str, p: Any, track: Any = None,
         planning_margin_m=float(p.planning_margin_m),
         is_surface=is_surface,
         **fine,
+        **blocks,
     )
 
 
@@ -206,19 +292,27 @@ def notes_for(model: CollisionModel, robot: RobotSpec) -> tuple[list[str], list[
 def _grid_details(model: CollisionModel, robot: RobotSpec) -> list[str]:
     notes: list[str] = []
     if model.method == "sdf_grid":
-        notes.append(f"SDF grid {tuple(model.grid.shape)} at {model.spacing_m} m; max |grid − exact| on "
-                     f"validation points {model.grid_error_m * 1000:.2f} mm")
-        if model.fine_grid.size:
-            notes.append(f"fine SDF grid {tuple(model.fine_grid.shape)} at {model.fine_spacing_m} m over the surfaces; "
-                         f"max |grid − exact| {model.fine_error_m * 1000:.2f} mm")
+        notes.append(f"SDF grid {model.grid_shape()} at {model.spacing_m} m{_stored(model, False)}; max |grid − exact| "
+                     f"on validation points {model.grid_error_m * 1000:.2f} mm")
+        if model.has_fine:
+            notes.append(f"fine SDF grid {model.grid_shape(True)} at {model.fine_spacing_m} m over the surfaces"
+                         f"{_stored(model, True)}; max |grid − exact| {model.fine_error_m * 1000:.2f} mm")
         if robot.floating_base:
-            lo = model.grid_origin
-            hi = lo + model.spacing_m * (np.array(model.grid.shape) - 1)
+            lo, hi = model.grid_box()
             if np.any(robot.pos_lower[:3] < lo) or np.any(robot.pos_upper[:3] > hi):
                 notes.append(f"vehicle position limits {robot.pos_lower[:3].tolist()} .. {robot.pos_upper[:3].tolist()} "
                              f"reach outside the SDF grid {lo.round(3).tolist()} .. {hi.round(3).tolist()}: "
                              "outside it distances are lower bounds (conservative)")
     return notes
+
+
+def _stored(model: CollisionModel, fine: bool) -> str:
+    """', N of M blocks stored (narrow band)' for a block grid, else ''."""
+    index = model.fine_block_index if fine else model.grid_block_index
+    if not index.size:
+        return ""
+    return (f", {int((index >= 0).sum()):,} of {index.size:,} blocks of {model.block_cells}³ cells stored "
+            f"(narrow band, {int((index >= 0).sum()) * (model.block_cells + 1) ** 3:,} nodes)")
 
 
 def _colour(d: np.ndarray, scale_m: float) -> np.ndarray:
@@ -234,8 +328,7 @@ def _colour(d: np.ndarray, scale_m: float) -> np.ndarray:
 def sdf_slice(model: CollisionModel, sdf: Any, axis: int = 2, resolution: int = 160) -> tuple[np.ndarray, np.ndarray]:
     """Points (K,3) on the mid-plane normal to ``axis`` of the workspace and their f_SDF."""
     if model.method == "sdf_grid":
-        lo = model.grid_origin
-        hi = lo + model.spacing_m * (np.array(model.grid.shape) - 1)
+        lo, hi = model.grid_box()
     else:
         allv = np.concatenate(model.vertices) if model.vertices else np.zeros((1, 3))
         lo, hi = allv.min(axis=0) - 0.3, allv.max(axis=0) + 0.3
@@ -252,10 +345,10 @@ def layered_sdf(model: CollisionModel) -> LayeredSDF:
     from propcover.plugins.collision.checker import grid_error_bound
 
     fine = []
-    if model.fine_grid.size:
+    if model.has_fine:
         e = max(float(model.fine_error_m), 0.5 * np.sqrt(3.0) * float(model.fine_spacing_m))
-        fine.append((GridSDF(model.fine_origin, model.fine_spacing_m, model.fine_grid), e))
-    return LayeredSDF(GridSDF(model.grid_origin, model.spacing_m, model.grid), grid_error_bound(model), fine)
+        fine.append((model.fine_sdf(), e))
+    return LayeredSDF(model.coarse_sdf(), grid_error_bound(model), fine)
 
 
 def lookup_for(model: CollisionModel) -> Any:
@@ -285,6 +378,8 @@ def slice_lookup(model: CollisionModel) -> Any:
     """f_SDF(points) for the rerun slice: the fine grid where it reaches, else the coarse one
     (as :func:`layered_sdf`), or exact for an fcl model."""
     if model.method != "sdf_grid":
+        return lookup_for(model)
+    if model.block_cells:  # blocks: their own lookup (no re-layout to undo)
         return lookup_for(model)
 
     def f(points: np.ndarray) -> np.ndarray:

@@ -24,6 +24,16 @@ class SdfGridParams(MotionParams):
                                                      "exact mesh query in contact)")
     fine_padding_m: float = param(0.08, ge=0.0, help="the fine grid covers the surfaces' bounding box padded by this [m]")
     fine_max_nodes: int = param(16_000_000, ge=8, help="refuse fine grids with more nodes than this (memory guard)")
+    storage: str = param("auto", choices=("auto", "dense", "blocks"),
+                         help="grid storage: dense = every node; blocks = only blocks near the obstacles (a narrow band; "
+                              "elsewhere a certified bound per block, for ship-size scenes); auto = blocks for a grid "
+                              "above max_nodes / fine_max_nodes, dense otherwise (every scene that fits is unchanged)")
+    block_cells: int = param(8, ge=1, help="blocks: cells per block edge")
+    narrow_band_m: float = param(0.2, gt=0.0, help="blocks: the coarse grid stores every block that may be within "
+                                                    "this of an obstacle surface [m] (above the largest robot sphere, "
+                                                    "0.11 m for robot/uvms, plus the exact band: elsewhere the bounds decide alone)")
+    fine_band_m: float = param(0.05, gt=0.0, help="blocks: the fine grid stores the blocks within this of a "
+                                                   "surface [m]; elsewhere the coarse grid answers")
 
     def validate(self, where: str) -> None:
         super().validate(where)
