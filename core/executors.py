@@ -31,6 +31,10 @@ class Executor:
     def close(self, terminate: bool = False) -> None:
         """Release workers; ``terminate``: stop running items now (the run was interrupted)."""
 
+    def worker_pids(self) -> list[int]:
+        """Process ids of the local workers alive now (for the memory figure of run.json)."""
+        return []
+
 
 class SerialExecutor(Executor):
     """Runs everything in this process, one item after another."""
@@ -75,6 +79,9 @@ class ProcessExecutor(Executor):
             finally:
                 close(completed)
         return [f.result() for f in futures]
+
+    def worker_pids(self) -> list[int]:
+        return list(getattr(self._pool, "_processes", None) or {}) if self._pool is not None else []
 
     def close(self, terminate: bool = False) -> None:
         if self._pool is None:

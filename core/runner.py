@@ -19,7 +19,8 @@ user-facing exports written, so a failed run leaves nothing that looks like a re
      "nodes": {node: {"plugin": "family/name", "key": sha256, "hit": bool,
                       "reason": "hit" | "missing" | "corrupt" | "code" | "params: a, b" |
                                 "input: port" | "stage" | "version",
-                      "seconds": float, "outputs": {port: digest}, "messages": [str]}},
+                      "seconds": float, "outputs": {port: digest}, "messages": [str],
+                      "memory_mb": {"main": MiB, "workers": MiB}}},
      "exports": [relative paths]}
 
 After a successful run the runner calls every node's ``Stage.finish`` with the two run-level
@@ -45,6 +46,7 @@ from propcover.core.errors import PropcoverError, VerificationError
 from propcover.core.executors import Executor, SerialExecutor
 from propcover.core.exports import restore_or_export
 from propcover.core.hashing import CodeMemo, cache_key, key_document, source_digest, use_code_memo
+from propcover.core.memory import PeakMemory
 from propcover.core.progress import Progress, quiet
 from propcover.core.stage import RunTimes, StageContext
 
@@ -62,6 +64,9 @@ class NodeRecord:
     seconds: float
     outputs: dict[str, str]
     messages: list[str] = field(default_factory=list)
+    #: peak resident memory during the node [MiB]: this process and the sum of the workers'
+    #: (``core/memory.py``; None where /proc is missing)
+    memory_mb: dict[str, float | None] = field(default_factory=dict)
 
 
 @dataclass
@@ -233,6 +238,7 @@ class Runner:
         input_digests = {port: digests[up][up_port] for port, (up, up_port) in node.inputs.items()}
         key, doc = self._key(node, cls(node.params), input_digests)
         t0 = time.perf_counter()
+        peak = PeakMemory(self.executor.worker_pids()).__enter__()
         self.cache.hold_in_use(key)
         notes: list[str] = []
         found = self._lookup(key)[0]
@@ -268,8 +274,9 @@ class Runner:
         self.cache.remember(node.name, doc)
         values[node.name] = outputs
         digests[node.name] = {port: e["digest"] for port, e in manifest["outputs"].items()}
+        peak.finish(self.executor.worker_pids())
         return NodeRecord(node.plugin, key, hit, reason, time.perf_counter() - t0, digests[node.name],
-                          notes + list(messages))
+                          notes + list(messages), peak.figures())
 
     def _lookup(self, key: str) -> tuple[Any, str | None]:
         """(entry or None, what is wrong with a damaged entry or None); never deletes."""

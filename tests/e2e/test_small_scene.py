@@ -32,6 +32,9 @@ def test_small_scene_runs_and_verifies(small_run):
     doc = json.loads((run / "run.json").read_text())
     assert doc["status"] == "ok"
     assert doc["order"][-3:] == ["report", "simulate", "playback"]
+    # every node's peak memory (core/memory.py): this process's and its workers' (the IK's pool)
+    assert all(n["memory_mb"]["main"] > 50 for n in doc["nodes"].values())
+    assert doc["nodes"]["ik"]["memory_mb"]["workers"] > 0
     verification = json.loads((run / "verification.json").read_text())
     assert verification["passed"] is True
     m = json.loads((run / "metrics.json").read_text())
