@@ -1,7 +1,9 @@
 """Progress display: rich bars on a terminal, plain start/end lines otherwise (CI, logs).
 
 Without a terminal, a stage that runs longer than ``heartbeat_s`` (30 s) prints a line
-every ``heartbeat_s`` saying what it is doing, so a log file shows a long stage is alive.
+every ``heartbeat_s`` saying what it is doing (the current loop's count and, once an item is
+done, the time left at its rate so far), so a log file shows a long stage is alive and when it
+should end.
 """
 from __future__ import annotations
 
@@ -27,7 +29,8 @@ class Progress:
         self.live = enabled and self.console.is_terminal
         self.heartbeat_s = float(heartbeat_s)
         self._rich: RichProgress | None = None
-        self._task: tuple[str, int, int | None] | None = None  # plain display: (desc, done, total)
+        #: plain display: (desc, done, total, the loop's start [perf_counter s])
+        self._task: tuple[str, int, int | None, float] | None = None
 
     @contextlib.contextmanager
     def stage(self, name: str) -> Iterator[None]:
@@ -44,9 +47,12 @@ class Progress:
                 task = self._task
                 doing = ""
                 if task is not None:
-                    desc, done, total = task
+                    desc, done, total, started = task
                     desc = desc.removeprefix(f"{name}: ")  # the stage's loops are named "<node>: <what>"
                     doing = f": {desc} {done}/{total}" if total else f": {desc} {done}"
+                    if total and 0 < done < total:
+                        left = (time.perf_counter() - started) / done * (total - done)
+                        doing += f", ~{eta_text(left)} left"
                 self.console.print(f"  … {name} still running, {time.perf_counter() - t0:.0f} s{doing}", markup=False)
 
         thread = threading.Thread(target=beat, name=f"heartbeat-{name}", daemon=True)
@@ -90,11 +96,11 @@ class Progress:
             return
         t0 = time.perf_counter()
         n = 0
-        self._task = (desc, 0, total)
+        self._task = (desc, 0, total, t0)
         for x in items:
             yield x
             n += 1
-            self._task = (desc, n, total)
+            self._task = (desc, n, total, t0)
         self._task = None
         if self.enabled and (total or 0) > 1:
             self.console.print(f"  {desc}: {n} items in {time.perf_counter() - t0:.1f} s", markup=False)
@@ -107,12 +113,12 @@ class Progress:
             rich = self._rich
             return (lambda k=1: rich.advance(task, k)), (lambda completed=True: rich.remove_task(task))
         t0 = time.perf_counter()
-        self._task = (desc, 0, total)
+        self._task = (desc, 0, total, t0)
         done = [0]
 
         def advance(k: int = 1) -> None:
             done[0] += k
-            self._task = (desc, done[0], total)
+            self._task = (desc, done[0], total, t0)
 
         def close(completed: bool = True) -> None:
             self._task = None
@@ -120,6 +126,15 @@ class Progress:
                 self.console.print(f"  {desc}: {total} items in {time.perf_counter() - t0:.1f} s", markup=False)
 
         return advance, close
+
+
+def eta_text(seconds: float) -> str:
+    """``42 s``, ``7 min`` or ``2.5 h``: a time left, as precise as an estimate deserves."""
+    if seconds < 90:
+        return f"{seconds:.0f} s"
+    if seconds < 5400:
+        return f"{seconds / 60:.0f} min"
+    return f"{seconds / 3600:.1f} h"
 
 
 def quiet() -> Progress:

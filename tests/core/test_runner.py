@@ -393,6 +393,7 @@ def test_a_long_stage_prints_a_heartbeat_when_not_on_a_terminal():
             time.sleep(0.12)
     text = out.getvalue()
     assert "hl_graph still running" in text and "HL lift-off paths" in text and "/3" in text
+    assert " s left" in text  # after the first item, the time left at its rate
     quiet_out = io.StringIO()
     prog = Progress(console=Console(file=quiet_out, force_terminal=True, width=200), heartbeat_s=0.05)
     with prog, prog.stage("hl_graph"):
