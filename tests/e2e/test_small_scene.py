@@ -202,7 +202,7 @@ def test_small_scene_executes_in_mujoco(small_run):
     sim = json.loads((run / "simulation.json").read_text())
     assert sim["metrics"]["sim_contact_time_share"] == m["sim_contact_time_share"]
     assert len(sim["series"]["t_s"]) == len(sim["series"]["normal_force_n"]) > 1000
-    assert "simulation (pid" in p.stdout
+    assert "simulation (computed_torque" in p.stdout
     check_playback_outputs(run, simulated=True)
     from rerun.chunk import RrdReader
 

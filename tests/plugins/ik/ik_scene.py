@@ -40,7 +40,7 @@ def ik_scene(pillar: bool = True):
                             faces=[np.asarray(m.faces, np.int64) for m in meshes], no_go=no_go)
     gp = SimpleNamespace(occupancy_rays=3, bounds_min=[-1.5, -1.5, -1.2], bounds_max=[1.6, 1.5, 1.2], padding_m=0.0,
                          spacing_m=0.04, max_nodes=10_000_000, validation_points=200, seed=0,
-                         motion_step_m=0.02, motion_min_step_m=0.0025, planning_margin_m=0.002)
+                         motion_step_m=0.02, motion_min_step_m=0.0025, planning_margin_m=0.002, storage="dense")
     collision = make_model(obstacles, "sdf_grid", gp)
     ys, zs = np.arange(6) * 0.05 - 0.125, np.arange(4) * 0.05 + 0.0
     Y, Z = np.meshgrid(ys, zs, indexing="ij")
