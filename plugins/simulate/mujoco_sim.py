@@ -99,7 +99,7 @@ class MujocoParams:
                               f"{self.timestep_s} s")
 
 
-def simulation_metrics(rec: Any, sim_t: np.ndarray, tool_err: np.ndarray, ang_err: np.ndarray,
+def simulation_metrics(rec: Any, tool_err: np.ndarray, ang_err: np.ndarray,
                        planned: np.ndarray, swept: float, idx: Any, p: MujocoParams, T: float) -> dict:
     """The simulation's metrics (``sim_*`` keys of metrics.json, docs/outputs.md)."""
     on = planned.astype(bool)
@@ -179,7 +179,7 @@ class MujocoSimulate(Stage):
         h = in_contact.astype(bool)
         swept = area_coverage(inputs["surfaces"], tool_p[h], tool_axis[h], float(robot.tool_radius_m),
                               p.coverage_depth_m, p.coverage_samples, 0) if h.any() else 0.0
-        metrics = simulation_metrics(rec, t, tool_err, ang_err, planned, swept, idx, p, T)
+        metrics = simulation_metrics(rec, tool_err, ang_err, planned, swept, idx, p, T)
         metrics["sim_gains"] = gains
         sim = Simulation(
             method="mujoco", simulated=True, controller=p.controller, dof_names=list(traj.dof_names),
