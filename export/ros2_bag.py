@@ -212,6 +212,28 @@ def _tf(stamp: dict[str, int], parent: str, child: str, t: np.ndarray, q: np.nda
             "transform": {"translation": dict(zip("xyz", t.tolist())), "rotation": dict(zip("xyzw", q.tolist()))}}
 
 
+def _static_tfs(stamp: dict[str, int], static: list[Any], frame: Any = lambda name: name) -> list[dict[str, Any]]:
+    """The fixed joints' transforms at ``stamp``, their frames named by ``frame`` (``sim_frame``
+    for the simulated robot)."""
+    return [_tf(stamp, frame(j.parent), frame(j.child), *(a[0] for a in j.transform(0.0))) for j in static]
+
+
+def _tf_template(w: Any, topic: str, links: list[tuple[str, str]]) -> "StreamTemplate":
+    """The TFMessage stream of ``links`` (parent, child): each message's numbers are 7 per link,
+    translation then quaternion x y z w (:func:`_tf_numbers`)."""
+    return StreamTemplate(w.encoder(topic), lambda sec, nsec, f, shape: {"transforms": [
+        _tf({"sec": sec, "nanosec": nsec}, a, b, f[7 * i:7 * i + 3], f[7 * i + 3:7 * i + 7])
+        for i, (a, b) in enumerate(links)]})
+
+
+def _tf_numbers(X: np.ndarray, nv: int, arm: list[str], moving: list[Any]) -> np.ndarray:
+    """(K, 7·L) numbers of the moving transforms at the configurations ``X`` (K, n): world → root
+    from x y z roll pitch yaw for a floating base (nv = 6), then every moving joint's transform."""
+    cols = [np.concatenate([X[:, :3], rpy_to_quat(X[:, 3:6])], axis=1)] if nv else []
+    cols += [np.concatenate(j.transform(X[:, nv + arm.index(j.name)]), axis=1) for j in moving]
+    return np.concatenate(cols, axis=1) if cols else np.zeros((len(X), 0))
+
+
 @dataclass
 class RobotFrames:
     """What the MCAP shows of the robot: its URDF tree, root and tool frame, tool disk radius."""
@@ -514,14 +536,13 @@ def write_mcap(traj: Trajectory, robot: Robot | None, path: Path, start_time_ns:
 
         if frames:
             w.write(TOPIC_ROBOT_DESCRIPTION, {"data": frames.urdf}, start)
-            tfs = [_tf(s0, j.parent, j.child, *(a[0] for a in j.transform(0.0))) for j in static]
+            tfs = _static_tfs(s0, static)
             if not nv and root != WORLD_FRAME:  # a fixed base stands at the world origin
                 tfs.insert(0, _tf(s0, WORLD_FRAME, root, np.zeros(3), np.array([0.0, 0.0, 0.0, 1.0])))
             if sim:  # the simulated robot's tree: its fixed joints, and world → sim/root for a fixed base
                 if not snv and root != WORLD_FRAME:
                     tfs.append(_tf(s0, WORLD_FRAME, sim_frame(root), np.zeros(3), np.array([0.0, 0.0, 0.0, 1.0])))
-                tfs += [_tf(s0, sim_frame(j.parent), sim_frame(j.child), *(a[0] for a in j.transform(0.0)))
-                        for j in s_static]
+                tfs += _static_tfs(s0, s_static, sim_frame)
             w.write(TOPIC_TF_STATIC, {"transforms": tfs}, start)
         header0 = {"stamp": s0, "frame_id": WORLD_FRAME}
         points = [{"positions": traj.xi[i, nv:].tolist(), "velocities": traj.xi_dot[i, nv:].tolist(),
@@ -541,8 +562,6 @@ def write_mcap(traj: Trajectory, robot: Robot | None, path: Path, start_time_ns:
             w.write(TOPIC_VEHICLE_TRAJECTORY, {"header": header0, "joint_names": [root], "points": vpts}, start)
 
         # the streams, at every resampled instant
-        quat_u = rpy_to_quat(traj.xi_u[:, 3:6]) if nv else None
-        joint_tf = [(j, *j.transform(traj.xi_u[:, nv + arm.index(j.name)])) for j in moving]
         if TOPIC_CONTACT_MARKERS in streams:
             tool = tool_poses(frames, traj)
             disk_quat = (Rotation.from_matrix(tool[:, :3, :3]) * _Z_TO_X).as_quat()
@@ -553,16 +572,12 @@ def write_mcap(traj: Trajectory, robot: Robot | None, path: Path, start_time_ns:
             "header": {"stamp": {"sec": sec, "nanosec": nsec}, "frame_id": ""}, "name": arm,
             "position": f[:na].tolist(), "velocity": f[na:].tolist(), "effort": []})
         links = ([(WORLD_FRAME, root)] if nv else []) + [(j.parent, j.child) for j in moving]
-        tf_stream = StreamTemplate(w.encoder(TOPIC_TF), lambda sec, nsec, f, shape: {"transforms": [
-            _tf({"sec": sec, "nanosec": nsec}, a, b, f[7 * i:7 * i + 3], f[7 * i + 3:7 * i + 7])
-            for i, (a, b) in enumerate(links)]})
+        tf_stream = _tf_template(w, TOPIC_TF, links)
         if TOPIC_CONTACT_MARKERS in streams:
             markers = StreamTemplate(w.encoder(TOPIC_CONTACT_MARKERS), lambda sec, nsec, f, shape: contact_markers(
                 {"sec": sec, "nanosec": nsec}, None, None, None, shape, frames.tool_radius_m, points=f))
             marker_f = marker_numbers(tool[:, :3, 3], tool[:, :3, 0], disk_quat)
-        tf_f = np.concatenate(([np.concatenate([traj.xi_u[:, :3], quat_u], axis=1)] if nv else [])
-                              + [np.concatenate([tr, q], axis=1) for _, tr, q in joint_tf], axis=1) \
-            if links else np.zeros((len(traj.t_u), 0))
+        tf_f = _tf_numbers(traj.xi_u, nv, arm, moving)
         js_f = np.concatenate([traj.xi_u[:, nv:], traj.xi_dot_u[:, nv:]], axis=1)
         log_ns = [start + int(round(t * 1e9)) for t in traj.t_u.tolist()]
         sec = np.array([ns // 1_000_000_000 for ns in log_ns], dtype=np.int64)
@@ -613,12 +628,8 @@ def _encode_sim(w: _Writer, simulation: Simulation, start: int, nv: int, arm: li
     encoded[TOPIC_SIM_JOINT_STATES] = joints.encode_all(
         sec, nsec, np.concatenate([a["xi"][:, nv:], a["xi_dot"][:, nv:], a["joint_effort"]], axis=1), none)
     if TOPIC_SIM_TF in w.channels:
-        tf_stream = StreamTemplate(w.encoder(TOPIC_SIM_TF), lambda sec, nsec, f, shape: {"transforms": [
-            _tf({"sec": sec, "nanosec": nsec}, p, c, f[7 * i:7 * i + 3], f[7 * i + 3:7 * i + 7])
-            for i, (p, c) in enumerate(links)]})
-        cols = [np.concatenate([a["xi"][:, :3], rpy_to_quat(a["xi"][:, 3:6])], axis=1)] if nv else []
-        cols += [np.concatenate(j.transform(a["xi"][:, nv + arm.index(j.name)]), axis=1) for j in moving]
-        encoded[TOPIC_SIM_TF] = tf_stream.encode_all(sec, nsec, np.concatenate(cols, axis=1), none)
+        encoded[TOPIC_SIM_TF] = _tf_template(w, TOPIC_SIM_TF, links).encode_all(
+            sec, nsec, _tf_numbers(a["xi"], nv, arm, moving), none)
 
     def wrenches(topic: str, frame: str, F: np.ndarray) -> list[bytes]:  # F (K, 6): force, torque
         stream = StreamTemplate(w.encoder(topic), lambda sec, nsec, f, shape: {
