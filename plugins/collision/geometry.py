@@ -268,10 +268,6 @@ class BlockSDF:
         self.strides = np.array([n1 * n1, n1, 1], dtype=np.int64)
         self.corner = np.array([dx * n1 * n1 + dy * n1 + dz for dx in (0, 1) for dy in (0, 1) for dz in (0, 1)])
 
-    @property
-    def stored_nodes(self) -> int:
-        return int(self.flat.size)
-
     def lookup(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(f_SDF (K,) float32, known (K,) bool) at ``points`` (K, 3): known where a stored block answered."""
         p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
@@ -334,16 +330,16 @@ class LayeredSDF:
             inside = todo & (p[:, 0] >= lo[0]) & (p[:, 0] <= hi[0]) & (p[:, 1] >= lo[1]) & (p[:, 1] <= hi[1]) \
                 & (p[:, 2] >= lo[2]) & (p[:, 2] <= hi[2])
             idx = np.flatnonzero(inside)
-            if len(idx) and isinstance(g, BlockSDF):
+            if not len(idx):
+                continue
+            if isinstance(g, BlockSDF):  # only where it holds nodes; the rest goes to the next level
                 v, known = g.lookup(p[idx])
                 idx, v = idx[known], v[known]
-                val[idx] = v
-                err[idx] = e
-                todo[idx] = False
-            elif len(idx):
-                val[idx] = g(p[idx])
-                err[idx] = e
-                todo[idx] = False
+            else:
+                v = g(p[idx])
+            val[idx] = v
+            err[idx] = e
+            todo[idx] = False
         rest = np.flatnonzero(todo)
         if len(rest) == len(p):
             return self.coarse(p), np.full(len(p), self.coarse_error_m)

@@ -63,17 +63,26 @@ def grid_bounds(obstacles: ObstacleSet, bounds_min: Sequence[float], bounds_max:
     return allv.min(axis=0) - padding_m, allv.max(axis=0) + padding_m
 
 
+def dense_shape(lo: np.ndarray, hi: np.ndarray, spacing_m: float) -> tuple[int, int, int]:
+    """Nodes per axis of the dense grid covering [lo, hi] at ``spacing_m``."""
+    return tuple(int(np.ceil((hi[k] - lo[k]) / spacing_m)) + 1 for k in range(3))
+
+
+def _cap(param: str) -> str:
+    """The node budget that goes with the spacing param ``param``."""
+    return "fine_max_nodes" if param == "fine_spacing_m" else "max_nodes"
+
+
 def build_grid(mesh: MeshSDF, no_go: Sequence[dict], lo: np.ndarray, hi: np.ndarray, spacing_m: float,
                max_nodes: int, track: Any = None, what: str = "SDF grid",
                param: str = "spacing_m", boxes: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """f_SDF at the nodes of a regular grid covering [lo, hi]: (origin (3,), grid float32).
     ``boxes``: the meshes' bounding boxes, to skip mesh queries where a no-go region is nearer
     (same values, see :func:`exact_signed_distance`)."""
-    shape = tuple(int(np.ceil((hi[k] - lo[k]) / spacing_m)) + 1 for k in range(3))
+    shape = dense_shape(lo, hi, spacing_m)
     total = shape[0] * shape[1] * shape[2]
     if total > max_nodes:
-        cap = "fine_max_nodes" if param == "fine_spacing_m" else "max_nodes"
-        raise ConfigError(f"collision {what} of {shape} = {total:,} nodes exceeds {cap} = {max_nodes:,}: "
+        raise ConfigError(f"collision {what} of {shape} = {total:,} nodes exceeds {_cap(param)} = {max_nodes:,}: "
                           f"raise {param} (now {spacing_m}) or shrink the bounds {lo.tolist()} .. {hi.tolist()}")
     origin = np.asarray(lo, dtype=np.float64)
     grid = np.empty(shape, dtype=np.float32)
@@ -108,9 +117,9 @@ def build_blocks(mesh: MeshSDF, no_go: Sequence[dict], lo: np.ndarray, hi: np.nd
     store = np.abs(d_c) <= band_m + half
     nodes = int(store.sum()) * (b + 1) ** 3
     if nodes > max_nodes:
-        cap = "fine_max_nodes" if param == "fine_spacing_m" else "max_nodes"
         raise ConfigError(f"collision {what}: {int(store.sum()):,} blocks near the obstacles = {nodes:,} nodes exceed "
-                          f"{cap} = {max_nodes:,}: raise {param} (now {spacing_m}) or narrow the band (now {band_m} m)")
+                          f"{_cap(param)} = {max_nodes:,}: raise {param} (now {spacing_m}) or narrow the band "
+                          f"(now {band_m} m)")
     index = np.full(nb, -1, dtype=np.int32)
     kept = ci[store]
     index[kept[:, 0], kept[:, 1], kept[:, 2]] = np.arange(len(kept), dtype=np.int32)
@@ -132,8 +141,29 @@ def use_blocks(storage: str, lo: np.ndarray, hi: np.ndarray, spacing_m: float, m
     dense grid would exceed ``max_nodes`` (so every scene that fits keeps its dense grid)."""
     if storage != "auto":
         return storage == "blocks"
-    shape = [int(np.ceil((hi[k] - lo[k]) / spacing_m)) + 1 for k in range(3)]
+    shape = dense_shape(lo, hi, spacing_m)
     return shape[0] * shape[1] * shape[2] > max_nodes
+
+
+def build_level(mesh: MeshSDF, no_go: Sequence[dict], lo: np.ndarray, hi: np.ndarray, spacing_m: float,
+                p: Any, track: Any, boxes: np.ndarray, fine: bool = False
+                ) -> tuple[np.ndarray, Any, np.ndarray, dict[str, np.ndarray]]:
+    """One f_SDF grid over [lo, hi] (the coarse one, or with ``fine`` the one over the surfaces),
+    dense or in blocks (:func:`use_blocks`; the block params are read only for blocks): (origin,
+    its lookup, the dense grid (empty in blocks), the block fields ``block_index``, ``blocks``,
+    ``block_bound`` (none when dense))."""
+    what, param = ("fine SDF", "fine_spacing_m") if fine else ("SDF", "spacing_m")
+    max_nodes = p.fine_max_nodes if fine else p.max_nodes
+    if use_blocks(p.storage, lo, hi, spacing_m, max_nodes):
+        band_m = p.fine_band_m if fine else p.narrow_band_m
+        origin, index, stored, bound = build_blocks(mesh, no_go, lo, hi, spacing_m, p.block_cells, band_m, max_nodes,
+                                                    track, what=f"{what} blocks", param=param, boxes=boxes)
+        sdf = BlockSDF(origin, spacing_m, p.block_cells, index, stored, bound)
+        return origin, sdf, np.zeros((0, 0, 0), np.float32), {"block_index": index, "blocks": stored,
+                                                                "block_bound": bound}
+    origin, grid = build_grid(mesh, no_go, lo, hi, spacing_m, max_nodes, track, what=f"{what} grid", param=param,
+                              boxes=boxes)
+    return origin, GridSDF(origin, spacing_m, grid), grid, {}
 
 
 def grid_error(sdf: Any, q: np.ndarray, mesh: MeshSDF, no_go: Sequence[dict]) -> float:
@@ -221,16 +251,8 @@ def make_model(obstacles: ObstacleSet, method: str, p: Any, track: Any = None,
         lo, hi = grid_bounds(obstacles, p.bounds_min, p.bounds_max, p.padding_m)
         boxes = mesh_boxes(verts)
         spacing = float(p.spacing_m)
-        if use_blocks(p.storage, lo, hi, spacing, p.max_nodes):
-            origin, index, stored, bound = build_blocks(mesh, obstacles.no_go, lo, hi, spacing, p.block_cells,
-                                                        p.narrow_band_m, p.max_nodes, track, boxes=boxes)
-            grid = np.zeros((0, 0, 0), np.float32)
-            blocks.update(block_cells=int(p.block_cells), grid_block_index=index, grid_blocks=stored,
-                          grid_block_bound=bound)
-            coarse = BlockSDF(origin, spacing, p.block_cells, index, stored, bound)
-        else:
-            origin, grid = build_grid(mesh, obstacles.no_go, lo, hi, spacing, p.max_nodes, track, boxes=boxes)
-            coarse = GridSDF(origin, spacing, grid)
+        origin, coarse, grid, stored = build_level(mesh, obstacles.no_go, lo, hi, spacing, p, track, boxes)
+        blocks.update({f"grid_{k}": v for k, v in stored.items()})
         top = origin + spacing * (np.array(coarse.shape) - 1)
         q = validation_points(obstacles, origin, top, p.validation_points, 2 * spacing, p.seed)
         err = grid_error(coarse, q, mesh, obstacles.no_go)
@@ -238,23 +260,16 @@ def make_model(obstacles: ObstacleSet, method: str, p: Any, track: Any = None,
             p.fine_spacing_m > 0 else None
         if box is not None:
             fs = float(p.fine_spacing_m)
-            if use_blocks(p.storage, box[0], box[1], fs, p.fine_max_nodes):
-                f_origin, f_index, f_stored, f_bound = build_blocks(
-                    mesh, obstacles.no_go, box[0], box[1], fs, p.block_cells, p.fine_band_m, p.fine_max_nodes, track,
-                    what="fine SDF blocks", param="fine_spacing_m", boxes=boxes)
-                blocks.update(block_cells=int(p.block_cells), fine_block_index=f_index, fine_blocks=f_stored,
-                              fine_block_bound=f_bound)
-                f_sdf = BlockSDF(f_origin, fs, p.block_cells, f_index, f_stored, f_bound)
-                f_grid = np.zeros((0, 0, 0), np.float32)
-            else:
-                f_origin, f_grid = build_grid(mesh, obstacles.no_go, box[0], box[1], fs, p.fine_max_nodes,
-                                              track, what="fine SDF grid", param="fine_spacing_m", boxes=boxes)
-                f_sdf = GridSDF(f_origin, fs, f_grid)
+            f_origin, f_sdf, f_grid, f_stored = build_level(mesh, obstacles.no_go, box[0], box[1], fs, p, track, boxes,
+                                                            fine=True)
+            blocks.update({f"fine_{k}": v for k, v in f_stored.items()})
             f_top = f_origin + fs * (np.array(f_sdf.shape) - 1)
             fq = validation_points(obstacles, f_origin, f_top, p.validation_points, 2 * fs, p.seed + 1)
             fq = fq[np.all((fq >= f_origin) & (fq <= f_top), axis=1)]
             f_err = grid_error(f_sdf, fq, mesh, obstacles.no_go)
             fine = {"fine_origin": f_origin, "fine_spacing_m": fs, "fine_grid": f_grid, "fine_error_m": f_err}
+        if blocks:
+            blocks["block_cells"] = int(p.block_cells)
     else:
         origin, grid, spacing, err = np.zeros(3), np.zeros((0, 0, 0), np.float32), 0.0, 0.0
     return CollisionModel(
@@ -386,8 +401,7 @@ def slice_lookup(model: CollisionModel) -> Any:
         p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
         val = _trilinear(model.grid, model.grid_origin, model.spacing_m, p)
         if model.fine_grid.size:
-            lo = np.asarray(model.fine_origin, dtype=np.float64)
-            hi = lo + model.fine_spacing_m * (np.array(model.fine_grid.shape) - 1)
+            lo, hi = model.grid_box(fine=True)
             inside = np.all((p >= lo) & (p <= hi), axis=1)
             if inside.any():
                 val[inside] = _trilinear(model.fine_grid, lo, model.fine_spacing_m, p[inside])

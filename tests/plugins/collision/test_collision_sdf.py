@@ -10,20 +10,14 @@ from propcover.core.errors import ConfigError, InputError
 from propcover.plugins.collision.fcl_exact import FclCollision
 from propcover.plugins.collision.sdf_grid import SdfGridCollision
 from propcover.core.testing import StageContract, run_stage
-from propcover.plugins.collision.artifacts import CollisionModel
 from propcover.plugins.collision.geometry import ExactSDF, GridSDF, nogo_signed_distance
 from propcover.plugins.collision.model import lookup_for
-
-
-def _grid_box(model: CollisionModel) -> tuple[np.ndarray, np.ndarray]:
-    lo = model.grid_origin
-    return lo, lo + model.spacing_m * (np.array(model.grid.shape) - 1)
 
 
 def test_grid_matches_exact_fcl_within_resolution(grid_model, scene):
     """10,000 random points (half near the obstacles): |grid − exact fcl| ≤ h."""
     rng = np.random.default_rng(1)
-    lo, hi = _grid_box(grid_model)
+    lo, hi = grid_model.grid_box()
     uni = rng.uniform(lo, hi, size=(5000, 3))
     allv = np.concatenate(scene.vertices)
     near = allv[rng.integers(0, len(allv), 5000)] + rng.uniform(-0.05, 0.05, size=(5000, 3))
@@ -57,7 +51,7 @@ def test_no_go_regions_are_solid(grid_model, fcl_model):
     rng = np.random.default_rng(3)
     lo, hi = np.array(NOGO_BOX["min"]), np.array(NOGO_BOX["max"])
     in_box = rng.uniform(lo + 0.02, hi - 0.02, size=(300, 3))
-    lo_g, hi_g = _grid_box(grid_model)
+    lo_g, hi_g = grid_model.grid_box()
     above = np.c_[rng.uniform(-0.3, 0.3, 300), rng.uniform(-0.3, 0.3, 300), rng.uniform(0.72, hi_g[2], 300)]
     for model in (grid_model, fcl_model):
         f = lookup_for(model)
@@ -79,7 +73,7 @@ def test_open_mesh_is_a_thin_shell(grid_model):
 
 
 def test_outside_the_grid_is_a_lower_bound(grid_model, fcl_model):
-    lo, hi = _grid_box(grid_model)
+    lo, hi = grid_model.grid_box()
     rng = np.random.default_rng(4)
     pts = rng.uniform(lo - 0.5, hi + 0.5, size=(2000, 3))
     out = np.any((pts < lo) | (pts > hi), axis=1)
