@@ -60,6 +60,7 @@ def main(argv: list[str] | None = None) -> int:
     a = ap.parse_args(argv)
 
     from propcover.core.testing import run_stage
+    from propcover.plugins.simulate.engine import horizon_s
     from propcover.plugins.simulate.mujoco_sim import MujocoSimulate
 
     with tempfile.TemporaryDirectory(prefix="propcover-bench-sim-") as tmp:
@@ -68,7 +69,7 @@ def main(argv: list[str] | None = None) -> int:
         planned = o["report.report"].metrics.get("area_coverage")
         inputs = {"trajectory": o["trajectory.trajectory"], "robot": o["robot.robot"], "surfaces": o["scene.surfaces"],
                   "obstacles": o["scene.obstacles"], "report": o["report.report"]}
-        T = o["trajectory.trajectory"].duration_s if not a.duration else min(a.duration, o["trajectory.trajectory"].duration_s)
+        T = horizon_s(o["trajectory.trajectory"].duration_s, a.duration)
         print(f"run {run}: trajectory {T:.1f} s simulated, planned area coverage "
               f"{'–' if planned is None else f'{100 * planned:.1f} %'}")
         head = ("controller", "current m/s", "RTF ×", "tool RMS cm", "tool max cm", "face on blade %", "force N",

@@ -35,28 +35,18 @@ def peak_rss_mb(pid: int) -> float | None:
 
 
 class PeakMemory:
-    """``with PeakMemory(worker_pids) as m: ...`` then ``m.figures()`` → {"main": MiB, "workers": MiB}."""
+    """``m = PeakMemory(worker_pids)`` resets the peaks of this process and of the workers; after
+    the work, ``m.figures(worker_pids_now)`` → {"main": MiB, "workers": MiB} (a pool may start
+    during the work: its workers' peaks are their whole lives)."""
 
     def __init__(self, workers: Iterable[int] = ()) -> None:
         self.workers = list(workers)
-        self._workers_after: list[int] = []
-
-    def __enter__(self) -> "PeakMemory":
-        _reset(os.getpid())
-        for pid in self.workers:
+        for pid in [os.getpid(), *self.workers]:
             _reset(pid)
-        return self
 
-    def finish(self, workers: Iterable[int]) -> None:
-        """The workers alive at the end (a pool may start during the node)."""
-        self._workers_after = list(workers)
-
-    def __exit__(self, *exc: object) -> None:
-        return None
-
-    def figures(self) -> dict[str, float | None]:
+    def figures(self, workers: Iterable[int] = ()) -> dict[str, float | None]:
         main = peak_rss_mb(os.getpid())
-        peaks = [peak_rss_mb(pid) for pid in sorted(set(self.workers) | set(self._workers_after))]
+        peaks = [peak_rss_mb(pid) for pid in sorted(set(self.workers) | set(workers))]
         known = [p for p in peaks if p is not None]
         return {"main": None if main is None else round(main, 1),
                 "workers": round(sum(known), 1) if known else (0.0 if not peaks else None)}

@@ -238,7 +238,7 @@ class Runner:
         input_digests = {port: digests[up][up_port] for port, (up, up_port) in node.inputs.items()}
         key, doc = self._key(node, cls(node.params), input_digests)
         t0 = time.perf_counter()
-        peak = PeakMemory(self.executor.worker_pids()).__enter__()
+        peak = PeakMemory(self.executor.worker_pids())
         self.cache.hold_in_use(key)
         notes: list[str] = []
         found = self._lookup(key)[0]
@@ -274,9 +274,8 @@ class Runner:
         self.cache.remember(node.name, doc)
         values[node.name] = outputs
         digests[node.name] = {port: e["digest"] for port, e in manifest["outputs"].items()}
-        peak.finish(self.executor.worker_pids())
         return NodeRecord(node.plugin, key, hit, reason, time.perf_counter() - t0, digests[node.name],
-                          notes + list(messages), peak.figures())
+                          notes + list(messages), peak.figures(self.executor.worker_pids()))
 
     def _lookup(self, key: str) -> tuple[Any, str | None]:
         """(entry or None, what is wrong with a damaged entry or None); never deletes."""

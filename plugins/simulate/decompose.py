@@ -16,6 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from propcover.plugins.collision.geometry import is_watertight
+
 
 @dataclass
 class ConvexPiece:
@@ -60,14 +62,6 @@ def mesh_volume(V: np.ndarray, F: np.ndarray) -> float:
     return float(np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6.0)
 
 
-def is_closed(F: np.ndarray) -> bool:
-    """Whether every edge of the triangles ``F`` is shared by exactly two of them (a closed
-    surface, whose enclosed volume means something)."""
-    E = np.sort(np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]]), axis=1)
-    _, counts = np.unique(E, axis=0, return_counts=True)
-    return bool(np.all(counts == 2))
-
-
 def convex_pieces(V: np.ndarray, F: np.ndarray, cell_m: float, convex_tol: float = 0.02,
                   thicken_m: float = 5e-4) -> list[ConvexPiece]:
     """Cut a triangle mesh into convex pieces (module doc): one hull if the mesh is closed and
@@ -76,7 +70,7 @@ def convex_pieces(V: np.ndarray, F: np.ndarray, cell_m: float, convex_tol: float
     F = np.asarray(F, np.int64)
     if len(F) == 0:
         return []
-    whole = _hull(V[np.unique(F)], np.array([0.0, 0.0, 1.0]), thicken_m) if is_closed(F) else None
+    whole = _hull(V[np.unique(F)], np.array([0.0, 0.0, 1.0]), thicken_m) if is_watertight(V, F) else None
     vol = abs(mesh_volume(V, F))
     if whole is not None and vol > 0:
         hull_vol = abs(mesh_volume(whole.vertices, _outward(whole)))

@@ -38,13 +38,6 @@ from propcover.plugins.robot.chain import rpy_matrix
 from propcover.plugins.simulate.mjcf import ModelIndex
 
 
-def _rpy_rates_to_omega(rpy: np.ndarray, rd: np.ndarray, rdd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """World angular velocity ω = E ρ̇ and acceleration α = E ρ̈ + Ė ρ̇ of R = R_z R_y R_x."""
-    from propcover.export.ros2_bag import rpy_rates_to_omega
-
-    return rpy_rates_to_omega(rpy, rd, rdd)
-
-
 @dataclass
 class Reference:
     """The planned motion at the control instants, in MuJoCo's coordinates."""
@@ -82,7 +75,9 @@ def reference(traj: Any, t: np.ndarray) -> Reference:
     if nv:
         R = rpy_matrix(xi[:, 3:6])
         quat = Rotation.from_matrix(R).as_quat()[:, [3, 0, 1, 2]]
-        om, al = _rpy_rates_to_omega(xi[:, 3:6], xd[:, 3:6], xdd[:, 3:6])
+        from propcover.export.ros2_bag import rpy_rates_to_omega  # ω = E ρ̇, α = E ρ̈ + Ė ρ̇
+
+        om, al = rpy_rates_to_omega(xi[:, 3:6], xd[:, 3:6], xdd[:, 3:6])
         omega_b = np.einsum("kji,kj->ki", R, om)
         alpha_b = np.einsum("kji,kj->ki", R, al)
         pos, vel, acc = xi[:, :3], xd[:, :3], xdd[:, :3]
@@ -139,6 +134,17 @@ class Recorder:
     obstacle: dict[tuple[str, str], dict] = field(default_factory=dict)
 
 
+def horizon_s(trajectory_s: float, duration_s: float) -> float:
+    """The simulated time [s]: the first ``duration_s`` of a trajectory of ``trajectory_s`` (0: all of it)."""
+    return float(trajectory_s) if not duration_s else min(float(duration_s), float(trajectory_s))
+
+
+def record_every(rate_hz: float, dt: float) -> int:
+    """Control steps between recorded samples: the recorded rate is 1 / (this · dt), the nearest
+    to ``rate_hz`` the timestep allows."""
+    return max(1, int(round(1.0 / (float(rate_hz) * dt))))
+
+
 CHUNK_S = 1.0  # the loop reports progress once per this much simulated time [s]
 
 
@@ -153,7 +159,7 @@ def simulate(model: Any, idx: ModelIndex, traj: Any, robot: Any, p: Any,
     import mujoco
 
     dt = float(model.opt.timestep)
-    T = float(traj.duration_s) if not p.duration_s else min(float(p.duration_s), float(traj.duration_s))
+    T = horizon_s(traj.duration_s, p.duration_s)
     n_steps = int(np.floor(T / dt + 1e-9))
     t_ctrl = np.arange(n_steps + 1) * dt
     ref = reference(traj, t_ctrl)
@@ -182,7 +188,7 @@ def simulate(model: Any, idx: ModelIndex, traj: Any, robot: Any, p: Any,
     acts = np.array(idx.thrust_act + idx.joint_act, dtype=int)
     integ = np.zeros(len(slots))
     rec = Recorder(peak_effort=np.zeros(m))
-    every = max(1, int(round(1.0 / (float(p.rate_hz) * dt))))
+    every = record_every(p.rate_hz, dt)
     jacp = np.zeros((3, nv))
     M = np.zeros((nv, nv))
     face = idx.tool_face_geom

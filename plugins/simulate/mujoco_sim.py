@@ -142,7 +142,7 @@ class MujocoSimulate(Stage):
 
     def run(self, inputs: dict[str, Any], ctx: StageContext) -> dict[str, Any]:
         from propcover.plugins.robot.kinematics import Kinematics
-        from propcover.plugins.simulate.engine import simulate
+        from propcover.plugins.simulate.engine import horizon_s, record_every, simulate
         from propcover.contact.surface import SurfaceDistance
         from propcover.plugins.simulate.mjcf import CONTACT_BAND_M, build_model
         from propcover.plugins.verify.metrics import area_coverage
@@ -159,7 +159,7 @@ class MujocoSimulate(Stage):
         ctx.note(f"MuJoCo model: {model.nbody} bodies, {model.ngeom} geoms ({len(idx.surface_geoms)} surface, "
                  f"{len(idx.obstacle_geoms)} obstacle and {len(idx.mixed_geoms)} mixed pieces), {model.nu} actuators, timestep {model.opt.timestep} s")
         wall = time.perf_counter()
-        T = float(traj.duration_s) if not p.duration_s else min(float(p.duration_s), float(traj.duration_s))
+        T = horizon_s(traj.duration_s, p.duration_s)
         surfaces = SurfaceDistance(inputs["surfaces"], max_distance_m=0.05)
         rec, ref, gains = simulate(model, idx, traj, robot, p,
                                    track=lambda it, n: ctx.track(it, total=n, desc="simulating (1 s chunks)"),
@@ -184,7 +184,7 @@ class MujocoSimulate(Stage):
         sim = Simulation(
             method="mujoco", simulated=True, controller=p.controller, dof_names=list(traj.dof_names),
             floating_base=bool(traj.floating_base), vehicle_frame=robot.vehicle_frame, tool_frame=robot.tool_frame,
-            rate_hz=float(1.0 / (model.opt.timestep * max(1, int(round(1.0 / (p.rate_hz * model.opt.timestep)))))),
+            rate_hz=float(1.0 / (model.opt.timestep * record_every(p.rate_hz, model.opt.timestep))),
             t=t, xi=np.asarray(r["xi"], float), xi_dot=np.asarray(r["xi_dot"], float), xi_ref=ref.xi[k],
             tool_p=tool_p, tool_axis=tool_axis, tool_p_ref=p_ref, tool_pos_err_m=tool_err, tool_ang_err_rad=ang_err,
             planned_contact=planned, in_contact=in_contact, normal_force_n=np.asarray(r["normal_force_n"], float),

@@ -15,14 +15,14 @@ linux = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /
 def test_the_peak_of_a_block_sees_its_allocation_and_not_the_ones_before():
     big = np.ones(300 * 2**20 // 8)  # 300 MiB, touched
     del big
-    with PeakMemory() as m:
-        small = np.ones(2**20)
-        del small
+    m = PeakMemory()
+    small = np.ones(2**20)
+    del small
     before = m.figures()["main"]
-    with PeakMemory() as m:
-        a = np.ones(200 * 2**20 // 8)
-        a += 1
-        del a
+    m = PeakMemory()
+    a = np.ones(200 * 2**20 // 8)
+    a += 1
+    del a
     during = m.figures()["main"]
     assert during - before > 150  # the 200 MiB array, not the 300 MiB one before the first block
     assert m.figures()["workers"] == 0.0
