@@ -102,10 +102,12 @@ def _tree_bodies(body: Any) -> list[Any]:
     return out
 
 
-def build_model(robot: Any, surfaces: Any, obstacles: Any, p: Any) -> tuple[Any, Any, ModelIndex]:
+def build_model(robot: Any, surfaces: Any, obstacles: Any, p: Any,
+                on_surface: Any = None) -> tuple[Any, Any, ModelIndex]:
     """(MjSpec, compiled MjModel, ModelIndex) of ``robot`` (a RobotSpec) among the
     ``surfaces`` (SurfaceSet) and ``obstacles`` (ObstacleSet), with the params ``p``
-    (``mujoco_sim.MujocoParams``)."""
+    (``mujoco_sim.MujocoParams``); ``on_surface``: the surfaces' ``SurfaceDistance`` if the
+    caller has one (it is built otherwise)."""
     import mujoco
 
     try:
@@ -184,7 +186,7 @@ def build_model(robot: Any, surfaces: Any, obstacles: Any, p: Any) -> tuple[Any,
             a.ctrlrange = [-lim, lim]
     # the scene: static convex pieces of the obstacles, and of any surface that is not part of one
     names: dict[str, tuple[str, str]] = {}
-    for kind, name, piece in scene_pieces(surfaces, obstacles, float(p.scene_cell_m)):
+    for kind, name, piece in scene_pieces(surfaces, obstacles, float(p.scene_cell_m), on_surface):
         gname = f"{kind}_{len(names)}"
         spec.add_mesh(name=gname, uservert=piece.vertices.reshape(-1).tolist(),
                       userface=piece.faces.reshape(-1).tolist())
@@ -204,7 +206,16 @@ SAME_SURFACE_M = 1e-3  # a face within this of a cleaned surface is part of it [
 CONTACT_BAND_M = 5e-3  # a contact point within this of a cleaned surface is on it [m]
 
 
-def scene_pieces(surfaces: Any, obstacles: Any, cell_m: float) -> list[tuple[str, str, Any]]:
+def surface_distance(meshes: Any) -> Any:
+    """Distances to ``meshes`` (a SurfaceSet or ObstacleSet; ``contact.surface.SurfaceDistance``,
+    5 cm reach): which scene pieces lie on the cleaned surfaces, which contacts of the tool face
+    are on them, which surfaces an obstacle already holds."""
+    from propcover.contact.surface import SurfaceDistance
+
+    return SurfaceDistance(meshes, max_distance_m=0.05)
+
+
+def scene_pieces(surfaces: Any, obstacles: Any, cell_m: float, on_surface: Any = None) -> list[tuple[str, str, Any]]:
     """(kind, mesh name, ConvexPiece) of the scene's static bodies.
 
     The obstacles are the solids (a blade's obstacle mesh is the watertight blade; its
@@ -214,10 +225,9 @@ def scene_pieces(surfaces: Any, obstacles: Any, cell_m: float) -> list[tuple[str
     tool face with it counts as cleaning where the contact point is within
     ``CONTACT_BAND_M`` of a cleaned surface). A surface that no obstacle contains (a user
     scene whose obstacles leave it out) is added as ``surface`` pieces of its own.
+    ``on_surface``: the surfaces' ``SurfaceDistance`` (:func:`surface_distance`), or None to build it.
     """
-    from propcover.contact.surface import SurfaceDistance
-
-    on_surface = SurfaceDistance(surfaces, max_distance_m=0.05)
+    on_surface = on_surface if on_surface is not None else surface_distance(surfaces)
     out: list[tuple[str, str, Any]] = []
     for name, V, F in zip(obstacles.names, obstacles.vertices, obstacles.faces):
         V, F = np.asarray(V, float), np.asarray(F, np.int64)
@@ -229,7 +239,7 @@ def scene_pieces(surfaces: Any, obstacles: Any, cell_m: float) -> list[tuple[str
             share = float(np.mean(d[piece.source] < SAME_SURFACE_M))
             kind = "surface" if share == 1.0 else "obstacle" if share == 0.0 else "mixed"
             out.append((kind, str(name), piece))
-    in_obstacles = SurfaceDistance(obstacles, max_distance_m=0.05) if len(obstacles.names) else None
+    in_obstacles = surface_distance(obstacles) if len(obstacles.names) else None
     for name, V, F in zip(surfaces.names, surfaces.vertices, surfaces.faces):
         V = np.asarray(V, float)
         if in_obstacles is not None and np.mean(in_obstacles.query(V)[0] < SAME_SURFACE_M) >= 0.9:

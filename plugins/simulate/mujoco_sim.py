@@ -143,8 +143,7 @@ class MujocoSimulate(Stage):
     def run(self, inputs: dict[str, Any], ctx: StageContext) -> dict[str, Any]:
         from propcover.plugins.robot.kinematics import Kinematics
         from propcover.plugins.simulate.engine import horizon_s, record_every, simulate
-        from propcover.contact.surface import SurfaceDistance
-        from propcover.plugins.simulate.mjcf import CONTACT_BAND_M, build_model
+        from propcover.plugins.simulate.mjcf import CONTACT_BAND_M, build_model, surface_distance
         from propcover.plugins.verify.metrics import area_coverage
 
         traj: Trajectory = inputs["trajectory"]
@@ -155,12 +154,12 @@ class MujocoSimulate(Stage):
                              "only a verified plan is executed")
         if list(traj.dof_names) != list(robot.dof_names):
             raise InputError(f"simulate: the trajectory's DOFs {traj.dof_names} are not the robot's {robot.dof_names}")
-        spec, model, idx = build_model(robot, inputs["surfaces"], inputs["obstacles"], p)
+        surfaces = surface_distance(inputs["surfaces"])
+        spec, model, idx = build_model(robot, inputs["surfaces"], inputs["obstacles"], p, surfaces)
         ctx.note(f"MuJoCo model: {model.nbody} bodies, {model.ngeom} geoms ({len(idx.surface_geoms)} surface, "
                  f"{len(idx.obstacle_geoms)} obstacle and {len(idx.mixed_geoms)} mixed pieces), {model.nu} actuators, timestep {model.opt.timestep} s")
         wall = time.perf_counter()
         T = horizon_s(traj.duration_s, p.duration_s)
-        surfaces = SurfaceDistance(inputs["surfaces"], max_distance_m=0.05)
         rec, ref, gains = simulate(model, idx, traj, robot, p,
                                    track=lambda it, n: ctx.track(it, total=n, desc="simulating (1 s chunks)"),
                                    on_surface=lambda x: bool(surfaces.query(x[None])[0][0] <= CONTACT_BAND_M))
