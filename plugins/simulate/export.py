@@ -81,9 +81,8 @@ def sim_urdf(urdf: str) -> str:
     robot's frames do not collide with the planned robot's in one recording."""
     import re
 
-    text = re.sub(r'(<link\s+name=")([^"]+)(")', lambda m: m.group(1) + SIM_LINK_PREFIX + m.group(2) + m.group(3), urdf)
-    return re.sub(r'(<(?:parent|child)\s+link=")([^"]+)(")',
-                  lambda m: m.group(1) + SIM_LINK_PREFIX + m.group(2) + m.group(3), text)
+    return re.sub(r'(<link\s+name="|<(?:parent|child)\s+link=")([^"]+")', lambda m: m.group(1) + SIM_LINK_PREFIX + m.group(2),
+                  urdf)
 
 
 def log_simulation(rec: Any, entity: str, sim: Simulation) -> None:
