@@ -11,7 +11,8 @@ defaults:
   - ik: batched_dls
   - hl_graph: hierarchical
   - ll_graph: hierarchical
-  - gtsp: lkh_noon_bean
+  - gtsp: lkh_noon_bean       # the guide's solver (and the HL lazy rounds')
+  - tour_gtsp: lkh_noon_bean  # the LL tour's solver: warm-started, its own budget (configs/tour_gtsp/)
   - liftoff: ompl_rrt_connect
   - connector: default
   - assembly: default

@@ -15,8 +15,8 @@ params); ``hl_graph.planner={plugin: straight_shortcut}`` overrides one stage on
 stage the param is a :class:`ComponentSpec`; ``spec.build()`` makes the component.
 
 A stage class that sets ``usable_as_component = True`` may be named too: the GTSP backends
-(``solver: ${gtsp}`` of hl_graph / ll_graph, whose lazy lift-off loop solves with the solver of
-the next node; ``spec.build().solve(instance, ctx)``).
+(``solver: ${gtsp}`` of hl_graph, ``${tour_gtsp}`` of ll_graph, whose lazy lift-off loops solve with
+the solver of the next node; ``spec.build().solve(instance, ctx)``).
 """
 from __future__ import annotations
 

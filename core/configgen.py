@@ -5,8 +5,9 @@ For every registered plugin (stage or component) whose family has a config group
 <name>``, then every param with its default and its help text as the comment. Two kinds of
 value are not the default itself:
 
-* a component param (``params.component``) is written ``${<family>}``: the component's own
-  group, so one config serves every stage that uses it;
+* a component param (``params.component``) is written ``${<group>}``: the component's own
+  group (its family's, unless the param names another), so one config serves every stage
+  that uses it;
 * a param declared with ``link="paper.tau_p_m"`` is written ``${paper.tau_p_m}``: one value
   in ``configs/config.yaml`` for several groups (its default must equal that value).
 
@@ -85,7 +86,7 @@ def plugin_yaml(cls: type) -> str:
         family = f.metadata.get("component")
         link = f.metadata.get("link")
         if family is not None:
-            value = "${" + family + "}"
+            value = "${" + f.metadata.get("group", family) + "}"
         elif link is not None:
             value = "${" + link + "}"
         else:

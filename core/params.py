@@ -50,12 +50,13 @@ def param(
     return dataclasses.field(default=default, metadata=meta)
 
 
-def component(family: str, default: str, *, help: str = "") -> Any:  # noqa: A002 - as param()
+def component(family: str, default: str, *, help: str = "", group: str | None = None) -> Any:  # noqa: A002
     """A param naming a component of ``family`` (``propcover.core.component``): its config value
-    is a mapping ``{plugin: <name>, <param>: <value>, ...}`` (usually ``${<family>}``), and in
-    the params dataclass a ``ComponentSpec`` with the component's typed params."""
+    is a mapping ``{plugin: <name>, <param>: <value>, ...}`` (usually ``${<group>}``, the config
+    group of that name; ``group`` defaults to the family), and in the params dataclass a
+    ``ComponentSpec`` with the component's typed params."""
     meta = {"ge": None, "gt": None, "le": None, "lt": None, "choices": None, "semantic": True, "help": help,
-            "component": family}
+            "component": family, "group": group or family}
     return dataclasses.field(default_factory=lambda: component_spec(family, {"plugin": default}, family), metadata=meta)
 
 

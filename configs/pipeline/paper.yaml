@@ -1,6 +1,7 @@
 # The paper's pipeline (Fig. 3 and Sec. III). Node -> family; inputs wire `port: <node>.<port>`.
 # Each node takes its plugin and params from the config group of its family
-# (or of `config:`), e.g. `sampler=uniform`, `gtsp=glns`, `timeparam=casadi_nlp`.
+# (or of `config:`), e.g. `sampler=uniform`, `gtsp=glns` (the guide; `tour_gtsp=glns` the tour),
+# `timeparam=casadi_nlp`.
 nodes:
   scene: {family: scene}
   robot: {family: robot, inputs: {surfaces: scene.surfaces}}  # the surfaces size the vehicle box if asked
@@ -26,7 +27,7 @@ nodes:
     inputs: {hl_tour: guide.tour, hl: hl_graph.hl, ik: ik.ik, samples: samples.samples,
              adjacency: connectivity.adjacency, robot: robot.robot, collision: collision.collision,
              surfaces: scene.surfaces}
-  tour: {family: gtsp, inputs: {instance: ll_graph.instance}}
+  tour: {family: gtsp, config: tour_gtsp, inputs: {instance: ll_graph.instance}}  # its own solver settings
   path:
     family: assembly
     inputs: {tour: tour.tour, ll: ll_graph.ll, ik: ik.ik, samples: samples.samples, robot: robot.robot,

@@ -22,6 +22,14 @@ tour is repaired (sets in order of first visit, first node of each). Either way 
 of every set is then re-optimised exactly for the set order on the float costs, and (by
 default) polished by move-opt, which can only lower the cost.
 
+Warm start (``initial_tour``). Every LKH pass may start from its bound tour: the Noon–Bean
+image of the GTSP tour (each set entered at its node, then round its zero cycle), given to
+LKH as ``INITIAL_TOUR_FILE``. elkai keeps that file name from one call to the next in a
+process (a later call without one fails with "Cannot open tour file", and
+``INITIAL_TOUR_FRACTION = 0`` does not restore the cold search), so a warm pass runs LKH in a
+fresh child process (:func:`solve_isolated`) and the process's own calls stay cold: the
+guide's solves are the same bits with or without warm tours elsewhere in the run.
+
 Re-bounding (``rebound``). The integer scale depends on the upper-bound tour: its cost
 sets the clamp (edges dearer than it are forbidden) and the Noon–Bean shift. A first bound
 from the construction heuristic may take a case-(H) edge (B_3); then B_3 stays in the range
@@ -31,8 +39,13 @@ scale at least 2× finer (the measurement behind it: docs/stages/gtsp.md).
 """
 from __future__ import annotations
 
+import json
+import subprocess
+import sys
+import tempfile
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -56,6 +69,7 @@ class LKHOptions:
     compress_tiers: bool = True
     polish: bool = True  # exact node DP + move-opt on the float costs after LKH
     rebound: int = 1  # further passes with the best tour as the upper bound, while the scale gets ≥ 2× finer
+    initial_tour: bool = False  # start every pass from its bound tour (INITIAL_TOUR_FILE; in a child process)
 
 
 @dataclass
@@ -95,7 +109,44 @@ def _problem_text(A: np.ndarray) -> str:
             f"EDGE_WEIGHT_FORMAT : FULL_MATRIX\nEDGE_WEIGHT_SECTION\n{body}\nEOF\n")
 
 
-def _params_text(o: LKHOptions, n_nodes: int) -> str:
+def atsp_image(cf: Closed, tour: np.ndarray) -> np.ndarray:
+    """The Noon–Bean ATSP tour (N,) of a GTSP tour: each set entered at its tour node v, then
+    v → succ(v) → … → pred(v) round the set's zero cycle (all its nodes), then the next set."""
+    out = []
+    for v in np.asarray(tour, dtype=np.int64).tolist():
+        mem = cf.members[int(cf.set_of_node[v])]
+        k = int(np.flatnonzero(mem == v)[0])
+        out.extend(np.roll(mem, -k).tolist())  # succ is np.roll(mem, -1): the cycle from v
+    return np.asarray(out, dtype=np.int64)
+
+
+def _tour_file_text(img: np.ndarray) -> str:
+    return (f"TYPE : TOUR\nDIMENSION : {len(img)}\nTOUR_SECTION\n" + "\n".join(str(int(i) + 1) for i in img)
+            + "\n-1\nEOF\n")
+
+
+_CHILD = """
+import json, sys, time
+import elkai._elkai as lkh
+job = json.load(sys.stdin)
+t = time.process_time()
+tour = lkh.solve_problem(job["params"], job["problem"])
+json.dump({"tour": [int(v) for v in tour], "cpu_s": time.process_time() - t}, sys.stdout)
+"""
+
+
+def solve_isolated(params: str, problem: str) -> tuple[list[int], float]:
+    """(LKH tour (1-based ids), CPU seconds) from a fresh Python process running elkai once,
+    so LKH state that elkai keeps between calls (INITIAL_TOUR_FILE) never reaches another call."""
+    p = subprocess.run([sys.executable, "-c", _CHILD], input=json.dumps({"params": params, "problem": problem}),
+                       capture_output=True, text=True)
+    if p.returncode != 0:
+        raise RuntimeError(f"LKH child process exited with {p.returncode}: {p.stderr.strip()[-500:]}")
+    out = json.loads(p.stdout)
+    return out["tour"], float(out["cpu_s"])
+
+
+def _params_text(o: LKHOptions, n_nodes: int, tour_file: str | None = None) -> str:
     lines = ["PROBLEM_FILE = :stdin:", f"RUNS = {o.runs}", f"SEED = {o.seed}",
              f"MAX_CANDIDATES = {o.max_candidates}", f"PRECISION = {o.precision}", "TRACE_LEVEL = 0"]
     lines.append(f"MAX_TRIALS = {o.max_trials or max(n_nodes, 100)}")
@@ -104,6 +155,8 @@ def _params_text(o: LKHOptions, n_nodes: int) -> str:
         lines.append(f"TIME_LIMIT = {min(limits):.3f}")
     if o.initial_period:
         lines.append(f"INITIAL_PERIOD = {o.initial_period}")
+    if tour_file is not None:
+        lines.append(f"INITIAL_TOUR_FILE = {tour_file}")
     return "\n".join(lines) + "\n"
 
 
@@ -164,9 +217,16 @@ def _lkh_pass(cf: Closed, opts: LKHOptions, bound: np.ndarray, q: Quantized, bud
         seq = bound
     else:
         t0, c0 = time.perf_counter(), time.process_time()
-        tour = np.asarray(lkh.solve_problem(_params_text(opts, A.shape[0]), _problem_text(A)), dtype=np.int64) - 1
+        if opts.initial_tour:  # warm: from the bound tour, in a child process (module doc)
+            with tempfile.TemporaryDirectory(prefix="propcover-lkh-") as tmp:
+                tour_file = Path(tmp) / "initial.tour"
+                tour_file.write_text(_tour_file_text(atsp_image(cf, bound)))
+                ids, cpu_s = solve_isolated(_params_text(opts, A.shape[0], str(tour_file)), _problem_text(A))
+            tour = np.asarray(ids, dtype=np.int64) - 1
+        else:
+            tour = np.asarray(lkh.solve_problem(_params_text(opts, A.shape[0]), _problem_text(A)), dtype=np.int64) - 1
+            cpu_s = time.process_time() - c0
         stats.lkh_seconds += time.perf_counter() - t0
-        cpu_s = time.process_time() - c0
         if opts.safety_time_s is not None and cpu_s >= opts.safety_time_s:  # LKH's TIME_LIMIT may have cut it short
             raise SafetyTimeExceeded(
                 f"LKH on the {A.shape[0]}-node Noon–Bean ATSP used {cpu_s:.1f} s of CPU, reaching its safety time "

@@ -39,6 +39,8 @@ class LKHNoonBeanParams:
     polish: bool = param(True, help="exact node DP + move-opt on the float costs after LKH")
     rebound: int = param(1, ge=0, help="further LKH passes with the best tour so far as the upper bound, each "
                                        "while it makes the integer scale ≥ 2× finer (0 = one pass)")
+    initial_tour: bool = param(False, help="start every LKH pass from its upper-bound tour (INITIAL_TOUR_FILE, "
+                                           "run in a child process); the tour node's default (#22)")
 
     def validate(self, where: str) -> None:
         from propcover.core.errors import ConfigError
@@ -82,7 +84,8 @@ class GLNSParams:
 
 class _GTSPStage(Stage):
     """A GTSP backend as a node (instance → tour) and as a component of the stages that solve
-    GTSPs inside them (``solver: ${gtsp}`` of hl_graph / ll_graph's lazy lift-off loop)."""
+    GTSPs inside them (``solver: ${gtsp}`` of hl_graph's, ``${tour_gtsp}`` of ll_graph's lazy lift-off
+    loop)."""
 
     family = "gtsp"
     inputs = {"instance": GTSPInstance}

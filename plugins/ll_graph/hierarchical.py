@@ -3,9 +3,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from propcover.core.errors import ConfigError
-from propcover.core.params import param
+from propcover.core.params import component, param
 from propcover.core.registry import register
 from propcover.core.stage import Stage
 from propcover.plugins.collision.artifacts import CollisionModel
@@ -70,6 +71,8 @@ class LLParams(ConnectionParams):
                                                  "turn_free_deg")
     turn_free_deg: float = param(10.0, ge=0.0, lt=180.0, help="deviation from a heading that costs nothing "
                                                               "(turn_cost = headings) [deg]")
+    solver: Any = component("gtsp", "lkh_noon_bean", group="tour_gtsp",
+                            help="GTSP solver of the lazy rounds, the one the tour node uses (config: ${tour_gtsp})")
     f_tier: bool = param(True, help="F edges in their own tier above every E path (eq. 7, the paper); false = "
                                     "priced with E (both are contact moves), so a tour takes one F edge along "
                                     "its row rather than a detour of E edges (ours, #27)")

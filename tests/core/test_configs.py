@@ -15,6 +15,13 @@ CONFIGS = Path(__file__).resolve().parents[2] / "configs"
 NOT_STAGE_GROUPS = {"pipeline", "experiment", "hydra"}
 
 
+def _group_family() -> dict[str, str]:
+    """{config group: family} of the pipeline nodes that take their params from another group
+    (``config:``, e.g. the tour node's ``tour_gtsp``); every other group is its family's."""
+    nodes = yaml.safe_load((CONFIGS / "pipeline" / "paper.yaml").read_text())["nodes"]
+    return {d["config"]: d["family"] for d in nodes.values() if "config" in d}
+
+
 def _group_files():
     for group in sorted(p for p in CONFIGS.iterdir() if p.is_dir() and p.name not in NOT_STAGE_GROUPS
                         and not p.name.startswith("_")):
@@ -22,11 +29,12 @@ def _group_files():
             yield pytest.param(group.name, f, id=f"{group.name}/{f.stem}")
 
 
-@pytest.mark.parametrize("family,path", list(_group_files()))
-def test_group_file_matches_plugin_params(family, path):
+@pytest.mark.parametrize("group,path", list(_group_files()))
+def test_group_file_matches_plugin_params(group, path):
     raw = yaml.safe_load(path.read_text()) or {}
     assert "plugin" in raw or raw.get("defaults"), f"{path} selects no plugin and inherits none"
-    doc = group_config(family, path.stem)  # composed by Hydra: ${paper.*} resolved, presets inherited
+    family = _group_family().get(group, group)
+    doc = group_config(group, path.stem)  # composed by Hydra: ${paper.*} resolved, presets inherited
     cls = REGISTRY.get(family, doc.pop("plugin"))  # a stage or a component (liftoff)
     fields = {f.name for f in dataclasses.fields(cls.Params)}
     assert set(doc) == fields, f"{path}: keys {sorted(set(doc) ^ fields)} differ from {cls.__name__}.Params"

@@ -131,3 +131,29 @@ def test_from_edges_and_instance_validation():
         GTSPInstance(np.array([0, 1]), np.array([[0, np.nan], [1, 0]]))
     with pytest.raises(InputError, match="set ids"):
         GTSPInstance(np.array([0, 2]), np.zeros((2, 2)))
+
+
+def test_atsp_image_is_the_noon_bean_tour_of_the_gtsp_tour():
+    from propcover.plugins.gtsp.common import closed_form
+    from propcover.plugins.gtsp.glns import construct
+    from propcover.plugins.gtsp.noon_bean import atsp_image, read_back
+
+    cf = closed_form(random_instance(41, 12, max_size=4))
+    ub = np.asarray(construct(cf, seed=1), dtype=np.int64)
+    img = atsp_image(cf, ub)
+    assert np.array_equal(np.sort(img), np.arange(len(cf.set_of_node)))  # every ATSP node once
+    back, contiguous = read_back(cf, img)
+    assert contiguous and np.array_equal(back, ub)  # LKH's reading of it is the tour it came from
+
+
+def test_warm_start_keeps_the_process_cold_and_finds_the_optimum(cases):
+    """A warm-started solve (initial_tour, in a child process) finds the brute-force optimum,
+    is deterministic, and leaves the in-process cold solves as they were: elkai keeps an
+    INITIAL_TOUR_FILE between calls in one process, so it must never be set here."""
+    inst, best = cases[-1]
+    cold = solve(inst, "lkh_noon_bean", seed=1)
+    warm = [solve(inst, "lkh_noon_bean", seed=1, initial_tour=True, runs=1, max_trials=20) for _ in range(2)]
+    assert warm[0].cost == pytest.approx(best, rel=1e-9)
+    assert np.array_equal(warm[0].nodes, warm[1].nodes)
+    again = solve(inst, "lkh_noon_bean", seed=1)  # fails with "Cannot open tour file" if the state leaked
+    assert np.array_equal(again.nodes, cold.nodes)

@@ -133,7 +133,7 @@ def test_lkh_safety_time_fails_loudly_when_lkh_may_have_been_cut_short(monkeypat
 
 
 def test_a_solve_is_a_cache_item_that_a_later_node_with_the_same_solver_reuses(tmp_path, monkeypatch):
-    """The lazy lift-off loop of hl_graph / ll_graph solves with ``solver: ${gtsp}``; the guide and
+    """The lazy lift-off loop of hl_graph / ll_graph solves with the guide's / tour's solver; the guide and
     tour nodes then find the last round's tour instead of solving the same instance again."""
     from propcover.core.cache import Cache
     from propcover.core.executors import SerialExecutor
