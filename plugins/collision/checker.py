@@ -47,7 +47,10 @@ worst-case error above it). The segment is first sampled with
 δ ≤ ``model.motion_step_m`` (all samples must be valid); sub-segments that fail the sum
 test are bisected until δ ≤ ``model.motion_min_step_m``, where the plain sample check at
 that resolution is accepted. So the certificate is continuous where clearance allows and
-discrete at ``motion_min_step_m`` of sphere motion in tight spots.
+discrete at ``motion_min_step_m`` of sphere motion in tight spots. The samples are evaluated
+coarse first (every ``MOTION_COARSE_STRIDE``-th, then the rest of the segments still valid),
+so a failing motion is mostly decided from an eighth of them; the answer and the count of
+states checked are those of evaluating all.
 
 Self-collision (``RobotSpec.self_pairs``, see ``robot/self_collision.py``): a state is valid
 only if every listed pair of spheres keeps a gap ‖c_i − c_j‖ − r_i − r_j > δ. The gap of a
@@ -69,6 +72,7 @@ LIPSCHITZ_SAMPLES = 256  # random configurations used to estimate L_i
 LIPSCHITZ_SAFETY = 1.25  # factor on the sampled maximum
 EXACT_BAND_SLACK_M = 1e-3  # added to the grid's worst-case error to give the exact band [m]
 MOTION_BLOCK_STATES = 200_000  # sampled states per batched evaluation of motions_valid (memory bound)
+MOTION_COARSE_STRIDE = 8  # a motion's samples are evaluated every 8th first: a failing one is found early
 SELF_BROAD_M = 0.05  # bodies whose bounding spheres are farther apart skip the sphere-pair self check [m]
 OCCUPANCY_RAYS = 3  # rays per inside test of the exact query (as ExactSDF, the verifier's)
 
@@ -120,7 +124,9 @@ class CollisionChecker:
         self._mesh_boxes: np.ndarray | None = None  # the meshes' bounding boxes (a bound that skips queries)
         self.exact_queries = 0  # sphere centres answered exactly by the banded query (for benchmarks)
         self._lip: np.ndarray | None = None
-        self.states_checked = 0  # configurations evaluated by valid()/motion_valid() (for benchmarks)
+        #: configurations checked by valid()/motion_valid(): the planners' budget unit. A motion
+        #: counts all its samples, also those its early failure spared evaluating (_samples_valid)
+        self.states_checked = 0
         pairs = robot.self_pairs
         #: (P, 2) sphere pairs kept apart (self-collision), or None: no self check
         self.self_pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2) if pairs is not None and len(pairs) else None
@@ -453,6 +459,31 @@ class CollisionChecker:
         D = np.abs(XB - XA)
         return np.array([float(L @ d) if np.all(np.isfinite(d)) else 0.0 for d in D])
 
+    def _samples_valid(self, X: np.ndarray, seg: np.ndarray, k: np.ndarray, N: np.ndarray
+                       ) -> tuple[np.ndarray, np.ndarray]:
+        """(valid, certified lower bound) of the motion samples X (K, n) of segments ``seg`` (k-th
+        of N+1 each), coarse first: every ``MOTION_COARSE_STRIDE``-th sample and the ends, then
+        the rest only for segments none of whose coarse samples failed. A segment that fails is
+        decided without its other samples (they read invalid, bound −inf); the rest get exactly
+        the values one batch would give (a state's values do not depend on its batch). The
+        spared samples still count in ``states_checked``, the planners' budget unit, so budgets,
+        and with them every planner result, are those of evaluating every sample."""
+        coarse = (k % MOTION_COARSE_STRIDE == 0) | (k == N)
+        if coarse.all():
+            ok, _, d = self.evaluate_bounds(X)
+            return ok, d
+        ok = np.zeros(len(X), dtype=bool)
+        d = np.full(len(X), -np.inf)
+        first = np.flatnonzero(coarse)
+        ok[first], _, d[first] = self.evaluate_bounds(X[first])
+        dead = np.zeros(int(seg.max()) + 1, dtype=bool)
+        dead[seg[first[~ok[first]]]] = True
+        rest = np.flatnonzero(~coarse & ~dead[seg])
+        if len(rest):
+            ok[rest], _, d[rest] = self.evaluate_bounds(X[rest])
+        self.states_checked += len(X) - len(first) - len(rest)  # the spared samples (see above)
+        return ok, d
+
     def _motions_valid_block(self, XA: np.ndarray, XB: np.ndarray, travel: np.ndarray) -> np.ndarray:
         """The motion test of every segment of one block (``travel``: :meth:`_travel`). The
         segment is sampled with sphere travel ≤ ``motion_step_m`` between samples (all must be
@@ -471,7 +502,7 @@ class CollisionChecker:
         k = np.arange(counts.sum()) - np.repeat(starts, counts)
         Nr = np.repeat(N, counts)
         tt = np.where(k == Nr, 1.0, k * (1.0 / Nr))  # the values of np.linspace(0, 1, N + 1)
-        ok, _, d = self.evaluate_bounds(np.where(finite[seg, None], XA[seg] + tt[:, None] * D[seg], 0.0))
+        ok, d = self._samples_valid(np.where(finite[seg, None], XA[seg] + tt[:, None] * D[seg], 0.0), seg, k, Nr)
         out = np.logical_and.reduceat(ok, starts) & finite
         d = d - self.margin_m  # certify d_O > δ between samples, as at them
         delta = travel / N

@@ -102,3 +102,29 @@ def test_fcl_model_answers_the_same(fcl_model, grid_model):
     X = np.stack([xi(FACE_X - 0.2), xi(FACE_X + 0.02), xi(0.0, 0.3, 0.0), xi(-0.85)])
     assert exact.valid(X).tolist() == grid.valid(X).tolist() == [True, False, True, False]
     assert np.allclose(exact.d_O(X), exact.min_distance(X))
+
+
+def test_coarse_first_motion_samples_change_no_answer_and_no_count(grid_model, monkeypatch):
+    """Motions evaluated coarse first (a failing one decided from every 8th sample) give the
+    answers and the states_checked of evaluating every sample in one batch, the planners'
+    budget unit: random long segments through the rudder, many of them failing."""
+    from propcover.plugins.collision import checker as checker_module
+
+    rng = np.random.default_rng(11)
+    robot = dumbbell_robot()
+    lo, hi = robot.pos_lower * 0.8, robot.pos_upper * 0.8
+    A, B = rng.uniform(lo, hi, size=(80, 6)), rng.uniform(lo, hi, size=(80, 6))
+
+    def answers(stride: int) -> tuple[np.ndarray, list[bool], int, int]:
+        monkeypatch.setattr(checker_module, "MOTION_COARSE_STRIDE", stride)
+        ck = CollisionChecker(grid_model, robot)
+        batched = ck.motions_valid(A, B)
+        one = [ck.motion_valid(a, b) for a, b in zip(A, B)]
+        return batched, one, ck.states_checked, ck.exact_queries
+
+    all_at_once = answers(1)  # stride 1: every sample is a coarse one, one batch
+    coarse = answers(8)
+    assert 10 <= int(all_at_once[0].sum()) <= 70  # both kinds of segment are tested
+    assert np.array_equal(coarse[0], all_at_once[0]) and coarse[1] == all_at_once[1]
+    assert coarse[2] == all_at_once[2]  # the same budget spent
+    assert coarse[3] < all_at_once[3]  # ... for less work: the spared samples are not evaluated
