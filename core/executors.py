@@ -4,14 +4,28 @@
 so the worker count is a non-semantic setting (left out of cache keys). ``fn`` and the
 items must be picklable for the process pool (a module-level function or a
 ``functools.partial`` of one).
+
+The process pool sends every artifact (an ``@artifact`` dataclass: a collision model, a
+robot, surfaces) in the items once per run, not once per item: an item is pickled with each
+artifact object replaced by a reference to a file the executor wrote for it, and a worker
+loads each file once and keeps the object (:class:`_ArtifactPickler`, :func:`_run_packed`).
+Items then reach the functions with the same values as before, and the workers' per-object
+caches (``motion.parallel.tools``) hit across items. (Test 2's collision model pickles to
+37 MB: 0.1 s to pickle, 0.05 s to load and 0.1 s to digest again in the worker, per item.)
 """
 from __future__ import annotations
 
 import concurrent.futures as cf
+import io
 import multiprocessing as mp
 import os
+import pickle
+import shutil
 import signal
+import tempfile
+from collections import OrderedDict
 from collections.abc import Callable, Sequence
+from pathlib import Path
 from typing import Any, TypeVar
 
 from propcover.core.errors import ConfigError
@@ -50,12 +64,68 @@ def _ignore_sigint() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
+class _ArtifactPickler(pickle.Pickler):
+    """Pickles an item with each artifact object written once to ``store`` (a file per object)
+    and referenced by its path; ``written`` (id → (object, path)) keeps the objects alive, so
+    an id is not reused while the executor lives."""
+
+    def __init__(self, buf: io.BytesIO, store: Path, written: dict[int, tuple[Any, str]]) -> None:
+        from propcover.core.artifacts import ARTIFACT_TYPES
+
+        super().__init__(buf, protocol=pickle.HIGHEST_PROTOCOL)
+        self.store, self.written = store, written
+        self.kinds = frozenset(ARTIFACT_TYPES.values())
+
+    def persistent_id(self, obj: Any) -> str | None:  # noqa: D401 - pickle's hook
+        if type(obj) not in self.kinds:
+            return None
+        hit = self.written.get(id(obj))
+        if hit is None:
+            path = self.store / f"{len(self.written)}.pkl"
+            tmp = path.with_suffix(".tmp")
+            tmp.write_bytes(pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL))
+            os.replace(tmp, path)
+            hit = self.written[id(obj)] = (obj, str(path))
+        return hit[1]
+
+
+_LOADED: OrderedDict[str, Any] = OrderedDict()  # in a worker: artifact file → object (most recent last)
+_LOADED_MAX = 32
+
+
+class _ArtifactUnpickler(pickle.Unpickler):
+    def persistent_load(self, pid: Any) -> Any:
+        obj = _LOADED.get(pid)
+        if obj is None:
+            obj = pickle.loads(Path(pid).read_bytes())
+            _LOADED[pid] = obj
+            while len(_LOADED) > _LOADED_MAX:
+                _LOADED.popitem(last=False)
+        else:
+            _LOADED.move_to_end(pid)
+        return obj
+
+
+def _run_packed(fn: Callable[[Any], Any], data: bytes) -> Any:
+    """Worker side of ProcessExecutor.map: unpickle the item (artifacts from their files) and run it."""
+    return fn(_ArtifactUnpickler(io.BytesIO(data)).load())
+
+
 class ProcessExecutor(Executor):
     """A process pool (forkserver start: safe with the OpenMP/threads of the native libraries)."""
 
     def __init__(self, workers: int) -> None:
         self.workers = workers
         self._pool: cf.ProcessPoolExecutor | None = None
+        self._store: Path | None = None  # the artifact files of the items sent (module doc)
+        self._written: dict[int, tuple[Any, str]] = {}
+
+    def _pack(self, item: Any) -> bytes:
+        if self._store is None:
+            self._store = Path(tempfile.mkdtemp(prefix="propcover-items-"))
+        buf = io.BytesIO()
+        _ArtifactPickler(buf, self._store, self._written).dump(item)
+        return buf.getvalue()
 
     def _get(self) -> cf.ProcessPoolExecutor:
         if self._pool is None:
@@ -68,7 +138,7 @@ class ProcessExecutor(Executor):
         if len(items) <= 1 or self.workers <= 1:
             return SerialExecutor().map(fn, items, desc, progress)
         pool = self._get()
-        futures = [pool.submit(fn, x) for x in items]
+        futures = [pool.submit(_run_packed, fn, self._pack(x)) for x in items]
         if progress is not None:
             advance, close = progress.bar(desc, len(futures))
             completed = False
@@ -84,6 +154,16 @@ class ProcessExecutor(Executor):
         return list(getattr(self._pool, "_processes", None) or {}) if self._pool is not None else []
 
     def close(self, terminate: bool = False) -> None:
+        if self._store is not None:  # after the pool below: a running item may still read a file
+            store, self._store, self._written = self._store, None, {}
+            try:
+                self._close_pool(terminate)
+            finally:
+                shutil.rmtree(store, ignore_errors=True)
+            return
+        self._close_pool(terminate)
+
+    def _close_pool(self, terminate: bool) -> None:
         if self._pool is None:
             return
         pool, self._pool = self._pool, None
