@@ -7,9 +7,10 @@ run solved, written by the ``guide`` / ``tour`` stages) and solves them with
 ``lkh_noon_bean`` at several budgets. Without arguments it takes the newest run under ``runs/``
 (what ``make run`` writes) and says so; with none there, it says what to run and exits 0.
 The costs are those of the GTSP-LIB files (integers, ``write_gtsp``), so compare them within
-a row; ``+x`` is the excess over the row's best. The stage's default is 3 runs × N trials
-(N = ATSP nodes; why it stays: docs/stages/gtsp.md). CPU seconds are given too (LKH runs
-in-process): the machine may be shared.
+a row; ``+x`` is the excess over the row's best. The guide's default is 3 runs × N trials
+cold (N = ATSP nodes), the tour's 3 × 100 warm-started (docs/stages/gtsp.md). CPU seconds
+are given too for the cold budgets (LKH runs in-process; a warm one runs in a child process
+and shows its wall time only): the machine may be shared.
 """
 from __future__ import annotations
 
@@ -20,7 +21,9 @@ from pathlib import Path
 
 from propcover.plugins.gtsp import read_gtsp, solve_with_stats
 
-BUDGETS = [(1, 30), (1, 100), (3, 100), (3, 0)]  # (runs, max_trials); 0 = max(ATSP nodes, 100)
+# (runs, max_trials, warm start); 0 trials = max(ATSP nodes, 100). (3, 0, cold) was the tour's default,
+# (3, 100, warm) is tour_gtsp's (docs/stages/gtsp.md); gtsp's (the guide's) is (3, 0, cold).
+BUDGETS = [(1, 30, True), (1, 100, True), (3, 100, True), (1, 100, False), (3, 0, False)]
 
 
 def newest_run(root: Path) -> Path | None:
@@ -42,7 +45,7 @@ def main(argv: list[str] | None = None) -> int:
             return 0
         print(f"(newest run under runs/: {newest})\n")
         folders = [newest]
-    head = " | ".join(f"{r} × {t or 'N'}" for r, t in BUDGETS)
+    head = " | ".join(f"{r} × {t or 'N'}{' warm' if w else ''}" for r, t, w in BUDGETS)
     print(f"| run | instance | sets / nodes | {head} |")
     print("|---|---|---|" + "---|" * len(BUDGETS))
     for folder in folders:
@@ -54,13 +57,14 @@ def main(argv: list[str] | None = None) -> int:
                 return 1
             inst = read_gtsp(path)
             cells = []
-            for runs, trials in BUDGETS:
+            for runs, trials, warm in BUDGETS:
                 t0, c0 = time.perf_counter(), time.process_time()
-                res = solve_with_stats(inst, "lkh_noon_bean", runs=runs, max_trials=trials)
-                cells.append((res.tour.cost, time.perf_counter() - t0, time.process_time() - c0))
+                res = solve_with_stats(inst, "lkh_noon_bean", runs=runs, max_trials=trials, initial_tour=warm)
+                cpu = None if warm else time.process_time() - c0  # a warm LKH runs in a child process
+                cells.append((res.tour.cost, time.perf_counter() - t0, cpu))
             best = min(c for c, _, _ in cells)
-            row = " | ".join(f"{w:.1f} s ({cpu:.1f} CPU), {'best' if c == best else f'+{c - best:.6g}'}"
-                             for c, w, cpu in cells)
+            row = " | ".join(f"{w:.1f} s{'' if cpu is None else f' ({cpu:.1f} CPU)'}, "
+                             f"{'best' if c == best else f'+{c - best:.6g}'}" for c, w, cpu in cells)
             print(f"| {folder.name} | {name} | {inst.n_sets} / {inst.n_nodes} | {row} |")
     return 0
 
