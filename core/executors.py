@@ -6,9 +6,10 @@ items must be picklable for the process pool (a module-level function or a
 ``functools.partial`` of one).
 
 The process pool sends every artifact (an ``@artifact`` dataclass: a collision model, a
-robot, surfaces) in the items once per run, not once per item: an item is pickled with each
-artifact object replaced by a reference to a file the executor wrote for it, and a worker
-loads each file once and keeps the object (:class:`_ArtifactPickler`, :func:`_run_packed`).
+robot, surfaces) in the items once per run, not once per item: an item and its function (a
+``functools.partial`` may hold artifacts) are pickled with each artifact object replaced by
+a reference to a file the executor wrote for it, and a worker loads each file once and
+keeps the object (:class:`_ArtifactPickler`, :func:`_run_packed`).
 Items then reach the functions with the same values as before, and the workers' per-object
 caches (``motion.parallel.tools``) hit across items. (Test 2's collision model pickles to
 37 MB: 0.1 s to pickle, 0.05 s to load and 0.1 s to digest again in the worker, per item.)
@@ -106,9 +107,10 @@ class _ArtifactUnpickler(pickle.Unpickler):
         return obj
 
 
-def _run_packed(fn: Callable[[Any], Any], data: bytes) -> Any:
-    """Worker side of ProcessExecutor.map: unpickle the item (artifacts from their files) and run it."""
-    return fn(_ArtifactUnpickler(io.BytesIO(data)).load())
+def _run_packed(data: bytes) -> Any:
+    """Worker side of ProcessExecutor.map: unpickle (fn, item), artifacts from their files, and run it."""
+    fn, item = _ArtifactUnpickler(io.BytesIO(data)).load()
+    return fn(item)
 
 
 class ProcessExecutor(Executor):
@@ -138,7 +140,7 @@ class ProcessExecutor(Executor):
         if len(items) <= 1 or self.workers <= 1:
             return SerialExecutor().map(fn, items, desc, progress)
         pool = self._get()
-        futures = [pool.submit(_run_packed, fn, self._pack(x)) for x in items]
+        futures = [pool.submit(_run_packed, self._pack((fn, x))) for x in items]  # fn too: a partial may hold artifacts
         if progress is not None:
             advance, close = progress.bar(desc, len(futures))
             completed = False

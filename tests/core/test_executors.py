@@ -26,3 +26,18 @@ def test_artifacts_are_written_once_and_arrive_unchanged():
     finally:
         ex.close()
     assert not store.exists()  # the files go with the executor
+
+
+def test_an_artifact_held_by_the_function_is_written_once_too():
+    """A ``functools.partial`` of a function and an artifact (as the IK stage maps its setup)
+    sends the artifact once, not with every item."""
+    import functools
+
+    a = _instance(3)
+    ex = ProcessExecutor(2)
+    try:
+        got = ex.map(functools.partial(isinstance, a), [GTSPInstance, int, GTSPInstance, str])
+        assert got == [True, False, True, False]
+        assert len(list(ex._store.glob("*.pkl"))) == 1
+    finally:
+        ex.close()
