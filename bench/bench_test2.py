@@ -13,7 +13,9 @@ nodes computed / reused, and the main metrics; exits 1 if the warm run computed 
 or the rudder change recomputed the propeller's sampling or clustering. The paper took
 4,311 s per Test 2 run on an Intel i9 (3.2 GHz). Takes ~15-25 min on 2 cores.
 
-    .venv/bin/python bench/bench_test2.py [--angle 10] [--changed-angle -10] [--cache DIR]
+    .venv/bin/python bench/bench_test2.py [--angle 10] [--changed-angle -10] [--cache DIR] [OVERRIDE ...]
+
+OVERRIDEs are passed to every run (e.g. ``tour_gtsp=lkh_warm``, the LL tour's fast budget).
 """
 from __future__ import annotations
 
@@ -29,10 +31,11 @@ from pathlib import Path
 PROPELLER_NODES = ("samples", "connectivity", "clusters")  # must not depend on the rudder
 
 
-def run(cache: Path, out: Path, angle: float) -> tuple[dict, dict, float]:
+def run(cache: Path, out: Path, angle: float, overrides: list[str]) -> tuple[dict, dict, float]:
     """One ``propcover run`` of Test 2 at ``angle`` → (run.json, metrics.json, wall seconds)."""
     exe = Path(sys.executable).with_name("propcover")
-    cmd = [str(exe), "run", "+experiment=test2", f"scene.rudder_angle_deg={angle:g}", f"hydra.run.dir={out}"]
+    cmd = [str(exe), "run", "+experiment=test2", f"scene.rudder_angle_deg={angle:g}", f"hydra.run.dir={out}",
+           *overrides]
     env = dict(os.environ, PROPCOVER_CACHE=str(cache))
     t0 = time.perf_counter()
     p = subprocess.run(cmd, env=env, capture_output=True, text=True)
@@ -50,12 +53,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--angle", type=float, default=10.0, help="rudder angle of the cold and warm runs [deg]")
     ap.add_argument("--changed-angle", type=float, default=-10.0, help="rudder angle of the third run [deg]")
     ap.add_argument("--cache", type=Path, help="cache folder (default: a fresh temporary one)")
+    ap.add_argument("overrides", nargs="*", help="config overrides for every run, e.g. tour_gtsp=lkh_warm")
     a = ap.parse_args(argv)
     with tempfile.TemporaryDirectory(prefix="propcover-bench-test2-") as tmp:
         cache = a.cache or Path(tmp) / "cache"
         rows, ok, per_node, cold_s = [], True, {}, None
         for label, angle in (("cold", a.angle), ("warm", a.angle), ("rudder changed", a.changed_angle)):
-            doc, m, wall = run(cache, Path(tmp) / label.replace(" ", "_"), angle)
+            doc, m, wall = run(cache, Path(tmp) / label.replace(" ", "_"), angle, a.overrides)
             nodes = doc["nodes"]
             per_node[label] = {n: r["seconds"] for n, r in nodes.items()}
             cold_s = doc["seconds"] if cold_s is None else cold_s

@@ -12,7 +12,7 @@ defaults:
   - hl_graph: hierarchical
   - ll_graph: hierarchical
   - gtsp: lkh_noon_bean       # the guide's solver (and the HL lazy rounds')
-  - tour_gtsp: lkh_noon_bean  # the LL tour's solver: warm-started, its own budget (configs/tour_gtsp/)
+  - tour_gtsp: lkh_noon_bean  # the LL tour's solver (configs/tour_gtsp/; lkh_warm: the fast budget)
   - liftoff: ompl_rrt_connect
   - connector: default
   - assembly: default

@@ -183,7 +183,7 @@ def test_small_scene_executes_in_mujoco(small_run):
     blade it cleans, the face on the blade ≥ 90 % of the contact time, the tool within 1 cm RMS.
     Behind the pressed face the rigid tool body is ~4 mm off the blade in the plan, so the
     controller's tracking error (~0.6 cm RMS) may let it graze that blade: allowed below 1 mm
-    deep (the stop-38 tour's plan grazes it 0.2 mm at t = 77 s); any other body, any other
+    deep (the plan of `tour_gtsp=lkh_warm` grazes it 0.2 mm at t = 77 s); any other body, any other
     mesh, or a deeper contact fails."""
     root, p0 = small_run
     assert p0.returncode == 0, p0.stderr[-3000:]
