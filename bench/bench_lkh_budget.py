@@ -7,8 +7,8 @@ run solved, written by the ``guide`` / ``tour`` stages) and solves them with
 ``lkh_noon_bean`` at several budgets. Without arguments it takes the newest run under ``runs/``
 (what ``make run`` writes) and says so; with none there, it says what to run and exits 0.
 The costs are those of the GTSP-LIB files (integers, ``write_gtsp``), so compare them within
-a row; ``+x`` is the excess over the row's best. The guide's default is 3 runs × N trials
-cold (N = ATSP nodes), the tour's 3 × 100 warm-started (docs/stages/gtsp.md). CPU seconds
+a row; ``+x`` is the excess over the row's best. The default of the guide and the tour is 3 runs
+× N trials cold (N = ATSP nodes); ``tour_gtsp=lkh_warm`` is 3 × 100 warm-started (docs/stages/gtsp.md). CPU seconds
 are given too for the cold budgets (LKH runs in-process; a warm one runs in a child process
 and shows its wall time only): the machine may be shared.
 """
@@ -21,8 +21,8 @@ from pathlib import Path
 
 from propcover.plugins.gtsp import read_gtsp, solve_with_stats
 
-# (runs, max_trials, warm start); 0 trials = max(ATSP nodes, 100). (3, 0, cold) was the tour's default,
-# (3, 100, warm) is tour_gtsp's (docs/stages/gtsp.md); gtsp's (the guide's) is (3, 0, cold).
+# (runs, max_trials, warm start); 0 trials = max(ATSP nodes, 100). (3, 0, cold) is the default of the guide
+# and the tour, (3, 100, warm) tour_gtsp=lkh_warm's (docs/stages/gtsp.md).
 BUDGETS = [(1, 30, True), (1, 100, True), (3, 100, True), (1, 100, False), (3, 0, False)]
 
 

@@ -156,14 +156,12 @@ class ProcessExecutor(Executor):
         return list(getattr(self._pool, "_processes", None) or {}) if self._pool is not None else []
 
     def close(self, terminate: bool = False) -> None:
-        if self._store is not None:  # after the pool below: a running item may still read a file
-            store, self._store, self._written = self._store, None, {}
-            try:
-                self._close_pool(terminate)
-            finally:
+        store, self._store, self._written = self._store, None, {}
+        try:
+            self._close_pool(terminate)
+        finally:  # after the pool: a running item may still read a file
+            if store is not None:
                 shutil.rmtree(store, ignore_errors=True)
-            return
-        self._close_pool(terminate)
 
     def _close_pool(self, terminate: bool) -> None:
         if self._pool is None:

@@ -12,4 +12,4 @@ initial_period: 0  # LKH INITIAL_PERIOD of the ascent; 0 = LKH default
 compress_tiers: true  # shrink the gaps between cost tiers before integer scaling
 polish: true  # exact node DP + move-opt on the float costs after LKH
 rebound: 1  # further LKH passes with the best tour so far as the upper bound, each while it makes the integer scale ≥ 2× finer (0 = one pass)
-initial_tour: false  # start every LKH pass from its upper-bound tour (INITIAL_TOUR_FILE, run in a child process); the tour node's default (#22)
+initial_tour: false  # start every LKH pass from its upper-bound tour (INITIAL_TOUR_FILE, run in a child process); set by tour_gtsp=lkh_warm (#22)

@@ -84,13 +84,19 @@ class LKHStats:
     extra: dict = field(default_factory=dict)
 
 
+def cycle_successor(cf: Closed) -> np.ndarray:
+    """succ (N,): the next node of each node on its set's zero cycle (v_1 → v_2 → … → v_1)."""
+    succ = np.empty(len(cf.set_of_node), dtype=np.int64)
+    for mem in cf.members:
+        succ[mem] = np.roll(mem, -1)
+    return succ
+
+
 def noon_bean_matrix(cf: Closed, q: Quantized, ub_int: int) -> tuple[np.ndarray, np.ndarray]:
     """The ATSP integer matrix A (N, N) and the cycle successor of every node."""
     Q = q.Q
     N = Q.shape[0]
-    succ = np.empty(N, dtype=np.int64)
-    for mem in cf.members:
-        succ[mem] = np.roll(mem, -1)
+    succ = cycle_successor(cf)
     M = ub_int + 1
     rows = Q[succ]  # row v carries the costs of succ(v)
     A = rows + M
@@ -109,14 +115,17 @@ def _problem_text(A: np.ndarray) -> str:
             f"EDGE_WEIGHT_FORMAT : FULL_MATRIX\nEDGE_WEIGHT_SECTION\n{body}\nEOF\n")
 
 
-def atsp_image(cf: Closed, tour: np.ndarray) -> np.ndarray:
+def atsp_image(succ: np.ndarray, tour: np.ndarray) -> np.ndarray:
     """The Noon–Bean ATSP tour (N,) of a GTSP tour: each set entered at its tour node v, then
-    v → succ(v) → … → pred(v) round the set's zero cycle (all its nodes), then the next set."""
+    v → succ(v) → … → pred(v) round the set's zero cycle (:func:`cycle_successor`), then the next set."""
     out = []
     for v in np.asarray(tour, dtype=np.int64).tolist():
-        mem = cf.members[int(cf.set_of_node[v])]
-        k = int(np.flatnonzero(mem == v)[0])
-        out.extend(np.roll(mem, -k).tolist())  # succ is np.roll(mem, -1): the cycle from v
+        w = v
+        while True:
+            out.append(w)
+            w = int(succ[w])
+            if w == v:
+                break
     return np.asarray(out, dtype=np.int64)
 
 
@@ -208,7 +217,7 @@ def _lkh_pass(cf: Closed, opts: LKHOptions, bound: np.ndarray, q: Quantized, bud
 
     ub_edges = q.Q[bound, np.roll(bound, -1)]
     ub_int = int(ub_edges[ub_edges < q.forbidden].sum())  # a bound tour through forbidden edges: its finite part
-    A, _ = noon_bean_matrix(cf, q, ub_int)
+    A, succ = noon_bean_matrix(cf, q, ub_int)
     if int(A.max()) > budget:  # never hand LKH a weight that aborts the process
         raise AssertionError(f"Noon–Bean weight {int(A.max())} exceeds the LKH budget {budget}")
     stats.atsp_nodes = int(A.shape[0])
@@ -220,7 +229,7 @@ def _lkh_pass(cf: Closed, opts: LKHOptions, bound: np.ndarray, q: Quantized, bud
         if opts.initial_tour:  # warm: from the bound tour, in a child process (module doc)
             with tempfile.TemporaryDirectory(prefix="propcover-lkh-") as tmp:
                 tour_file = Path(tmp) / "initial.tour"
-                tour_file.write_text(_tour_file_text(atsp_image(cf, bound)))
+                tour_file.write_text(_tour_file_text(atsp_image(succ, bound)))
                 ids, cpu_s = solve_isolated(_params_text(opts, A.shape[0], str(tour_file)), _problem_text(A))
             tour = np.asarray(ids, dtype=np.int64) - 1
         else:

@@ -40,7 +40,7 @@ class LKHNoonBeanParams:
     rebound: int = param(1, ge=0, help="further LKH passes with the best tour so far as the upper bound, each "
                                        "while it makes the integer scale ≥ 2× finer (0 = one pass)")
     initial_tour: bool = param(False, help="start every LKH pass from its upper-bound tour (INITIAL_TOUR_FILE, "
-                                           "run in a child process); the tour node's default (#22)")
+                                           "run in a child process); set by tour_gtsp=lkh_warm (#22)")
 
     def validate(self, where: str) -> None:
         from propcover.core.errors import ConfigError

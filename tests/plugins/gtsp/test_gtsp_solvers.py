@@ -136,11 +136,11 @@ def test_from_edges_and_instance_validation():
 def test_atsp_image_is_the_noon_bean_tour_of_the_gtsp_tour():
     from propcover.plugins.gtsp.common import closed_form
     from propcover.plugins.gtsp.glns import construct
-    from propcover.plugins.gtsp.noon_bean import atsp_image, read_back
+    from propcover.plugins.gtsp.noon_bean import atsp_image, cycle_successor, read_back
 
     cf = closed_form(random_instance(41, 12, max_size=4))
     ub = np.asarray(construct(cf, seed=1), dtype=np.int64)
-    img = atsp_image(cf, ub)
+    img = atsp_image(cycle_successor(cf), ub)
     assert np.array_equal(np.sort(img), np.arange(len(cf.set_of_node)))  # every ATSP node once
     back, contiguous = read_back(cf, img)
     assert contiguous and np.array_equal(back, ub)  # LKH's reading of it is the tour it came from
