@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import heapq
 import struct
+from collections import Counter
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -397,8 +398,9 @@ class StreamTemplate:
                 buf[:, i:i + 4] = n4
             for j, i in enumerate(offs):
                 buf[:, i:i + 8] = np.ascontiguousarray(F[rest, j]).astype("<f8").view(np.uint8).reshape(-1, 8)
-            for k, row in zip(rest.tolist(), buf):
-                out[k] = row.tobytes()
+            blob, L = buf.tobytes(), buf.shape[1]  # one copy; slicing bytes is cheaper than a tobytes per row
+            for r, k in enumerate(rest.tolist()):
+                out[k] = blob[r * L:(r + 1) * L]
         return out
 
     @staticmethod
@@ -412,6 +414,71 @@ class StreamTemplate:
         for i, v in zip(offs, np.asarray(f, dtype=np.float64).tolist()):
             struct.pack_into("<d", buf, i, v)
         return bytes(buf)
+
+
+_MESSAGE_HEAD = np.dtype([("opcode", "u1"), ("length", "<u8"), ("channel_id", "<u2"), ("sequence", "<u4"),
+                          ("log_time", "<u8"), ("publish_time", "<u8")])  # an MCAP Message record before its data
+
+
+def add_messages(writer: Any, channel_ids: list[int], sequences: list[int], log_times_ns: list[int],
+                 datas: list[bytes]) -> None:
+    """``writer.add_message(c, log_time=t, data=d, publish_time=t, sequence=s)`` for every message in
+    order, on an ``mcap.writer.Writer`` (1.6, chunked): the same file, byte for byte, without the
+    library's per-message Python calls (~13 µs each; a Test 2 bag has ~190,000 messages).
+
+    The messages go into the writer's own chunk builder, index and statistics (its private
+    state, pinned by constraints.txt) in runs that end where ``add_message`` would close a chunk:
+    after the first message that takes the chunk past ``chunk_size``. A writer without chunks,
+    or of another layout, takes the library's calls (``tests/export/test_ros2_bag.py`` checks both).
+    """
+    from mcap.opcode import Opcode
+    from mcap.records import MessageIndex
+
+    n = len(datas)
+    builder = getattr(writer, "_Writer__chunk_builder", None)
+    stats = getattr(writer, "_Writer__statistics", None)
+    size = getattr(writer, "_Writer__chunk_size", None)
+    finalize = getattr(writer, "_Writer__finalize_chunk", None)
+    if not n or builder is None or stats is None or size is None or finalize is None:
+        for c, s, t, d in zip(channel_ids, sequences, log_times_ns, datas):
+            writer.add_message(c, log_time=t, data=d, publish_time=t, sequence=s)
+        return
+    times = np.asarray(log_times_ns, dtype=np.int64)
+    cid = np.asarray(channel_ids, dtype=np.int64)
+    rec_len = np.fromiter(map(len, datas), dtype=np.int64, count=n) + _MESSAGE_HEAD.itemsize
+    head = np.empty(n, dtype=_MESSAGE_HEAD)
+    head["opcode"], head["length"] = int(Opcode.MESSAGE), rec_len - 9
+    head["channel_id"], head["sequence"] = cid, np.asarray(sequences, dtype=np.int64)
+    head["log_time"], head["publish_time"] = times, times
+    raw = head.tobytes()
+    w = _MESSAGE_HEAD.itemsize
+    i = 0
+    while i < n:
+        start = builder.count
+        ends = start + np.cumsum(rec_len[i:])  # the chunk's size after each message
+        over = np.flatnonzero(ends > size)
+        j = i + (int(over[0]) + 1 if len(over) else n - i)  # messages i..j-1 join this chunk
+        offsets = (ends[: j - i] - rec_len[i:j]).tolist()
+        seg_t, seg_c = times[i:j], cid[i:j]
+        lo, hi = int(seg_t.min()), int(seg_t.max())
+        stats.message_start_time = lo if stats.message_count == 0 else min(lo, stats.message_start_time)
+        stats.message_end_time = max(hi, stats.message_end_time)
+        builder.message_start_time = lo if builder.num_messages == 0 else min(lo, builder.message_start_time)
+        builder.message_end_time = max(hi, builder.message_end_time)
+        t_list, c_list = seg_t.tolist(), seg_c.tolist()
+        for c in dict.fromkeys(c_list):  # channels in their first-message order, as add_message inserts them
+            if not builder.message_indices.get(c):
+                builder.message_indices[c] = MessageIndex(channel_id=c, records=[])
+        for c, t, off in zip(c_list, t_list, offsets):
+            builder.message_indices[c].records.append((t, off))
+        for c, k in Counter(c_list).items():  # first-message order: the summary's statistics keep it
+            stats.channel_message_counts[c] += k
+        stats.message_count += j - i
+        builder.num_messages += j - i
+        builder.record_writer.write(b"".join(x for k in range(i, j) for x in (raw[k * w:(k + 1) * w], datas[k])))
+        if builder.count > size:
+            finalize()
+        i = j
 
 
 class _Writer:
@@ -453,6 +520,16 @@ class _Writer:
         cid, _ = self.channels[topic]
         self.w.add_message(cid, log_time=log_time_ns, data=data, publish_time=log_time_ns, sequence=self.seq[topic])
         self.seq[topic] += 1
+
+    def write_many(self, topics: list[str], datas: list[bytes], log_times_ns: list[int]) -> None:
+        """``write_bytes`` of every message k in order (publish time = log time), in bulk: the
+        same bytes (:func:`add_messages`)."""
+        cids, seqs = [], []
+        for topic in topics:
+            cids.append(self.channels[topic][0])
+            seqs.append(self.seq[topic])
+            self.seq[topic] += 1
+        add_messages(self.w, cids, seqs, log_times_ns, datas)
 
     def encoder(self, topic: str) -> Callable[[Any], bytes]:
         """The library's CDR encoder of ``topic``'s message type."""
@@ -603,9 +680,13 @@ def write_mcap(traj: Trajectory, robot: Robot | None, path: Path, start_time_ns:
             perm = np.argsort(sim_ns, kind="stable").tolist()  # its own instants in time order
             sim_list = sim_ns.tolist()
             sources.append((sim_list[k], sim_order, sim_encoded, k) for k in perm)
+        tops, datas, times = [], [], []
         for ns, topics, enc, k in heapq.merge(*sources, key=lambda group: group[0]):
             for topic in topics:
-                w.write_bytes(topic, enc[topic][k], ns)
+                tops.append(topic)
+                datas.append(enc[topic][k])
+                times.append(ns)
+        w.write_many(tops, datas, times)
         for name, record in (metadata or {}).items():
             w.w.add_metadata(name, {str(k): str(v) for k, v in record.items()})
         w.finish()

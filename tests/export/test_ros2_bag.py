@@ -250,6 +250,48 @@ def test_stream_templates_encode_all_gives_the_per_message_bytes():
     assert refused.encode_all(sec, nsec, F, shapes) == many
 
 
+@pytest.mark.parametrize("chunk_size", [1, 300, 4096, 1024 * 1024])
+def test_add_messages_writes_the_library_file(chunk_size):
+    """``add_messages`` (the bag's bulk writer) = ``Writer.add_message`` one by one, byte for byte:
+    chunks closed at the same messages (from one per chunk to all in one), several channels
+    interleaved, log times out of order across channels, a schema and metadata around them."""
+    import io
+
+    from mcap.writer import Writer
+
+    from propcover.export.ros2_bag import add_messages
+
+    rng = np.random.default_rng(11)
+    n = 700
+    cids = rng.integers(1, 4, n).tolist()
+    seqs = rng.integers(0, 2**32, n).tolist()
+    times = (10**18 + np.sort(rng.integers(0, 10**12, n)) + rng.integers(-5, 5, n)).tolist()
+    datas = [rng.integers(0, 256, int(rng.integers(0, 90))).astype(np.uint8).tobytes() for _ in range(n)]
+
+    def write(bulk: bool, chunked: bool = True) -> bytes:
+        buf = io.BytesIO()
+        w = Writer(buf, chunk_size=chunk_size, use_chunking=chunked)
+        w.start(profile="ros2", library="test")
+        sid = w.register_schema("a/msg/B", "ros2msg", b"int32 x")
+        for topic in ("/a", "/b", "/c"):
+            w.register_channel(topic, "cdr", sid)
+        w.add_message(2, log_time=5, data=b"first", publish_time=5, sequence=0)
+        if bulk:
+            if chunked:  # the bulk path proper: no library call per message
+                w.add_message = lambda *a, **k: pytest.fail("add_messages fell back to Writer.add_message")
+            add_messages(w, cids[:400], seqs[:400], times[:400], datas[:400])
+            add_messages(w, cids[400:], seqs[400:], times[400:], datas[400:])
+        else:
+            for c, q, t, d in zip(cids, seqs, times, datas):
+                w.add_message(c, log_time=t, data=d, publish_time=t, sequence=q)
+        w.add_metadata("m", {"k": "v"})
+        w.finish()
+        return buf.getvalue()
+
+    assert write(True) == write(False)
+    assert write(True, chunked=False) == write(False, chunked=False)  # no chunks: the library's calls
+
+
 def _read(f):
     """[(topic, log_time_ns, ros_msg)] in file order, {topic: schema}, {topic: channel}."""
     from mcap.reader import make_reader
