@@ -53,3 +53,29 @@ class LLGraph:
     liftoff_rule: str  # how G candidates were chosen (the bound on planner calls)
     stats: dict  # counts: edges per class, checks, planner calls and failures
     heading_copies: int = 1  # K: GTSP node u·K + k is LL node u with heading k (ll_graph.turn_cost; 1 = none)
+
+
+@artifact("ll_surface_graph")
+@dataclass
+class LLSurfaceGraph:
+    """(ll_graph's cached work below the node) The LL graph before eq. (7)'s isoline term: every
+    step of ``build.LLBuilder`` whose result does not depend on β, the turn costs or the tiers.
+
+    ``base`` holds the C-space cost alone (‖Δξ‖_A, ℓ_S, ℓ_RRT; T pairs carry their class, their
+    cost is recomputed with β); the lift-offs are in it when they were planned without a tour
+    (``liftoffs = all``). So a sweep over β or the turn terms re-plans nothing
+    (``LLBuilder.surface_graph``, docs/stages/ll_graph.md)."""
+
+    node_point: np.ndarray  # (M,) int64
+    node_cluster: np.ndarray  # (M,) int64
+    node_family: np.ndarray  # (M,) int64
+    node_xi: np.ndarray  # (M, n) float64
+    klass: np.ndarray  # (M, M) int8
+    base: np.ndarray  # (M, M) float64 C-space costs, no isoline term
+    f_pairs: np.ndarray  # (Q, 2) int64, a < b
+    f_paths: list  # Q arrays (·, n), a → b
+    liftoffs_planned: bool  # the G edges are in (liftoffs = all)
+    g_pairs: np.ndarray  # (P, 2) int64 (empty unless liftoffs_planned)
+    g_len: np.ndarray  # (P,) float64
+    g_paths: list  # P arrays (·, n)
+    stats: dict  # LLStats.as_dict() after these steps

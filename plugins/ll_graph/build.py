@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from propcover.core.errors import InputError
+from propcover.core.params import semantic_params
 from propcover.motion.classes import (LIFTOFF, LIFTOFFS, LINEAR, LL_NAMES, NONE, OTHER, PIECEWISE, TRANSIT,
                                       class_counts, surface_transit, transit_chain)
 from propcover.motion.cspace import a_norm
@@ -32,11 +33,16 @@ from propcover.motion.families import FamilyTable
 from propcover.motion.lazy import Candidates, evaluate, pair_groups
 from propcover.motion.parallel import CHUNK_PLANS, connect_pairs, plan_liftoffs_retrying, tools
 from propcover.plugins.gtsp.artifacts import GTSPInstance
-from propcover.plugins.ll_graph.artifacts import LLGraph
+from propcover.plugins.ll_graph.artifacts import LLGraph, LLSurfaceGraph
 from propcover.plugins.ll_graph.continuation import island_walks, parallel_walks
 from propcover.plugins.ll_graph.turns import expanded_weights, heading_vectors, plain_weights
 from propcover.plugins.ll_graph.pieces import (components_of, cover_nodes, piece_liftoff_pairs, small_pieces,
                                                surface_cover, surface_pieces)
+
+
+#: LL params that enter only after :meth:`LLBuilder.surface_graph` (eq. 7's isoline term and tiers,
+#: the turn costs, the lazy loop's solver): not in the surface graph's cache key.
+TOUR_COST_PARAMS = ("beta", "eps", "f_tier", "turn_cost", "turn_headings", "turn_weight", "turn_free_deg", "solver")
 
 
 @dataclass
@@ -383,8 +389,10 @@ class LLBuilder:
 
     # ---- T, G, W -------------------------------------------------------------------------------
     def transits(self) -> None:
-        """Case T (ours): chains of E/F edges (``motion/classes.py``), if ``surface_transit``."""
+        """Case T (ours): chains of E/F edges (``motion/classes.py``), if ``surface_transit``.
+        T pairs already there (the surface graph's, costed without β) are costed again: same pairs."""
         M = len(self.node_point)
+        self.klass[self.klass == TRANSIT] = OTHER
         self.t_pred = (surface_transit(self.klass, self.base) if self.p.surface_transit
                        else np.full((M, M), -1, dtype=np.int32))
 
@@ -490,19 +498,78 @@ class LLBuilder:
         self.stats.B = [float(x) for x in self.B]
         return W
 
-    def build(self) -> tuple[GTSPInstance, LLGraph]:
-        """All steps in order: the LL-GTSP instance (open path, one set per point) and the LLGraph record."""
-        self.guide_nodes()
-        self.point_edges()
-        self.exemplar_edges()
-        self.guide_cover()
-        self.island_rounds()
-        self.drop_small_pieces()
-        self.prune_to_cover()
+    def build(self, inputs: dict[str, Any] | None = None) -> tuple[GTSPInstance, LLGraph]:
+        """All steps in order: the LL-GTSP instance (open path, one set per point) and the LLGraph record.
+
+        The steps up to the lift-offs are :meth:`surface_graph`, cached below the node when
+        ``inputs`` (the stage's input artifacts) are given; then eq. (7)'s isoline term, the
+        T costs, the lift-offs of the lazy loop, and the weights."""
+        self.restore(self.surface_graph(inputs))
+        self.isoline_terms()
         self.transits()
-        self.liftoff_edges(self.liftoff_pairs())
+        if not self.liftoffs_planned:
+            self.liftoff_edges(self.liftoff_pairs())
         W = self.weights()
         return self.instance(W), self.record()
+
+    def surface_graph(self, inputs: dict[str, Any] | None = None) -> LLSurfaceGraph:
+        """The steps that no cost of the tour decides (E/F, exemplar edges, islands, small pieces,
+        the cover, T classes, and with ``liftoffs = all`` every lift-off), with Δφ = 0.
+
+        Their choices read classes and ‖Δξ‖_A, never ``base``, and ``isoline_terms`` adds β|Δφ|
+        to the same E/F costs afterwards with the same float operation, so the graph is the
+        one a direct build gives, bit for bit (tests/plugins/ll_graph/test_surface_graph.py).
+        With ``inputs`` it is a cache item keyed by them and the params except
+        ``TOUR_COST_PARAMS``: a sweep over β or the turn terms plans no lift-off again."""
+        def compute() -> dict[str, Any]:
+            beta_phi, self.beta_phi = self.beta_phi, np.zeros_like(self.beta_phi)
+            try:
+                self.guide_nodes()
+                self.point_edges()
+                self.exemplar_edges()
+                self.guide_cover()
+                self.island_rounds()
+                self.drop_small_pieces()
+                self.prune_to_cover()
+                self.transits()
+                planned = self.p.liftoffs == "all"  # the lazy loop needs the tour, so β
+                if planned:
+                    self.liftoff_edges(self.liftoff_pairs())
+            finally:
+                self.beta_phi = beta_phi
+            n = self.n
+            g_pairs = self.g_pairs if planned else np.zeros((0, 2), dtype=np.int64)
+            return {"graph": LLSurfaceGraph(
+                node_point=self.node_point, node_cluster=self.node_cluster, node_family=self.node_family,
+                node_xi=self.node_xi, klass=self.klass, base=self.base,
+                f_pairs=np.array(self.f_pairs, dtype=np.int64).reshape(-1, 2), f_paths=list(self.f_paths),
+                liftoffs_planned=planned, g_pairs=np.asarray(g_pairs, dtype=np.int64).reshape(-1, 2),
+                g_len=np.asarray(self.g_len if planned else np.zeros(0), dtype=np.float64),
+                g_paths=list(self.g_paths) if planned else [], stats=self.stats.as_dict())}
+
+        item = getattr(self.ctx, "item", None)
+        if inputs is None or item is None:
+            return compute()["graph"]
+        params = {k: v for k, v in semantic_params(self.p).items() if k not in TOUR_COST_PARAMS}
+        out, _ = item("ll_graph/surface_graph", LLBuilder, params, inputs, compute)
+        return out["graph"]
+
+    def restore(self, g: LLSurfaceGraph) -> None:
+        """The builder's state after :meth:`surface_graph` (copies: the later steps work in place)."""
+        self.node_point, self.node_cluster, self.node_family = g.node_point, g.node_cluster, g.node_family
+        self.node_xi, self.klass, self.base = g.node_xi, g.klass.copy(), g.base.copy()
+        self.f_pairs = [(int(a), int(b)) for a, b in g.f_pairs.tolist()]
+        self.f_paths = list(g.f_paths)
+        self.liftoffs_planned = bool(g.liftoffs_planned)
+        if self.liftoffs_planned:
+            self.g_pairs, self.g_len, self.g_paths = g.g_pairs, g.g_len, list(g.g_paths)
+        self.stats = LLStats(**g.stats)
+
+    def isoline_terms(self) -> None:
+        """Eq. (7)'s Δφ_ij = β|φ_i − φ_j| on every E and F edge (the surface graph's costs are C-space alone)."""
+        a, b = np.nonzero((self.klass == LINEAR) | (self.klass == PIECEWISE))
+        pp = self.node_point
+        self.base[a, b] = self.base[a, b] + np.abs(self.beta_phi[pp[a]] - self.beta_phi[pp[b]])
 
     def instance(self, W: np.ndarray, B: np.ndarray | None = None) -> GTSPInstance:
         """The GTSP sets are the points, in the order of their first node (B: the constants of
@@ -545,6 +612,8 @@ class LLBuilder:
 
 
 def build_ll(table: FamilyTable, hl: Any, tour: Any, robot: Any, model: Any, p: Any, ctx: Any,
-             kin: Any = None, surfaces: Any = None) -> tuple[GTSPInstance, LLGraph]:
-    """The LL-GTSP instance (open path, one set per point) and the LLGraph record (:class:`LLBuilder`)."""
-    return LLBuilder(table, hl, tour, robot, model, p, ctx, kin, surfaces).build()
+             kin: Any = None, surfaces: Any = None, inputs: dict[str, Any] | None = None
+             ) -> tuple[GTSPInstance, LLGraph]:
+    """The LL-GTSP instance (open path, one set per point) and the LLGraph record (:class:`LLBuilder`);
+    ``inputs``: the stage's input artifacts, which key the cached surface graph."""
+    return LLBuilder(table, hl, tour, robot, model, p, ctx, kin, surfaces).build(inputs)

@@ -100,7 +100,7 @@ class HierarchicalLL(Stage):
         p = self.params
         table = family_table(inputs["ik"], inputs["samples"], inputs["adjacency"])
         inst, ll = build_ll(table, inputs["hl"], inputs["hl_tour"], inputs["robot"], inputs["collision"], p, ctx,
-                            surfaces=inputs["surfaces"])
+                            surfaces=inputs["surfaces"], inputs=inputs)
         st = ll.stats
         dropped = st["dropped_points"]
         ctx.note(f"LL-GTSP: {st['n_points']} points / {st['n_nodes']} nodes, {st['surface_pieces']} surface "
