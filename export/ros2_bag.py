@@ -34,8 +34,8 @@ from __future__ import annotations
 
 import heapq
 import struct
-from collections import Counter
 import time
+from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
@@ -452,10 +452,10 @@ def add_messages(writer: Any, channel_ids: list[int], sequences: list[int], log_
     head["log_time"], head["publish_time"] = times, times
     raw = head.tobytes()
     w = _MESSAGE_HEAD.itemsize
+    total = np.concatenate([[0], np.cumsum(rec_len)])  # bytes of messages 0..k-1
     i = 0
     while i < n:
-        start = builder.count
-        ends = start + np.cumsum(rec_len[i:])  # the chunk's size after each message
+        ends = builder.count + total[i + 1:] - total[i]  # the chunk's size after each message from i
         over = np.flatnonzero(ends > size)
         j = i + (int(over[0]) + 1 if len(over) else n - i)  # messages i..j-1 join this chunk
         offsets = (ends[: j - i] - rec_len[i:j]).tolist()
@@ -515,15 +515,9 @@ class _Writer:
                            sequence=self.seq[topic])
         self.seq[topic] += 1
 
-    def write_bytes(self, topic: str, data: bytes, log_time_ns: int) -> None:
-        """A message already CDR-encoded (``StreamTemplate``)."""
-        cid, _ = self.channels[topic]
-        self.w.add_message(cid, log_time=log_time_ns, data=data, publish_time=log_time_ns, sequence=self.seq[topic])
-        self.seq[topic] += 1
-
     def write_many(self, topics: list[str], datas: list[bytes], log_times_ns: list[int]) -> None:
-        """``write_bytes`` of every message k in order (publish time = log time), in bulk: the
-        same bytes (:func:`add_messages`)."""
+        """Messages already CDR-encoded (``StreamTemplate``), message k on ``topics[k]`` at
+        ``log_times_ns[k]`` (= its publish time), in order and in bulk (:func:`add_messages`)."""
         cids, seqs = [], []
         for topic in topics:
             cids.append(self.channels[topic][0])

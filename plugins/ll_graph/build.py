@@ -537,7 +537,6 @@ class LLBuilder:
                     self.liftoff_edges(self.liftoff_pairs())
             finally:
                 self.beta_phi = beta_phi
-            n = self.n
             g_pairs = self.g_pairs if planned else np.zeros((0, 2), dtype=np.int64)
             return {"graph": LLSurfaceGraph(
                 node_point=self.node_point, node_cluster=self.node_cluster, node_family=self.node_family,

@@ -16,7 +16,7 @@ from propcover.plugins.ll_graph.hierarchical import HierarchicalLL
 from graphs import LL_PARAMS, common  # noqa: E402
 
 
-def _run(cache_root, params: dict, inputs: dict, calls: list) -> dict[str, str]:
+def _run(cache_root, params: dict, inputs: dict) -> dict[str, str]:
     """HierarchicalLL on ``inputs`` with a cache at ``cache_root`` → {port: content digest}."""
     p = build_params(HierarchicalLL.Params, {**LL_PARAMS, **params}, "ll_graph/hierarchical")
     ctx = StageContext(node="ll_graph", executor=SerialExecutor(), progress=quiet(), cache=Cache(cache_root))
@@ -40,15 +40,14 @@ def test_a_new_beta_or_turn_cost_reuses_the_surface_graph_and_gives_a_fresh_buil
     first = {"liftoffs": liftoffs, "beta": 10.0}
     later = [{"liftoffs": liftoffs, "beta": 2.5},
              {"liftoffs": liftoffs, "beta": 2.5, "turn_cost": "headings", "f_tier": False, "turn_weight": 5.0}]
-    base = _run(tmp_path / "shared", first, inputs, calls)
+    base = _run(tmp_path / "shared", first, inputs)
     assert calls == ["surface graph"]
     for k, params in enumerate(later):
-        reused = _run(tmp_path / "shared", params, inputs, calls)
+        reused = _run(tmp_path / "shared", params, inputs)
         assert calls == ["surface graph"], "a change of β / turn costs recomputed the surface graph"
-        fresh = _run(tmp_path / f"fresh{k}", params, inputs, calls)
+        fresh = _run(tmp_path / f"fresh{k}", params, inputs)
         assert fresh == reused, params
         assert reused["instance"] != base["instance"], "β / the turn costs must change the instance"
         calls.pop()
-    other = _run(tmp_path / "shared", {"liftoffs": liftoffs, "beta": 10.0, "max_liftoff_pairs": 3}, inputs, calls)
+    _run(tmp_path / "shared", {"liftoffs": liftoffs, "beta": 10.0, "max_liftoff_pairs": 3}, inputs)
     assert calls == ["surface graph", "surface graph"], "a graph param must key the surface graph"
-    assert other  # (a different graph; its equality to a fresh build is the same code path)
