@@ -13,6 +13,7 @@ defaults:
   - ll_graph: hierarchical
   - gtsp: lkh_noon_bean       # the guide's solver (and the HL lazy rounds')
   - tour_gtsp: lkh_noon_bean  # the LL tour's solver (configs/tour_gtsp/; lkh_warm: the fast budget)
+  - window_gtsp: lkh_noon_bean  # the solver of each window when tour_gtsp=windowed (configs/window_gtsp/)
   - liftoff: ompl_rrt_connect
   - connector: default
   - assembly: default

@@ -19,7 +19,7 @@ forbidden edge is refused (``InputError``), never returned.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -36,6 +36,12 @@ class GTSPInstance:
     paper adds a dummy node with zero-cost edges to and from every node, solves the tour
     and removes the dummy; the backends do exactly that). Intra-set edges and the
     diagonal are never used.
+
+    Two optional hints for ``gtsp/windowed`` (every other backend ignores them, and so does
+    the GTSPLIB file): ``set_group`` (m,) puts sets that belong together (the LL-GTSP's
+    clusters) in one group, whose representative stands for it on the coarse level;
+    ``hub_nodes`` are nodes the coarse level keeps with their sets (the ends of the planned
+    lift-offs, the only cheap ways between surface pieces). Empty = no hint.
     """
 
     set_of_node: np.ndarray  # (n,) int64, set id per node, every id in 0..m-1 used
@@ -43,11 +49,15 @@ class GTSPInstance:
     open_path: bool = False
     name: str = ""
     comment: str = ""
+    set_group: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))  # (m,) or (0,)
+    hub_nodes: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))  # (h,) node ids
 
     def __post_init__(self) -> None:
         self.set_of_node = np.ascontiguousarray(self.set_of_node, dtype=np.int64)
         self.cost = np.ascontiguousarray(self.cost, dtype=np.float64)
         self.open_path = bool(self.open_path)
+        self.set_group = np.ascontiguousarray(self.set_group, dtype=np.int64).reshape(-1)
+        self.hub_nodes = np.ascontiguousarray(self.hub_nodes, dtype=np.int64).reshape(-1)
         n = self.set_of_node.shape[0]
         if self.set_of_node.ndim != 1 or n < 1:
             raise InputError(f"GTSP instance {self.name!r}: set_of_node must be a non-empty 1-D array, "
@@ -65,6 +75,11 @@ class GTSPInstance:
         if ids[0] != 0 or ids[-1] != len(ids) - 1:
             raise InputError(f"GTSP instance {self.name!r}: set ids must be 0..m-1 with every id used, "
                              f"got {len(ids)} distinct ids from {ids[0]} to {ids[-1]}")
+        if len(self.set_group) not in (0, len(ids)):
+            raise InputError(f"GTSP instance {self.name!r}: set_group has {len(self.set_group)} entries for "
+                             f"{len(ids)} sets (one per set, or none)")
+        if ((self.hub_nodes < 0) | (self.hub_nodes >= n)).any():
+            raise InputError(f"GTSP instance {self.name!r}: hub_nodes name nodes outside 0..{n - 1}")
 
     # -- derived views ---------------------------------------------------------------
     @property

@@ -1,4 +1,4 @@
-"""Stages ``gtsp/lkh_noon_bean`` and ``gtsp/glns``: instance → tour, backend chosen by config.
+"""Stages ``gtsp/lkh_noon_bean``, ``gtsp/glns`` and ``gtsp/windowed``: instance → tour, backend chosen by config.
 
 Both take ``instance: GTSPInstance`` and give ``tour: GTSPTour``. Wall time and solver
 statistics go to ``ctx.note`` (not into the artifact, which must be deterministic). Counts
@@ -11,11 +11,13 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from propcover.core.params import param
+from propcover.core.errors import ConfigError
+from propcover.core.params import component, param
 from propcover.core.registry import register
 from propcover.core.stage import Stage, StageContext
 from propcover.plugins.gtsp.artifacts import GTSPInstance, GTSPTour
@@ -166,3 +168,62 @@ class GLNS(_GTSPStage):
     name = "glns"
     description = "GLNS-style adaptive large neighbourhood search with exact node re-optimisation"
     Params = GLNSParams
+
+
+@dataclass
+class WindowedParams:
+    """Windows along a coarse tour (plugins/gtsp/windowed.py): their size, the seam pass, the inner backend."""
+
+    window_sets: int = param(100, ge=2, help="most sets per window: a piece of the coarse tour solved as one "
+                                             "GTSP; an instance of no more sets, or without set_group, is "
+                                             "solved whole by inner")
+    seam_sets: int = param(10, ge=0, help="sets on each side of a window boundary solved again between their "
+                                          "fixed neighbours, kept when cheaper (0 = no seam pass)")
+    inner: Any = component("gtsp", "lkh_noon_bean", group="window_gtsp",
+                           help="the backend of the coarse tour, the windows and the seams (config: "
+                                "${window_gtsp}: window_gtsp=glns for GLNS)")
+
+    def validate(self, where: str) -> None:
+        if self.inner.plugin == "windowed":
+            raise ConfigError(f"{where}.inner.plugin = windowed: the inner backend must solve a window whole "
+                              "(lkh_noon_bean or glns)")
+
+
+@register
+class Windowed(_GTSPStage):
+    """A large GTSP in windows of consecutive clusters, entries and exits fixed by a coarse tour (#23)."""
+
+    name = "windowed"
+    description = "coarse tour over cluster representatives and lift-off ends, then windows along it in parallel"
+    Params = WindowedParams
+
+    def solve(self, inst: GTSPInstance, ctx: StageContext) -> tuple[GTSPTour, str]:
+        from propcover.core.params import semantic_params
+        from propcover.plugins.gtsp.common import finish
+        from propcover.plugins.gtsp.windowed import backend_options, solve_windowed
+
+        p = self.params
+        backend, opts = backend_options(p.inner.build())
+        said: list[str] = []
+
+        def compute() -> dict[str, Any]:
+            t0 = time.perf_counter()
+            nodes, st = solve_windowed(inst, backend, opts, p.window_sets, p.seam_sets, ctx.map)
+            tour = finish(inst, nodes, f"windowed/{backend}")
+            said.append(f"{inst.n_sets} sets / {inst.n_nodes} nodes: cost {tour.cost:.6g} in "
+                        f"{time.perf_counter() - t0:.2f} s; {st.text()}")
+            return {"tour": tour}
+
+        out, hit = ctx.item(f"gtsp/{self.name}", type(self), semantic_params(p), {"instance": inst}, compute)
+        tour: GTSPTour = out["tour"]
+        if hit:
+            said.append(f"{inst.n_sets} sets / {inst.n_nodes} nodes: cost {tour.cost:.6g}; the same instance was "
+                        "already solved with these params (the lazy lift-off loop's last round): tour reused")
+        return tour, said[0]
+
+    def quick(self) -> "Windowed":
+        """The same windows, each solved by the inner backend's quick solver."""
+        from propcover.core.component import ComponentSpec
+
+        q = self.params.inner.build().quick()
+        return Windowed(dataclasses.replace(self.params, inner=ComponentSpec("gtsp", q.name, q.params)))

@@ -579,9 +579,14 @@ class LLBuilder:
         set_of_point = np.full(len(self.table.points), -1, dtype=np.int64)
         set_of_point[pts_u[np.argsort(first)]] = np.arange(len(pts_u))
         turns = f"; {K} heading copies per node (turn_weight {self.p.turn_weight})" if K > 1 else ""
+        # the windowed solver's hints: a set's group is its point's cluster; the hubs are the
+        # ends of the planned lift-offs (class G), every heading copy of them
+        ends = np.unique(np.concatenate(np.nonzero(self.klass == LIFTOFF)))
         return GTSPInstance(set_of_node=np.repeat(set_of_point[self.node_point], K), cost=W, open_path=True,
                             name="ll", comment=f"LL-GTSP eq. (7): {len(pts_u)} points, {len(self.node_point)} "
-                                               f"nodes; beta = {self.p.beta}; B = {B.tolist()}{turns}")
+                                               f"nodes; beta = {self.p.beta}; B = {B.tolist()}{turns}",
+                            set_group=self.node_cluster[np.sort(first)],
+                            hub_nodes=(ends[:, None] * K + np.arange(K)).reshape(-1))
 
     def record(self) -> LLGraph:
         p, n, hl = self.p, self.n, self.hl

@@ -17,9 +17,15 @@ NOT_STAGE_GROUPS = {"pipeline", "experiment", "hydra"}
 
 def _group_family() -> dict[str, str]:
     """{config group: family} of the pipeline nodes that take their params from another group
-    (``config:``, e.g. the tour node's ``tour_gtsp``); every other group is its family's."""
+    (``config:``, e.g. the tour node's ``tour_gtsp``) and of the component params that name
+    their own group (``window_gtsp``, gtsp/windowed's inner solver); every other group is its family's."""
     nodes = yaml.safe_load((CONFIGS / "pipeline" / "paper.yaml").read_text())["nodes"]
-    return {d["config"]: d["family"] for d in nodes.values() if "config" in d}
+    out = {d["config"]: d["family"] for d in nodes.values() if "config" in d}
+    for cls in REGISTRY.all() + REGISTRY.components():
+        for f in dataclasses.fields(cls.Params):
+            if f.metadata.get("component") and f.metadata.get("group") != f.metadata["component"]:
+                out[f.metadata["group"]] = f.metadata["component"]
+    return out
 
 
 def _group_files():
