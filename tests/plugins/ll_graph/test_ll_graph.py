@@ -262,3 +262,12 @@ def test_piece_liftoff_pairs_join_every_two_cover_pieces_at_their_nearest_nodes(
     assert pairs == [(1, 2)]
     assert len(_piece_liftoff_pairs(_klass(4, [(0, 1), (2, 3)]), node_point, X, np.ones(2), per_pair=3)) == 3
     assert _piece_liftoff_pairs(_klass(4, [(0, 1), (1, 2), (2, 3)]), node_point, X, np.ones(2), per_pair=2) == []
+
+
+def test_instance_hints_for_the_windowed_tour(ll_solved):
+    """set_group: each set's point's cluster; hub_nodes: the ends of the planned lift-offs (G)."""
+    inst, ll, _ = ll_solved
+    first = np.array([np.flatnonzero(inst.set_of_node == s)[0] for s in range(inst.n_sets)])
+    assert np.array_equal(inst.set_group, ll.node_cluster[first])
+    ends = np.unique(np.concatenate(np.nonzero(ll.edge_class == LIFTOFF)))
+    assert len(ends) and np.array_equal(inst.hub_nodes, ends)
