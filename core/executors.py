@@ -181,8 +181,62 @@ class ProcessExecutor(Executor):
         pool.shutdown(cancel_futures=True)
 
 
+class _RayPickler(pickle.Pickler):
+    """Pickles an item with each artifact object put in Ray's object store once per executor
+    and referenced by its ObjectRef's id (``refs``: id(obj) → (obj, ref) keeps both alive);
+    ``used`` collects the refs this item names, sent beside it."""
+
+    def __init__(self, buf: io.BytesIO, refs: dict[int, tuple[Any, Any]]) -> None:
+        from propcover.core.artifacts import ARTIFACT_TYPES
+
+        super().__init__(buf, protocol=pickle.HIGHEST_PROTOCOL)
+        self.refs, self.used = refs, {}
+        self.kinds = frozenset(ARTIFACT_TYPES.values())
+
+    def persistent_id(self, obj: Any) -> str | None:  # noqa: D401 - pickle's hook
+        if type(obj) not in self.kinds:
+            return None
+        import ray
+
+        hit = self.refs.get(id(obj))
+        if hit is None:
+            hit = self.refs[id(obj)] = (obj, ray.put(obj))
+        key = hit[1].hex()
+        self.used[key] = hit[1]
+        return key
+
+
+_RAY_LOADED: OrderedDict[str, Any] = OrderedDict()
+FORWARD_ENV = ("PYTHONPATH", "PROPCOVER_PLUGIN_MODULES")  # given to the Ray tasks: where plugins come from  # in a Ray worker: ObjectRef id → object
+
+
+def _run_ray(data: bytes, refs: list) -> Any:
+    """Ray task: unpickle (fn, item), fetching each artifact from the object store once per
+    worker process (``refs`` is a list, so Ray passes the ObjectRefs themselves), and run it."""
+    import ray
+
+    by_key = {r.hex(): r for r in refs}
+
+    class Unpickler(pickle.Unpickler):
+        def persistent_load(self, pid: Any) -> Any:
+            obj = _RAY_LOADED.get(pid)
+            if obj is None:
+                obj = _RAY_LOADED[pid] = ray.get(by_key[pid])
+                while len(_RAY_LOADED) > _LOADED_MAX:
+                    _RAY_LOADED.popitem(last=False)
+            else:
+                _RAY_LOADED.move_to_end(pid)
+            return obj
+
+    fn, item = Unpickler(io.BytesIO(data)).load()
+    return fn(item)
+
+
 class RayExecutor(Executor):
-    """Runs items as Ray tasks on an existing Ray cluster (``pip install propcover[ray]``)."""
+    """Runs items as Ray tasks on an existing Ray cluster (``pip install propcover[ray]``;
+    ``executor.address``: its head, HOST:6379; null starts a private Ray instance). As in the
+    process pool, each artifact of the items (the collision model, the robot) is sent once per
+    run (``ray.put``) and a worker keeps what it fetched; results are in item order."""
 
     def __init__(self, workers: int, address: str | None = None) -> None:
         try:
@@ -191,16 +245,59 @@ class RayExecutor(Executor):
             raise ConfigError("executor.kind=ray needs Ray: pip install 'propcover[ray]'") from None
         self.workers = workers
         self.address = address
+        self._refs: dict[int, tuple[Any, Any]] = {}
+        self._remote: Any = None
+        self._inflight: list = []
+
+    def _task(self) -> Any:
+        import ray
+
+        if not ray.is_initialized():
+            try:
+                env = {k: os.environ[k] for k in FORWARD_ENV if k in os.environ}  # plugins the tasks import
+                ray.init(address=self.address, ignore_reinit_error=True, log_to_driver=False,
+                         runtime_env={"env_vars": env} if env else None)
+            except (ConnectionError, RuntimeError, ValueError) as exc:
+                raise ConfigError(f"executor.address = {self.address!r}: cannot connect to a Ray cluster "
+                                  f"({exc}); start one with `ray start --head --port=6379`") from None
+        if self._remote is None:
+            self._remote = ray.remote(_run_ray)
+        return self._remote
 
     def map(self, fn, items, desc="", progress=None):
         import ray
 
-        if not ray.is_initialized():
-            ray.init(address=self.address, ignore_reinit_error=True, log_to_driver=False)
-        remote = ray.remote(fn)
-        refs = [remote.remote(x) for x in items]
-        out = ray.get(refs)
+        task = self._task()
+        refs = []
+        for x in items:
+            buf = io.BytesIO()
+            p = _RayPickler(buf, self._refs)
+            p.dump((fn, x))  # fn too: a partial may hold artifacts
+            refs.append(task.remote(buf.getvalue(), list(p.used.values())))
+        self._inflight = refs
+        advance, close = progress.bar(desc, len(refs)) if progress is not None else (None, None)
+        completed = False
+        try:
+            pending = list(refs)
+            while pending:
+                ready, pending = ray.wait(pending, num_returns=1)
+                if advance is not None:
+                    advance(len(ready))
+            out = ray.get(refs)
+            completed = True
+        finally:
+            if close is not None:
+                close(completed)
+        self._inflight = []
         return list(out)
+
+    def close(self, terminate: bool = False) -> None:
+        import ray
+
+        if terminate and ray.is_initialized():
+            for r in self._inflight:
+                ray.cancel(r, force=True)
+        self._inflight, self._refs = [], {}
 
 
 def make_executor(kind: str, workers: int | None, address: str | None = None) -> Executor:

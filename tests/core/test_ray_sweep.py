@@ -138,3 +138,25 @@ def test_experiment_presets_compose_with_the_ray_launcher(tmp_path):
             "hydra.launcher", cwd=tmp_path)
     assert p.returncode == 0, p.stderr
     assert "PropcoverRayLauncher" in p.stdout and "n_jobs: null" in p.stdout  # the presets leave it to the launcher
+
+
+def test_one_run_on_ray_gives_the_local_runs_outputs(ray_cluster, tmp_path):
+    """executor.kind=ray: the stages' loops run as tasks in the cluster's workers, and every
+    node's outputs are the process pool's (the results never depend on where items run)."""
+    marks = tmp_path / "marks"
+    marks.mkdir()
+    args = (*TOY_ARGS, "toy_square.round_to=5", f"toy_square.mark_dir={marks}")
+    env = ray_cluster.env | {"PROPCOVER_CACHE": str(tmp_path / "ray_cache")}
+    p = cli("run", *args, "executor.kind=ray", f"executor.address={ray_cluster.address}",
+            f"hydra.run.dir={tmp_path / 'on_ray'}", cwd=tmp_path, env=env, timeout=180)
+    assert p.returncode == 0, p.stdout + p.stderr
+    (tmp_path / "local_marks").mkdir()
+    local = cli("run", *args, "executor.kind=process", f"toy_square.mark_dir={tmp_path / 'local_marks'}",
+                f"hydra.run.dir={tmp_path / 'local'}", cwd=tmp_path,
+                env={"PROPCOVER_CACHE": str(tmp_path / "local_cache")}, timeout=180)
+    assert local.returncode == 0, local.stdout + local.stderr
+    on_ray, here = (json.loads((tmp_path / d / "run.json").read_text())["nodes"] for d in ("on_ray", "local"))
+    assert {n: r["outputs"] for n, r in on_ray.items()} == {n: r["outputs"] for n, r in here.items()}
+    ray_pids = [int(m.name) for m in marks.iterdir()]
+    logs = ray_cluster.temp_dir / "session_latest" / "logs"
+    assert ray_pids and any(list(logs.glob(f"python-core-worker-*_{pid}.log")) for pid in ray_pids)
