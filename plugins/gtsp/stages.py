@@ -103,9 +103,9 @@ class _GTSPStage(Stage):
         said: list[str] = []
 
         def compute() -> dict[str, Any]:
-            res = solve_with_stats(inst, self.name, **dataclasses.asdict(self.params))
-            said.append(_summary(inst, res))
-            return {"tour": res.tour}
+            tour, msg = self.compute(inst, ctx)
+            said.append(msg)
+            return {"tour": tour}
 
         out, hit = ctx.item(f"gtsp/{self.name}", type(self), semantic_params(self.params), {"instance": inst},
                             compute)
@@ -114,6 +114,11 @@ class _GTSPStage(Stage):
             said.append(f"{inst.n_sets} sets / {inst.n_nodes} nodes: cost {tour.cost:.6g}; the same instance was "
                         "already solved with these params (the lazy lift-off loop's last round): tour reused")
         return tour, said[0]
+
+    def compute(self, inst: GTSPInstance, ctx: StageContext) -> tuple[GTSPTour, str]:
+        """Solve (no cache): the tour and one line on how."""
+        res = solve_with_stats(inst, self.name, **dataclasses.asdict(self.params))
+        return res.tour, _summary(inst, res)
 
     def quick(self) -> "_GTSPStage":
         """A cheaper solver of the same backend for the lazy loop's rounds in between (the
@@ -197,29 +202,17 @@ class Windowed(_GTSPStage):
     description = "coarse tour over cluster representatives and lift-off ends, then windows along it in parallel"
     Params = WindowedParams
 
-    def solve(self, inst: GTSPInstance, ctx: StageContext) -> tuple[GTSPTour, str]:
-        from propcover.core.params import semantic_params
+    def compute(self, inst: GTSPInstance, ctx: StageContext) -> tuple[GTSPTour, str]:
         from propcover.plugins.gtsp.common import finish
         from propcover.plugins.gtsp.windowed import backend_options, solve_windowed
 
         p = self.params
         backend, opts = backend_options(p.inner.build())
-        said: list[str] = []
-
-        def compute() -> dict[str, Any]:
-            t0 = time.perf_counter()
-            nodes, st = solve_windowed(inst, backend, opts, p.window_sets, p.seam_sets, ctx.map)
-            tour = finish(inst, nodes, f"windowed/{backend}")
-            said.append(f"{inst.n_sets} sets / {inst.n_nodes} nodes: cost {tour.cost:.6g} in "
-                        f"{time.perf_counter() - t0:.2f} s; {st.text()}")
-            return {"tour": tour}
-
-        out, hit = ctx.item(f"gtsp/{self.name}", type(self), semantic_params(p), {"instance": inst}, compute)
-        tour: GTSPTour = out["tour"]
-        if hit:
-            said.append(f"{inst.n_sets} sets / {inst.n_nodes} nodes: cost {tour.cost:.6g}; the same instance was "
-                        "already solved with these params (the lazy lift-off loop's last round): tour reused")
-        return tour, said[0]
+        t0 = time.perf_counter()
+        nodes, st = solve_windowed(inst, backend, opts, p.window_sets, p.seam_sets, ctx.map)
+        tour = finish(inst, nodes, f"windowed/{backend}")
+        return tour, (f"{inst.n_sets} sets / {inst.n_nodes} nodes: cost {tour.cost:.6g} in "
+                      f"{time.perf_counter() - t0:.2f} s; {st.text()}")
 
     def quick(self) -> "Windowed":
         """The same windows, each solved by the inner backend's quick solver."""
