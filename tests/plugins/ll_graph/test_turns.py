@@ -120,6 +120,9 @@ def test_heading_copies_reach_the_instance_the_record_and_the_assembly(turn_run,
     assert np.array_equal(inst.set_of_node[::4], inst.set_of_node[3::4])
     plain_inst, plain_ll, _ = ll_solved
     assert np.array_equal(ll.node_point, plain_ll.node_point)  # the same graph, only the instance differs
+    # the windowed tour's hints: the same groups, and every heading copy of a lift-off end is a hub
+    assert np.array_equal(inst.set_group, plain_inst.set_group)
+    assert np.array_equal(inst.hub_nodes, (plain_inst.hub_nodes[:, None] * 4 + np.arange(4)).reshape(-1))
     nodes = np.asarray(ll_tour.nodes) // 4
     assert sorted(ll.node_point[nodes].tolist()) == sorted(np.unique(ll.node_point).tolist())
     cs = path["path"]
