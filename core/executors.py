@@ -9,7 +9,8 @@ The process pool sends every artifact (an ``@artifact`` dataclass: a collision m
 robot, surfaces) in the items once per run, not once per item: an item and its function (a
 ``functools.partial`` may hold artifacts) are pickled with each artifact object replaced by
 a reference to a file the executor wrote for it, and a worker loads each file once and
-keeps the object (:class:`_ArtifactPickler`, :func:`_run_packed`).
+keeps the object (:class:`_SharingPickler`, :func:`_run_packed`); the Ray executor does the same
+through Ray's object store.
 Items then reach the functions with the same values as before, and the workers' per-object
 caches (``motion.parallel.tools``) hit across items. (Test 2's collision model pickles to
 37 MB: 0.1 s to pickle, 0.05 s to load and 0.1 s to digest again in the worker, per item.)
@@ -65,41 +66,55 @@ def _ignore_sigint() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-class _ArtifactPickler(pickle.Pickler):
-    """Pickles an item with each artifact object written once to ``store`` (a file per object)
-    and referenced by its path; ``written`` (id → (object, path)) keeps the objects alive, so
-    an id is not reused while the executor lives."""
+class _SharingPickler(pickle.Pickler):
+    """Pickles an item with each artifact object sent once per executor: ``share(obj)`` stores
+    it the first time (a file, Ray's object store) and returns (key, handle); the item holds
+    the key. ``shared`` (id → (object, key, handle)) keeps the objects alive, so an id is not
+    reused while the executor lives; ``used`` maps the keys this item names to their handles."""
 
-    def __init__(self, buf: io.BytesIO, store: Path, written: dict[int, tuple[Any, str]]) -> None:
+    def __init__(self, buf: io.BytesIO, shared: dict[int, tuple[Any, str, Any]],
+                 share: Callable[[Any], tuple[str, Any]]) -> None:
         from propcover.core.artifacts import ARTIFACT_TYPES
 
         super().__init__(buf, protocol=pickle.HIGHEST_PROTOCOL)
-        self.store, self.written = store, written
+        self.shared, self.share, self.used = shared, share, {}
         self.kinds = frozenset(ARTIFACT_TYPES.values())
 
     def persistent_id(self, obj: Any) -> str | None:  # noqa: D401 - pickle's hook
         if type(obj) not in self.kinds:
             return None
-        hit = self.written.get(id(obj))
+        hit = self.shared.get(id(obj))
         if hit is None:
-            path = self.store / f"{len(self.written)}.pkl"
-            tmp = path.with_suffix(".tmp")
-            tmp.write_bytes(pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL))
-            os.replace(tmp, path)
-            hit = self.written[id(obj)] = (obj, str(path))
+            hit = self.shared[id(obj)] = (obj, *self.share(obj))
+        self.used[hit[1]] = hit[2]
         return hit[1]
 
 
-_LOADED: OrderedDict[str, Any] = OrderedDict()  # in a worker: artifact file → object (most recent last)
+def _pack(item: Any, shared: dict[int, tuple[Any, str, Any]], share: Callable[[Any], tuple[str, Any]]
+          ) -> tuple[bytes, dict[str, Any]]:
+    """(pickled item, {key: handle} of the artifacts it names)."""
+    buf = io.BytesIO()
+    p = _SharingPickler(buf, shared, share)
+    p.dump(item)
+    return buf.getvalue(), p.used
+
+
+_LOADED: OrderedDict[str, Any] = OrderedDict()  # in a worker: artifact key → object (most recent last)
 _LOADED_MAX = 32
 
 
-class _ArtifactUnpickler(pickle.Unpickler):
+class _SharingUnpickler(pickle.Unpickler):
+    """The worker side: each artifact key is loaded once per worker process (``load(key)``)
+    and kept, the most recent ``_LOADED_MAX``."""
+
+    def __init__(self, data: bytes, load: Callable[[str], Any]) -> None:
+        super().__init__(io.BytesIO(data))
+        self.load_key = load
+
     def persistent_load(self, pid: Any) -> Any:
         obj = _LOADED.get(pid)
         if obj is None:
-            obj = pickle.loads(Path(pid).read_bytes())
-            _LOADED[pid] = obj
+            obj = _LOADED[pid] = self.load_key(pid)
             while len(_LOADED) > _LOADED_MAX:
                 _LOADED.popitem(last=False)
         else:
@@ -109,7 +124,7 @@ class _ArtifactUnpickler(pickle.Unpickler):
 
 def _run_packed(data: bytes) -> Any:
     """Worker side of ProcessExecutor.map: unpickle (fn, item), artifacts from their files, and run it."""
-    fn, item = _ArtifactUnpickler(io.BytesIO(data)).load()
+    fn, item = _SharingUnpickler(data, lambda path: pickle.loads(Path(path).read_bytes())).load()
     return fn(item)
 
 
@@ -120,14 +135,21 @@ class ProcessExecutor(Executor):
         self.workers = workers
         self._pool: cf.ProcessPoolExecutor | None = None
         self._store: Path | None = None  # the artifact files of the items sent (module doc)
-        self._written: dict[int, tuple[Any, str]] = {}
+        self._written: dict[int, tuple[Any, str, Any]] = {}
 
     def _pack(self, item: Any) -> bytes:
         if self._store is None:
             self._store = Path(tempfile.mkdtemp(prefix="propcover-items-"))
-        buf = io.BytesIO()
-        _ArtifactPickler(buf, self._store, self._written).dump(item)
-        return buf.getvalue()
+        return _pack(item, self._written, self._write)[0]
+
+    def _write(self, obj: Any) -> tuple[str, None]:
+        """An artifact's file in the store (written once, then renamed into place)."""
+        assert self._store is not None
+        path = self._store / f"{len(self._written)}.pkl"
+        tmp = path.with_suffix(".tmp")
+        tmp.write_bytes(pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL))
+        os.replace(tmp, path)
+        return str(path), None
 
     def _get(self) -> cf.ProcessPoolExecutor:
         if self._pool is None:
@@ -181,54 +203,23 @@ class ProcessExecutor(Executor):
         pool.shutdown(cancel_futures=True)
 
 
-class _RayPickler(pickle.Pickler):
-    """Pickles an item with each artifact object put in Ray's object store once per executor
-    and referenced by its ObjectRef's id (``refs``: id(obj) → (obj, ref) keeps both alive);
-    ``used`` collects the refs this item names, sent beside it."""
-
-    def __init__(self, buf: io.BytesIO, refs: dict[int, tuple[Any, Any]]) -> None:
-        from propcover.core.artifacts import ARTIFACT_TYPES
-
-        super().__init__(buf, protocol=pickle.HIGHEST_PROTOCOL)
-        self.refs, self.used = refs, {}
-        self.kinds = frozenset(ARTIFACT_TYPES.values())
-
-    def persistent_id(self, obj: Any) -> str | None:  # noqa: D401 - pickle's hook
-        if type(obj) not in self.kinds:
-            return None
-        import ray
-
-        hit = self.refs.get(id(obj))
-        if hit is None:
-            hit = self.refs[id(obj)] = (obj, ray.put(obj))
-        key = hit[1].hex()
-        self.used[key] = hit[1]
-        return key
+FORWARD_ENV = ("PYTHONPATH", "PROPCOVER_PLUGIN_MODULES")  # given to the Ray tasks: where plugins come from
 
 
-_RAY_LOADED: OrderedDict[str, Any] = OrderedDict()
-FORWARD_ENV = ("PYTHONPATH", "PROPCOVER_PLUGIN_MODULES")  # given to the Ray tasks: where plugins come from  # in a Ray worker: ObjectRef id → object
+def _ray_put(obj: Any) -> tuple[str, Any]:
+    import ray
+
+    ref = ray.put(obj)
+    return ref.hex(), ref
 
 
 def _run_ray(data: bytes, refs: list) -> Any:
-    """Ray task: unpickle (fn, item), fetching each artifact from the object store once per
+    """Ray task: unpickle (fn, item), each artifact fetched from the object store once per
     worker process (``refs`` is a list, so Ray passes the ObjectRefs themselves), and run it."""
     import ray
 
     by_key = {r.hex(): r for r in refs}
-
-    class Unpickler(pickle.Unpickler):
-        def persistent_load(self, pid: Any) -> Any:
-            obj = _RAY_LOADED.get(pid)
-            if obj is None:
-                obj = _RAY_LOADED[pid] = ray.get(by_key[pid])
-                while len(_RAY_LOADED) > _LOADED_MAX:
-                    _RAY_LOADED.popitem(last=False)
-            else:
-                _RAY_LOADED.move_to_end(pid)
-            return obj
-
-    fn, item = Unpickler(io.BytesIO(data)).load()
+    fn, item = _SharingUnpickler(data, lambda key: ray.get(by_key[key])).load()
     return fn(item)
 
 
@@ -245,7 +236,7 @@ class RayExecutor(Executor):
             raise ConfigError("executor.kind=ray needs Ray: pip install 'propcover[ray]'") from None
         self.workers = workers
         self.address = address
-        self._refs: dict[int, tuple[Any, Any]] = {}
+        self._refs: dict[int, tuple[Any, str, Any]] = {}
         self._remote: Any = None
         self._inflight: list = []
 
@@ -270,10 +261,8 @@ class RayExecutor(Executor):
         task = self._task()
         refs = []
         for x in items:
-            buf = io.BytesIO()
-            p = _RayPickler(buf, self._refs)
-            p.dump((fn, x))  # fn too: a partial may hold artifacts
-            refs.append(task.remote(buf.getvalue(), list(p.used.values())))
+            data, used = _pack((fn, x), self._refs, _ray_put)  # fn too: a partial may hold artifacts
+            refs.append(task.remote(data, list(used.values())))
         self._inflight = refs
         advance, close = progress.bar(desc, len(refs)) if progress is not None else (None, None)
         completed = False
