@@ -1,4 +1,5 @@
-"""``propcover report SWEEP_DIR...``, ``propcover pareto SWEEP_DIR...`` and ``propcover table SWEEP_DIR`` (entry point
+"""``propcover report SWEEP_DIR...``, ``propcover pareto SWEEP_DIR...``, ``propcover figure RUN_DIR`` and
+``propcover table SWEEP_DIR`` (entry point
 ``propcover.commands``: the core CLI knows no experiment)."""
 from __future__ import annotations
 
@@ -40,6 +41,14 @@ def cmd_pareto(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_figure(args: argparse.Namespace) -> int:
+    from propcover.experiments.report import run_figure
+
+    out = args.out or Path(args.run_dir) / "plan.png"
+    print(f"written: {run_figure(Path(args.run_dir), out)}")
+    return 0
+
+
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Add ``report`` and ``table`` to the CLI's subparsers (each with its handler as ``func``)."""
     p = sub.add_parser("report", help="Table I (mean ± std of verified jobs), Test 1 ratios, Test 2 checks, "
@@ -59,6 +68,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--x", default="tool_path_length_m,trajectory_time_s",
                    help="comma-separated cost metrics (default: tool_path_length_m,trajectory_time_s)")
     p.set_defaults(func=cmd_pareto)
+    p = sub.add_parser("figure", help="one run's plan in the paper's Fig. 6 style (blades, contact tool path, "
+                                      "lift-offs, rudder): any scene")
+    p.add_argument("run_dir", metavar="RUN_DIR", help="a run folder (hydra.run.dir of `propcover run`)")
+    p.add_argument("--out", type=Path, help="the PNG (default: RUN_DIR/plan.png)")
+    p.set_defaults(func=cmd_figure)
     p = sub.add_parser("table", help="mean ± std of every metric of metrics.json over the runs of one sweep")
     p.add_argument("sweep_dir")
     p.set_defaults(func=cmd_table)

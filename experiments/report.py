@@ -646,16 +646,41 @@ def fig6(sweeps: list[Sweep], path: Path, angle_deg: float | None = None) -> tup
     if a is None:
         at = f" at {angle_deg:g}°" if angle_deg is not None else ""
         return None, f"no verified test2 job with tool_path.csv{at}"
+    plan_figure(cand[a], path, _job_title(by["test2"], cand[a]))
+    return Path(path), f"Fig. 6: test2 at rudder {a:g}°"
+
+
+def plan_figure(job: Job, path: Path | str, title: str) -> Path:
+    """One run's plan in the paper's Fig. 6 style: the blades, the contact tool path (green),
+    the lift-offs (red) and the rudder outline."""
     plt = _plt()
     fig = plt.figure(figsize=(9, 8))
     ax = fig.add_subplot(1, 1, 1, projection="3d")
-    _draw(ax, cand[a], colour_by_time=False, rudder=True, title=_job_title(by["test2"], cand[a]))
+    _draw(ax, job, colour_by_time=False, rudder=True, title=title)
     ax.view_init(elev=15, azim=-35)
     _legend(fig, "tool on the blade", "tab:green", rudder=True)
     fig.tight_layout(rect=(0, 0.04, 1, 1))
     fig.savefig(path, dpi=110)
     plt.close(fig)
-    return Path(path), f"Fig. 6: test2 at rudder {a:g}°"
+    return Path(path)
+
+
+def run_figure(folder: Path | str, path: Path | str) -> Path:
+    """:func:`plan_figure` of one run folder (any scene: ship-size propellers too); InputError
+    when the run did not finish or wrote no tool path."""
+    root = Path(folder)
+    if not (root / "run.json").is_file():
+        raise InputError(f"{root}: no run.json (give the folder of a finished `propcover run`)")
+    job = read_job(root, root.parent)
+    if job.status != "ok" or not (root / "tool_path.csv").is_file():
+        raise InputError(f"{root}: the run has status {job.status!r} and "
+                         f"{'a' if (root / 'tool_path.csv').is_file() else 'no'} tool_path.csv: nothing to draw")
+    v = lambda k, f: "–" if job.value(k) is None else format(job.value(k), f)  # noqa: E731
+    angle = "" if job.angle_deg is None else f", rudder {job.angle_deg:g}°"
+    title = (f"{root.name}: {v('covered_points', '.0f')} of {v('total_points', '.0f')} points{angle}\n"
+             f"tool path {v('tool_path_length_m', '.1f')} m, {v('lift_offs', '.0f')} lift-offs, "
+             f"{v('trajectory_time_s', '.0f')} s, verified: {job.metrics.get('verified')}")
+    return plan_figure(job, path, title)
 
 
 # ------------------------------------------------------------------------------- parameter sweeps

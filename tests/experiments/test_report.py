@@ -271,3 +271,17 @@ def test_a_job_that_was_all_cache_hits_has_no_computation_time(tmp_path):
     report([tmp_path / "sw"], out=tmp_path / "out", figures=False)
     table = (tmp_path / "out" / "table.md").read_text()
     assert "leave out 1 job(s)" in table and "sw/1" in table
+
+
+def test_figure_of_one_run_and_a_clear_error_without_a_tool_path(tmp_path):
+    from propcover.experiments.report import run_figure
+    from propcover.core.errors import InputError
+
+    job = make_job(tmp_path / "run", metrics(), experiment="test2", angle=17.0)
+    out = run_figure(job, tmp_path / "plan.png")
+    assert out.stat().st_size > 10_000
+    bare = make_job(tmp_path / "bare", metrics(), tool_path=False)
+    with pytest.raises(InputError, match="no tool_path.csv: nothing to draw"):
+        run_figure(bare, tmp_path / "x.png")
+    with pytest.raises(InputError, match="no run.json"):
+        run_figure(tmp_path, tmp_path / "y.png")
