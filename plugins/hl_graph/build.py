@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from propcover.core.errors import InputError
-from propcover.motion.classes import (HL_NAMES, LINEAR, NONE, OTHER, PIECEWISE, assemble_weights,
+from propcover.motion.classes import (HL_NAMES, LIFTOFF, LINEAR, NONE, OTHER, PIECEWISE, assemble_weights,
                                       class_counts, surface_transit)
 from propcover.motion.cspace import a_norm
 from propcover.motion.families import FamilyTable
@@ -63,6 +63,31 @@ def representatives(table: FamilyTable, A: np.ndarray) -> tuple[np.ndarray, np.n
         xb.append(E[k])
         fam.append(k)
     return np.array(xb), np.array(fam, dtype=np.int64)
+
+
+REGION_CLUSTERS = 8  # clusters per region of the guide's windowed solve (gtsp=windowed)
+
+
+def regions(xyz: np.ndarray, component: np.ndarray, size: int = REGION_CLUSTERS) -> np.ndarray:
+    """(N,) region of each cluster, the HL instance's ``set_group`` for ``gtsp=windowed``:
+    each component's exemplars (``xyz``) halved along their widest axis at the median (ties
+    by cluster id) until a part holds at most ``size`` clusters: regions of neighbouring
+    clusters, the "clusters of clusters" the guide orders at ship size (#23)."""
+    out = np.empty(len(xyz), dtype=np.int64)
+    parts = [np.flatnonzero(component == c) for c in np.unique(component)]
+    done = 0
+    while parts:
+        ids = parts.pop(0)
+        if len(ids) <= size:
+            out[ids] = done
+            done += 1
+            continue
+        P = xyz[ids]
+        axis = int(np.argmax(P.max(axis=0) - P.min(axis=0)))
+        order = ids[np.lexsort((ids, P[:, axis]))]
+        h = len(order) // 2
+        parts[:0] = [np.sort(order[:h]), np.sort(order[h:])]
+    return out
 
 
 class HLBuilder:
@@ -202,7 +227,7 @@ class HLBuilder:
         the guide node reuses the last round's tour)."""
         W, B = assemble_weights(self.table.n_clusters, klass, base, self.p.eps)
         solver = self.p.solver.build()
-        tour, _ = (solver.quick() if quick else solver).solve(self.instance(W, B), self.ctx)
+        tour, _ = (solver.quick() if quick else solver).solve(self.instance(W, B, klass), self.ctx)
         return np.asarray(tour.nodes, dtype=np.int64)
 
     def weights(self) -> np.ndarray:
@@ -221,13 +246,18 @@ class HLBuilder:
         W = self.weights()
         return self.instance(W), self.record()
 
-    def instance(self, W: np.ndarray, B: np.ndarray | None = None) -> GTSPInstance:
-        """The HL-GTSP of weights W (B: its constants, default those of :meth:`weights`)."""
+    def instance(self, W: np.ndarray, B: np.ndarray | None = None, klass: np.ndarray | None = None) -> GTSPInstance:
+        """The HL-GTSP of weights W (B, klass: its constants and classes, default those of
+        :meth:`weights`; the lazy rounds pass theirs)."""
         t = self.table
         B = self.B if B is None else B
+        klass = self.klass if klass is None else klass
+        # the windowed solver's hints: regions of neighbouring clusters, and the lift-off ends
         return GTSPInstance(set_of_node=self.node_cluster, cost=W, open_path=True, name="hl",
                             comment=f"HL-GTSP eq. (6): {t.n_clusters} clusters, {len(self.node_xi)} IK families; "
-                                    f"B = {B.tolist()}")
+                                    f"B = {B.tolist()}",
+                            set_group=regions(self.P_ex, t.kappa),
+                            hub_nodes=np.unique(np.concatenate(np.nonzero(klass == LIFTOFF))))
 
     def record(self) -> HLGraph:
         t = self.table

@@ -472,7 +472,7 @@ class LLBuilder:
         so the tour node reuses the last round's tour)."""
         W, B = self._weights(klass, base)
         solver = self.p.solver.build()
-        tour, _ = (solver.quick() if quick else solver).solve(self.instance(W, B), self.ctx)
+        tour, _ = (solver.quick() if quick else solver).solve(self.instance(W, B, klass), self.ctx)
         return np.asarray(tour.nodes, dtype=np.int64) // self.heading_copies
 
     @property
@@ -570,10 +570,11 @@ class LLBuilder:
         pp = self.node_point
         self.base[a, b] = self.base[a, b] + np.abs(self.beta_phi[pp[a]] - self.beta_phi[pp[b]])
 
-    def instance(self, W: np.ndarray, B: np.ndarray | None = None) -> GTSPInstance:
-        """The GTSP sets are the points, in the order of their first node (B: the constants of
-        W, default those of :meth:`weights`)."""
+    def instance(self, W: np.ndarray, B: np.ndarray | None = None, klass: np.ndarray | None = None) -> GTSPInstance:
+        """The GTSP sets are the points, in the order of their first node (B, klass: the
+        constants and classes of W, default those of :meth:`weights`; the lazy rounds pass theirs)."""
         B = self.B if B is None else B
+        klass = self.klass if klass is None else klass
         K = self.heading_copies
         pts_u, first = np.unique(self.node_point, return_index=True)
         set_of_point = np.full(len(self.table.points), -1, dtype=np.int64)
@@ -581,7 +582,7 @@ class LLBuilder:
         turns = f"; {K} heading copies per node (turn_weight {self.p.turn_weight})" if K > 1 else ""
         # the windowed solver's hints: a set's group is its point's cluster; the hubs are the
         # ends of the planned lift-offs (class G), every heading copy of them
-        ends = np.unique(np.concatenate(np.nonzero(self.klass == LIFTOFF)))
+        ends = np.unique(np.concatenate(np.nonzero(klass == LIFTOFF)))
         return GTSPInstance(set_of_node=np.repeat(set_of_point[self.node_point], K), cost=W, open_path=True,
                             name="ll", comment=f"LL-GTSP eq. (7): {len(pts_u)} points, {len(self.node_point)} "
                                                f"nodes; beta = {self.p.beta}; B = {B.tolist()}{turns}",

@@ -82,3 +82,30 @@ def test_an_ik_without_clusters_is_refused_with_a_message(scene):
     empty = assemble([], len(ik.labels), np.zeros((0, 2), np.int64), n, ik.tau_p_m, ik.tau_o)
     with pytest.raises(InputError, match="the HL-GTSP would be empty: the IK result has no cluster"):
         run_stage(HierarchicalHL, HL_PARAMS, dict(common(scene), ik=empty))
+
+
+def test_regions_hold_neighbouring_clusters_of_one_component():
+    from propcover.plugins.hl_graph.build import regions
+
+    rng = np.random.default_rng(0)
+    xyz = np.concatenate([rng.uniform(0, 1, (30, 3)), rng.uniform(5, 6, (11, 3))])
+    comp = np.repeat([0, 1], [30, 11])
+    r = regions(xyz, comp, size=8)
+    sizes = np.bincount(r)
+    assert sizes.max() <= 8 and sizes.sum() == 41 and sizes.min() >= 2
+    assert all(len(set(comp[r == g])) == 1 for g in np.unique(r))  # never across components
+    # a region is compact: its spread is well below its component's
+    spread = lambda P: np.ptp(P, axis=0).max()  # noqa: E731
+    assert np.mean([spread(xyz[r == g]) for g in np.unique(r[comp == 0])]) < 0.8 * spread(xyz[comp == 0])
+    assert np.array_equal(r, regions(xyz, comp, size=8))  # deterministic
+
+
+def test_hl_instance_hints_for_a_windowed_guide(hl_solved):
+    from propcover.plugins.gtsp.windowed import solve_windowed
+
+    inst, hl, tour = hl_solved
+    assert len(inst.set_group) == inst.n_sets
+    ends = np.unique(np.concatenate(np.nonzero(hl.edge_class == LIFTOFF)))
+    assert np.array_equal(inst.hub_nodes, ends)
+    nodes, st = solve_windowed(inst, "lkh_noon_bean", {"runs": 1}, 3, 1, lambda f, items, d: [f(x) for x in items])
+    assert check_tour(inst, nodes) == [] and len(st.windows) >= 2
