@@ -126,10 +126,31 @@ def densify(xi: np.ndarray, rows: np.ndarray, seg: np.ndarray, contact: np.ndarr
     return out, new_rows, new_seg, np.where(orig, contact[kk], seg_is_contact[new_seg]), orig
 
 
+def box_excess(piece: "Piece", box: tuple[np.ndarray, np.ndarray]) -> tuple[float, float]:
+    """(worst excess of S beyond ``box`` = (lower, upper), ≤ 0 inside; its global arclength),
+    exact: each DOF's cubic on each knot interval at its ends and at the roots of its
+    derivative (8 samples per interval missed a 9e-6 rad overshoot of the vehicle's pitch)."""
+    sp = piece.spline
+    c = sp.c  # (4, m, n): S = c0 τ³ + c1 τ² + c2 τ + c3 on interval i, τ ∈ [0, h_i]
+    h = np.diff(sp.x)[:, None]
+    a, b, cc = 3.0 * c[0], 2.0 * c[1], c[2]  # S' = a τ² + b τ + cc
+    with np.errstate(divide="ignore", invalid="ignore"):
+        disc = np.sqrt(np.maximum(b * b - 4.0 * a * cc, 0.0))
+        quad = np.abs(a) > 1e-300
+        r1 = np.where(quad, (-b + disc) / (2.0 * a), np.where(np.abs(b) > 1e-300, -cc / b, 0.0))
+        r2 = np.where(quad, (-b - disc) / (2.0 * a), 0.0)
+    tau = np.stack([np.zeros_like(h * a), np.broadcast_to(h, a.shape), r1, r2])  # (4, m, n)
+    tau = np.where(np.isfinite(tau) & (tau >= 0.0) & (tau <= h[None]), tau, 0.0)
+    S = ((c[0][None] * tau + c[1][None]) * tau + c[2][None]) * tau + c[3][None]
+    ex = np.maximum(box[0] - S, S - box[1])  # (4, m, n)
+    k = np.unravel_index(int(np.argmax(ex)), ex.shape)
+    return float(ex[k]), float(piece.l0 + sp.x[k[1]] + tau[k])
+
+
 def polyline_deviation(piece: "Piece", l: np.ndarray, xi: np.ndarray, w: np.ndarray, per_interval: int = 8,
                        box: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[float, float, float]:
-    """(max ‖S(l) − polyline(l)‖_A, worst excess of S beyond ``box`` = (lower, upper) (≤ 0 inside),
-    the arclength of the worse of the two) over one piece's knot intervals."""
+    """(max ‖S(l) − polyline(l)‖_A, worst excess of S beyond ``box`` = (lower, upper) (≤ 0 inside,
+    exact: :func:`box_excess`), the arclength of the worse of the two) over one piece's knot intervals."""
     lk = l[piece.k0:piece.k1 + 1]
     X = xi[piece.k0:piece.k1 + 1]
     f = (np.arange(1, per_interval) / per_interval)[None, :]
@@ -141,11 +162,9 @@ def polyline_deviation(piece: "Piece", l: np.ndarray, xi: np.ndarray, w: np.ndar
     k = int(np.argmax(e))
     excess, at = -np.inf, float(lq[k])
     if box is not None:
-        ex = np.max(np.maximum(box[0] - S, S - box[1]), axis=1)
-        kb = int(np.argmax(ex))
-        excess = float(ex[kb])
+        excess, l_box = box_excess(piece, box)
         if excess > 0:
-            at = float(lq[kb])
+            at = l_box
     return float(e[k]), excess, at
 
 
@@ -220,7 +239,10 @@ def build_arclength_path(path: CSpacePath, metric_weights: np.ndarray | None = N
         if max_deviation is not None or box is not None:
             dev, excess, l_at = polyline_deviation(pc, l, xi, w, box=box)
             inner = np.flatnonzero(corner[pc.k0 + 1:pc.k1]) + pc.k0 + 1  # original corners inside
-            over = (max_deviation is not None and dev > max_deviation) or excess > 0.0
+            outside = excess > 0.0
+            if outside and not inner.size:  # no corner: any inner knot (the limits come first)
+                inner = np.arange(pc.k0 + 1, pc.k1)
+            over = (max_deviation is not None and dev > max_deviation) or outside
             if over and inner.size:
                 k = int(inner[np.argmin(np.abs(l[inner] - l_at))])
                 todo[:0] = [fit(pc.k0, k), fit(k, pc.k1)]

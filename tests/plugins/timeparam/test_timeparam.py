@@ -214,3 +214,27 @@ def test_sparse_liftoff_trajectory_stays_on_the_checked_polyline(cls):
     v_ext, _, a_ext, _ = hermite_extrema(tr)
     assert np.max(v_ext / robot.vel_max) <= 1.001 + 1e-9
     assert np.max(a_ext / robot.acc_max) <= 1.001 + 1e-9
+
+
+def test_box_excess_is_exact_and_the_builder_keeps_the_spline_inside_the_limits():
+    """A path along a joint limit whose spline bulges past it between samples: the exact
+    excess (roots of S') matches dense sampling, and the builder splits until it is inside."""
+    from scipy.interpolate import CubicSpline
+
+    from propcover.plugins.timeparam.spline import Piece, box_excess, polyline_deviation
+
+    s = np.linspace(0.0, 1.0, 9)
+    x = np.column_stack([s, np.minimum(0.5, 0.5 + 0.4 * np.cos(7 * s))])  # DOF 1 runs on its upper limit 0.5
+    box = (np.array([-1.0, -1.0]), np.array([2.0, 0.5]))
+    l = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(x, axis=0), axis=1))])
+    pc = Piece(k0=0, k1=len(s) - 1, segment=0, l0=0.0, spline=CubicSpline(l, x, axis=0, bc_type="not-a-knot"))
+    exact, at = box_excess(pc, box)
+    dense = pc.eval(np.linspace(0.0, l[-1], 200001))
+    assert exact == pytest.approx(np.max(dense[:, 1] - 0.5), abs=1e-9) and exact > 1e-4
+    assert 0.0 <= at <= l[-1]
+    assert exact >= polyline_deviation(pc, l, x, np.ones(2), box=box)[1]
+
+    path = CSpacePath(xi=x, segment=np.zeros(len(x), np.int64), segment_kind=["contact"],
+                      point_ids=np.arange(len(x)), dof_names=["a", "b"])
+    ap = build_arclength_path(path, box=box)
+    assert max(box_excess(p, box)[0] for p in ap.pieces) <= 0.0
