@@ -15,7 +15,8 @@ goal: ≤ 1.2). Exits 1 if a run fails or is not verified.
 
     .venv/bin/python bench/bench_scale.py [--sizes 0.8,1.6] [--angle 17] [--cache DIR] [OVERRIDE ...]
 
-Measured figures and what does not run yet at 3.2 and 6 m: docs/examples.md (ship-size propellers).
+Measured: the 1.6 m plan took 4,373 s on 2 cores (stop 40, docs/examples.md "Ship-size propellers",
+with what does not run yet at 3.2 and 6 m).
 """
 from __future__ import annotations
 
