@@ -89,7 +89,7 @@ def test_interpolated_value_out_of_range_is_named_by_the_users_key(tmp_path):
 def test_unknown_group_option_names_group_value_and_options(tmp_path):
     p = propcover(tmp_path, "gtsp=nonexistent")
     assert_refused(p, tmp_path, r"^error: gtsp=nonexistent: config group 'gtsp' has no option 'nonexistent'; "
-                                r"available: glns, lkh_noon_bean$")
+                                r"available: glns, lkh_noon_bean, windowed$")
     assert not (tmp_path / "run").exists()  # refused before Hydra made the run folder
 
 
