@@ -62,6 +62,11 @@ def class_counts(klass: np.ndarray, names: dict[int, str]) -> dict[str, int]:
     return {names[k]: int((klass == k).sum()) for k in (LINEAR, PIECEWISE, TRANSIT, LIFTOFF, OTHER)}
 
 
+def liftoff_ends(klass: np.ndarray) -> np.ndarray:
+    """Node ids at either end of a class-LIFTOFF (C / G) edge, ascending: the windowed GTSP's hubs."""
+    return np.unique(np.concatenate(np.nonzero(klass == LIFTOFF)))
+
+
 def counts_text(counts: dict[str, int]) -> str:
     """``A 156, B 1278, C 3524`` (terminal lines: class names and counts, no dict syntax)."""
     return ", ".join(f"{name} {n}" for name, n in counts.items())

@@ -20,8 +20,8 @@ from typing import Any
 import numpy as np
 
 from propcover.core.errors import InputError
-from propcover.motion.classes import (HL_NAMES, LIFTOFF, LINEAR, NONE, OTHER, PIECEWISE, assemble_weights,
-                                      class_counts, surface_transit)
+from propcover.motion.classes import (HL_NAMES, LINEAR, NONE, OTHER, PIECEWISE, assemble_weights,
+                                      class_counts, liftoff_ends, surface_transit)
 from propcover.motion.cspace import a_norm
 from propcover.motion.families import FamilyTable
 from propcover.motion.lazy import Candidates, evaluate, pair_groups
@@ -115,6 +115,7 @@ class HLBuilder:
         self.node_family = np.concatenate([np.arange(k) for k in K])
         self.node_xi = np.concatenate([X[0] for X in t.xi])
         self.P_ex, self.N_ex = t.points[t.exemplar], t.normals[t.exemplar]
+        self.region = regions(self.P_ex, t.kappa)  # the windowed guide's groups (set_group)
         self.klass = np.full((M, M), OTHER, dtype=np.int8)
         self.klass[self.node_cluster[:, None] == self.node_cluster[None, :]] = NONE
         self.base = np.zeros((M, M))
@@ -256,8 +257,7 @@ class HLBuilder:
         return GTSPInstance(set_of_node=self.node_cluster, cost=W, open_path=True, name="hl",
                             comment=f"HL-GTSP eq. (6): {t.n_clusters} clusters, {len(self.node_xi)} IK families; "
                                     f"B = {B.tolist()}",
-                            set_group=regions(self.P_ex, t.kappa),
-                            hub_nodes=np.unique(np.concatenate(np.nonzero(klass == LIFTOFF))))
+                            set_group=self.region, hub_nodes=liftoff_ends(klass))
 
     def record(self) -> HLGraph:
         t = self.table

@@ -27,7 +27,7 @@ import numpy as np
 from propcover.core.errors import InputError
 from propcover.core.params import semantic_params
 from propcover.motion.classes import (LIFTOFF, LIFTOFFS, LINEAR, LL_NAMES, NONE, OTHER, PIECEWISE, TRANSIT,
-                                      class_counts, surface_transit, transit_chain)
+                                      class_counts, liftoff_ends, surface_transit, transit_chain)
 from propcover.motion.cspace import a_norm
 from propcover.motion.families import FamilyTable
 from propcover.motion.lazy import Candidates, evaluate, pair_groups
@@ -582,7 +582,7 @@ class LLBuilder:
         turns = f"; {K} heading copies per node (turn_weight {self.p.turn_weight})" if K > 1 else ""
         # the windowed solver's hints: a set's group is its point's cluster; the hubs are the
         # ends of the planned lift-offs (class G), every heading copy of them
-        ends = np.unique(np.concatenate(np.nonzero(klass == LIFTOFF)))
+        ends = liftoff_ends(klass)
         return GTSPInstance(set_of_node=np.repeat(set_of_point[self.node_point], K), cost=W, open_path=True,
                             name="ll", comment=f"LL-GTSP eq. (7): {len(pts_u)} points, {len(self.node_point)} "
                                                f"nodes; beta = {self.p.beta}; B = {B.tolist()}{turns}",
