@@ -87,7 +87,7 @@ def representatives(inst: GTSPInstance, group: np.ndarray, members: list[np.ndar
         if len(S) == 1:
             reps[g] = S[0]
             continue
-        nodes = np.concatenate([members[s] for s in S])
+        nodes = nodes_of(members, S)
         cuts = np.flatnonzero(np.r_[True, son[nodes][1:] != son[nodes][:-1]])  # each set's first node
         D = C[np.ix_(nodes, nodes)]
         D = np.where(np.isfinite(D), D, np.finfo(np.float64).max / (4 * len(nodes) ** 2))
@@ -97,13 +97,16 @@ def representatives(inst: GTSPInstance, group: np.ndarray, members: list[np.ndar
     return reps
 
 
-def path_instance(inst: GTSPInstance, sets: np.ndarray, members: list[np.ndarray], enter: np.ndarray,
-                  leave: np.ndarray) -> tuple[GTSPInstance, np.ndarray]:
-    """The closed GTSP whose tours are the open paths over ``sets``: an entry node ``in`` with
-    edges ``enter`` (per node of the window; 0 = free, inf = not allowed, else the cost of
-    arriving there from a fixed predecessor) and an exit node ``out`` with ``leave``, joined by
-    out → in. Returns (instance, the window's node ids in its order)."""
-    nodes = np.concatenate([members[s] for s in sets])
+def nodes_of(members: list[np.ndarray], sets: np.ndarray) -> np.ndarray:
+    """The node ids of ``sets``, set by set."""
+    return np.concatenate([members[s] for s in sets])
+
+
+def path_instance(inst: GTSPInstance, nodes: np.ndarray, enter: np.ndarray, leave: np.ndarray) -> GTSPInstance:
+    """The closed GTSP whose tours are the open paths over the sets of ``nodes`` (all their
+    nodes, :func:`nodes_of`): an entry node ``in`` with edges ``enter`` (per node; 0 = free,
+    inf = not allowed, else the cost of arriving there from a fixed predecessor) and an exit
+    node ``out`` with ``leave``, joined by out → in. Sub-instance node i is ``nodes[i]``."""
     k = len(nodes)
     M = np.full((k + 2, k + 2), np.inf)
     M[:k, :k] = inst.cost[np.ix_(nodes, nodes)]
@@ -111,8 +114,9 @@ def path_instance(inst: GTSPInstance, sets: np.ndarray, members: list[np.ndarray
     M[:k, k + 1] = leave
     M[k + 1, k] = 0.0
     np.fill_diagonal(M, 0.0)
-    son = np.concatenate([np.searchsorted(sets, inst.set_of_node[nodes]), [len(sets), len(sets) + 1]])
-    return GTSPInstance(set_of_node=son, cost=M, name=f"{inst.name}/window"), nodes
+    sets, son = np.unique(inst.set_of_node[nodes], return_inverse=True)
+    son = np.concatenate([son, [len(sets), len(sets) + 1]])
+    return GTSPInstance(set_of_node=son, cost=M, name=f"{inst.name}/window")
 
 
 def path_from_tour(tour: np.ndarray, nodes: np.ndarray) -> np.ndarray:
@@ -208,9 +212,9 @@ def solve_windowed(inst: GTSPInstance, backend: str, opts: dict[str, Any], windo
     # 1. the coarse tour
     coarse_sets = np.unique(np.concatenate([reps, son[inst.hub_nodes]]))
     st.coarse_sets = len(coarse_sets)
-    enter = np.zeros(sum(len(members[s]) for s in coarse_sets))
-    sub, nodes = path_instance(inst, coarse_sets, members, enter, enter)
-    coarse = path_from_tour(solve_sub((sub, backend, opts)), nodes)
+    nodes = nodes_of(members, coarse_sets)
+    free = np.zeros(len(nodes))
+    coarse = path_from_tour(solve_sub((path_instance(inst, nodes, free, free), backend, opts)), nodes)
     st.coarse_cost = float(inst.cost[coarse[:-1], coarse[1:]].sum())
 
     # 2. windows: each set at its own coarse position, or at its group's representative's
@@ -225,17 +229,16 @@ def solve_windowed(inst: GTSPInstance, backend: str, opts: dict[str, Any], windo
     first: list[int | None] = [None] * len(cuts)
     last: list[int | None] = [None] * len(cuts)
     for w in range(len(cuts) - 1):
-        U = np.concatenate([members[s] for s in wsets[w]])
+        U = nodes_of(members, wsets[w])
         if first[w] is not None:
             U = np.array([first[w]]) if len(wsets[w]) == 1 else U[son[U] != son[first[w]]]
-        V = np.concatenate([members[s] for s in wsets[w + 1]])
+        V = nodes_of(members, wsets[w + 1])
         b0 = cuts[w][1]
         last[w], first[w + 1] = crossing(inst, U, V, int(coarse[b0 - 1]), int(coarse[b0]))
     jobs, wnodes = [], []
     for w, S in enumerate(wsets):
-        nodes = np.concatenate([members[s] for s in S])
-        sub, nodes = path_instance(inst, S, members, fixed(nodes, first[w]), fixed(nodes, last[w]))
-        jobs.append((sub, backend, opts))
+        nodes = nodes_of(members, S)
+        jobs.append((path_instance(inst, nodes, fixed(nodes, first[w]), fixed(nodes, last[w])), backend, opts))
         wnodes.append(nodes)
     st.windows = [len(S) for S in wsets]
     tours = mapper(solve_sub, jobs, f"{len(jobs)} windows of ≤ {window_sets} sets")
@@ -253,12 +256,10 @@ def solve_windowed(inst: GTSPInstance, backend: str, opts: dict[str, Any], windo
     jobs, snodes = [], []
     C = inst.cost
     for lo, hi in seams:
-        S = np.sort(son[tour[lo:hi]])
-        nodes = np.concatenate([members[s] for s in S])
+        nodes = nodes_of(members, np.sort(son[tour[lo:hi]]))
         enter = C[tour[lo - 1], nodes] if lo > 0 else np.zeros(len(nodes))
         leave = C[nodes, tour[hi]] if hi < len(tour) else np.zeros(len(nodes))
-        sub, nodes = path_instance(inst, S, members, enter, leave)
-        jobs.append((sub, backend, opts))
+        jobs.append((path_instance(inst, nodes, enter, leave), backend, opts))
         snodes.append(nodes)
     st.seams = len(seams)
     if jobs:

@@ -14,7 +14,8 @@ from propcover.core.testing import StageContract, run_stage
 from propcover.plugins.gtsp import check_tour, solve, tour_cost
 from propcover.plugins.gtsp.artifacts import GTSPInstance
 from propcover.plugins.gtsp.stages import Windowed
-from propcover.plugins.gtsp.windowed import best_nodes, cut_windows, path_from_tour, path_instance, solve_sub
+from propcover.plugins.gtsp.windowed import (best_nodes, cut_windows, nodes_of, path_from_tour, path_instance,
+                                             solve_sub)
 
 INNER = {"plugin": "lkh_noon_bean", "runs": 1, "seed": 3}
 LIFT_G, LIFT_H = 1e3, 1e5  # a planned lift-off (hub pair) and any other jump between pieces
@@ -120,11 +121,11 @@ def test_a_window_path_runs_from_its_fixed_entry_to_its_fixed_exit():
     inst = pieces_instance(5, n_pieces=1)
     members = inst.sets()
     sets = np.arange(10)
-    nodes = np.concatenate([members[s] for s in sets])
+    nodes = nodes_of(members, sets)
     first, last = int(nodes[7]), int(nodes[12])
     enter = np.where(nodes == first, 0.0, np.inf)
     leave = np.where(nodes == last, 0.0, np.inf)
-    sub, nodes = path_instance(inst, sets, members, enter, leave)
+    sub = path_instance(inst, nodes, enter, leave)
     path = path_from_tour(solve_sub((sub, "lkh_noon_bean", {"runs": 1})), nodes)
     assert path[0] == first and path[-1] == last
     assert sorted(inst.set_of_node[path].tolist()) == sets.tolist()
