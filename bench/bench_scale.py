@@ -24,11 +24,10 @@ import argparse
 import json
 import math
 import os
-import subprocess
-import sys
 import tempfile
-import time
 from pathlib import Path
+
+from timing import propcover_run
 
 SHIP = ["sampler.spacing_m=0.035", "clusterer.scope=surface", "ik.max_families=8", "robot.workspace_padding_m=1.5"]
 SIZES: dict[str, list[str]] = {
@@ -41,17 +40,9 @@ SIZES: dict[str, list[str]] = {
 
 
 def run(cache: Path, out: Path, args: list[str]) -> tuple[dict, dict, float]:
-    """One ``propcover run`` → (run.json, metrics.json, wall seconds); exits on a failed run."""
-    exe = Path(sys.executable).with_name("propcover")
-    cmd = [str(exe), "run", *args, f"hydra.run.dir={out}"]
-    env = dict(os.environ, PROPCOVER_CACHE=str(cache))
-    t0 = time.perf_counter()
-    p = subprocess.run(cmd, env=env, capture_output=True, text=True)
-    wall = time.perf_counter() - t0
-    doc = json.loads((out / "run.json").read_text()) if (out / "run.json").exists() else {}
-    if p.returncode not in (0, 3) or doc.get("status") != "ok":  # 3: ran, but not verified
-        sys.stderr.write(p.stderr[-3000:])
-        raise SystemExit(f"bench_scale: `{' '.join(cmd)}` failed (exit {p.returncode}); see above")
+    """One ``propcover run`` → (run.json, metrics.json, wall seconds); exits on a failed run
+    (one that is not verified fails too: its run.json says so)."""
+    doc, wall = propcover_run(args, cache, out)
     return doc, json.loads((out / "metrics.json").read_text()), wall
 
 

@@ -22,30 +22,19 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
+
+from timing import propcover_run
 
 PROPELLER_NODES = ("samples", "connectivity", "clusters")  # must not depend on the rudder
 
 
 def run(cache: Path, out: Path, angle: float, overrides: list[str]) -> tuple[dict, dict, float]:
     """One ``propcover run`` of Test 2 at ``angle`` → (run.json, metrics.json, wall seconds)."""
-    exe = Path(sys.executable).with_name("propcover")
-    cmd = [str(exe), "run", "+experiment=test2", f"scene.rudder_angle_deg={angle:g}", f"hydra.run.dir={out}",
-           *overrides]
-    env = dict(os.environ, PROPCOVER_CACHE=str(cache))
-    t0 = time.perf_counter()
-    p = subprocess.run(cmd, env=env, capture_output=True, text=True)
-    wall = time.perf_counter() - t0
-    doc = json.loads((out / "run.json").read_text()) if (out / "run.json").exists() else {}
-    if p.returncode != 0 or doc.get("status") != "ok":
-        sys.stderr.write(p.stderr[-3000:])
-        raise SystemExit(f"bench_test2: the run at {angle:g}° failed (exit {p.returncode}); see above")
-    metrics = json.loads((out / "metrics.json").read_text())
-    return doc, metrics, wall
+    doc, wall = propcover_run(["+experiment=test2", f"scene.rudder_angle_deg={angle:g}", *overrides], cache, out)
+    return doc, json.loads((out / "metrics.json").read_text()), wall
 
 
 def main(argv: list[str] | None = None) -> int:

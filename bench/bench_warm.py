@@ -19,28 +19,18 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
+
+from timing import propcover_run
 
 import yaml
 
 
 def propcover(args: list[str], cache: Path, out: Path) -> tuple[dict, float]:
     """Run ``propcover run ARGS`` into ``out`` with ``cache`` → (run.json, process wall seconds)."""
-    exe = Path(sys.executable).with_name("propcover")
-    cmd = [str(exe), "run", *args, f"hydra.run.dir={out}", f"cache.root={cache}"]
-    t0 = time.perf_counter()
-    p = subprocess.run(cmd, capture_output=True, text=True, env=dict(os.environ, PROPCOVER_CACHE=str(cache)))
-    wall = time.perf_counter() - t0
-    doc = json.loads((out / "run.json").read_text()) if (out / "run.json").exists() else {}
-    if p.returncode != 0 or doc.get("status") != "ok":
-        sys.stderr.write(p.stderr[-3000:])
-        raise SystemExit(f"bench_warm: propcover run {' '.join(args)} failed (exit {p.returncode}); see above")
-    return doc, wall
+    return propcover_run([*args, f"cache.root={cache}"], cache, out)
 
 
 def overrides_of(run: Path) -> list[str]:

@@ -593,8 +593,13 @@ def _legend(fig: Any, contact_label: str, contact_colour: str, rudder: bool) -> 
     fig.legend(handles=h, loc="lower center", ncol=len(h), fontsize=8, frameon=False)
 
 
+def _metric_text(j: Job, key: str, fmt: str) -> str:
+    """A metric of the job formatted for a figure title, or – when it has none."""
+    return "–" if j.value(key) is None else format(j.value(key), fmt)
+
+
 def _job_title(s: Sweep, j: Job) -> str:
-    v = lambda k, f: "–" if j.value(k) is None else format(j.value(k), f)  # noqa: E731
+    v = lambda k, f: _metric_text(j, k, f)  # noqa: E731
     return (f"{s.name} ({ROLE_TITLE.get(s.role, s.role)}), rudder {j.angle_deg:g}°\n"
             f"{v('sharp_turns', '.0f')} sharp turns, tool path {v('tool_path_length_m', '.1f')} m, "
             f"{v('lift_offs', '.0f')} lift-offs, {v('trajectory_time_s', '.0f')} s")
@@ -675,7 +680,7 @@ def run_figure(folder: Path | str, path: Path | str) -> Path:
     if job.status != "ok" or not (root / "tool_path.csv").is_file():
         raise InputError(f"{root}: the run has status {job.status!r} and "
                          f"{'a' if (root / 'tool_path.csv').is_file() else 'no'} tool_path.csv: nothing to draw")
-    v = lambda k, f: "–" if job.value(k) is None else format(job.value(k), f)  # noqa: E731
+    v = lambda k, f: _metric_text(job, k, f)  # noqa: E731
     angle = "" if job.angle_deg is None else f", rudder {job.angle_deg:g}°"
     title = (f"{root.name}: {v('covered_points', '.0f')} of {v('total_points', '.0f')} points{angle}\n"
              f"tool path {v('tool_path_length_m', '.1f')} m, {v('lift_offs', '.0f')} lift-offs, "
